@@ -1,0 +1,44 @@
+//! SDQ meshes: reading them, checking them, and the half-edge model the rest of the pipeline
+//! works on.
+//!
+//! This module knows nothing about the engine or about partitioning. It turns polygons (from a
+//! file, a generator or a refinement) into a validated [`SdqMesh`], or refuses them with a
+//! [`MeshError`] that names the place and the defect.
+
+/// Polygons as read or generated, before any validation: the common input of
+/// `SdqMesh::build`. Indices are 0-based into `positions`; faces keep their source order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawMesh {
+    pub positions: Vec<glam::DVec3>,
+    /// Each face as a list of vertex indices, counter-clockwise seen from the front.
+    pub faces: Vec<Vec<u32>>,
+}
+
+/// One of the two strip families (edge colours) of an SDQ mesh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+pub enum Family {
+    U,
+    V,
+}
+
+impl Family {
+    pub const BOTH: [Family; 2] = [Family::U, Family::V];
+
+    pub fn other(self) -> Family {
+        match self {
+            Family::U => Family::V,
+            Family::V => Family::U,
+        }
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::U => "U",
+            Family::V => "V",
+        }
+    }
+}
