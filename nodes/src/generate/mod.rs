@@ -1,0 +1,1 @@
+//! Analytic SDQ surfaces that need no file.

@@ -1,0 +1,1 @@
+//! Software rendering of meshes, cuts and paths to PNG.
