@@ -1,1 +1,316 @@
-fn main() {}
+//! The `shellflow` command line: argument parsing and printing around the engine.
+//!
+//! This binary does two things: define the command line (clap) and glue the engine
+//! (`shellflow-engine`) to the node kinds (`shellflow-nodes`). No graph logic lives here.
+//! Exit status: 0 when everything ran, 1 when a node failed, 2 when the graph (or the command
+//! line) has errors.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use shellflow_engine::{
+    load_file, Cache, Diagnostics, DiskCache, Engine, Override, Registry, RunOptions, RunReport, Status, Watch,
+    WatchEvent, WatchOptions,
+};
+
+#[derive(Parser)]
+#[command(name = "shellflow", version, about = "Turn SDQ quad meshes into double-shell pieces for non-planar robotic 3D printing.")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a graph: execute the nodes whose inputs changed, reuse the cache for the rest.
+    Run(RunArgs),
+    /// Load and type-check a graph without running it.
+    Check(CheckArgs),
+    /// Run a graph, then rerun it on every save of the graph or of a file it reads.
+    Watch(WatchArgs),
+    /// List every node kind with its ports, parameters, defaults and a line of doc.
+    Nodes(NodesArgs),
+}
+
+#[derive(Args)]
+struct GraphArgs {
+    /// The graph file (RON).
+    graph: PathBuf,
+    /// Override a parameter: NODE.PARAM=VALUE, VALUE in RON syntax (repeatable).
+    #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
+    set: Vec<String>,
+}
+
+#[derive(Args)]
+struct ExecArgs {
+    /// Worker threads (default: the number of cores).
+    #[arg(long, short = 'j')]
+    threads: Option<usize>,
+    /// Neither read nor write the disk cache.
+    #[arg(long)]
+    no_cache: bool,
+    /// The disk cache folder (default: `.shellflow-cache` beside the graph).
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+    /// Bound of the disk cache in MiB; least recently used entries are evicted past it.
+    #[arg(long, value_name = "MIB", default_value_t = 2048)]
+    cache_size_mb: u64,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ReportFormat {
+    Text,
+    Json,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    #[command(flatten)]
+    graph: GraphArgs,
+    #[command(flatten)]
+    exec: ExecArgs,
+    /// `json` prints one JSON document on stdout describing every node.
+    #[arg(long, value_enum, default_value = "text")]
+    report: ReportFormat,
+    /// Run only these nodes and what they need (repeatable).
+    #[arg(long = "node", value_name = "ID")]
+    nodes: Vec<String>,
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    #[command(flatten)]
+    graph: GraphArgs,
+}
+
+#[derive(Args)]
+struct WatchArgs {
+    #[command(flatten)]
+    graph: GraphArgs,
+    #[command(flatten)]
+    exec: ExecArgs,
+    /// How long a burst of file events must be quiet before rerunning, in milliseconds.
+    #[arg(long, default_value_t = 50)]
+    debounce_ms: u64,
+}
+
+#[derive(Args)]
+struct NodesArgs {
+    /// Print the catalogue as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let registry = shellflow_nodes::registry();
+    match cli.command {
+        Command::Run(args) => run(&registry, args),
+        Command::Check(args) => check(&registry, args),
+        Command::Watch(args) => watch(&registry, args),
+        Command::Nodes(args) => nodes(&registry, args),
+    }
+}
+
+fn overrides(args: &GraphArgs) -> Result<Vec<Override>, ExitCode> {
+    args.set.iter().map(|s| Override::parse(s)).collect::<Result<_, _>>().map_err(|err| {
+        eprintln!("error: --set {err}");
+        ExitCode::from(2)
+    })
+}
+
+fn print_diagnostics(diagnostics: &Diagnostics) {
+    eprintln!("{diagnostics}");
+    let n = diagnostics.len();
+    eprintln!("{n} error{} in the graph; nothing ran", if n == 1 { "" } else { "s" });
+}
+
+fn engine_for(graph: &Path, exec: &ExecArgs) -> Engine {
+    let memory_limit = 4usize << 30;
+    if exec.no_cache {
+        return Engine::new(Cache::in_memory(memory_limit));
+    }
+    let folder = exec.cache_dir.clone().unwrap_or_else(|| DiskCache::folder_for(graph));
+    match DiskCache::open(folder.clone(), exec.cache_size_mb << 20) {
+        Ok(disk) => Engine::new(Cache::with_disk(memory_limit, disk)),
+        Err(err) => {
+            eprintln!("warning: cannot use the cache folder `{}` ({err}); running without a disk cache", folder.display());
+            Engine::new(Cache::in_memory(memory_limit))
+        }
+    }
+}
+
+fn run_options(exec: &ExecArgs, targets: Option<Vec<String>>) -> RunOptions {
+    let mut options = RunOptions { progress: true, targets, ..RunOptions::default() };
+    if let Some(threads) = exec.threads {
+        options.threads = threads.max(1);
+    }
+    options
+}
+
+fn run(registry: &Registry, args: RunArgs) -> ExitCode {
+    let overrides = match overrides(&args.graph) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let graph = match load_file(&args.graph.graph, registry, &overrides) {
+        Ok(graph) => graph,
+        Err(diagnostics) => {
+            print_diagnostics(&diagnostics);
+            return ExitCode::from(2);
+        }
+    };
+    for id in &args.nodes {
+        if graph.index_of(id).is_none() {
+            eprintln!("error: --node {id}: the graph has no node \"{id}\"");
+            return ExitCode::from(2);
+        }
+    }
+    let targets = (!args.nodes.is_empty()).then(|| args.nodes.clone());
+    let engine = engine_for(&args.graph.graph, &args.exec);
+    let report = engine.run(&graph, &run_options(&args.exec, targets));
+    match args.report {
+        ReportFormat::Json => println!("{}", report.to_json()),
+        ReportFormat::Text => print!("{}", node_table(&report)),
+    }
+    eprint!("{}", report.errors());
+    if report.failed() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+fn node_table(report: &RunReport) -> String {
+    let width = report.nodes.iter().map(|n| n.id.len()).max().unwrap_or(4).max(4);
+    let kind_width = report.nodes.iter().map(|n| n.kind.len()).max().unwrap_or(4).max(4);
+    let mut out = format!("{:width$}  {:kind_width$}  {:8}  {:>9}\n", "node", "kind", "status", "ms");
+    for n in &report.nodes {
+        let status = match n.status {
+            Status::Ran => "ran",
+            Status::Cached => "cached",
+            Status::Failed if n.from_cache => "failed*",
+            Status::Failed => "failed",
+            Status::Blocked => "blocked",
+            Status::Skipped => "skipped",
+        };
+        out.push_str(&format!("{:width$}  {:kind_width$}  {:8}  {:>9.1}\n", n.id, n.kind, status, n.ms));
+        for path in &n.wrote {
+            out.push_str(&format!("{:width$}  wrote {}\n", "", path.display()));
+        }
+    }
+    out.push_str(&format!("{}\n", report.summary()));
+    if report.nodes.iter().any(|n| n.status == Status::Failed && n.from_cache) {
+        out.push_str("(* the error was cached: it is shown again until an input or parameter changes)\n");
+    }
+    out
+}
+
+fn check(registry: &Registry, args: CheckArgs) -> ExitCode {
+    let overrides = match overrides(&args.graph) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    match load_file(&args.graph.graph, registry, &overrides) {
+        Ok(graph) => {
+            println!("{}: ok ({} nodes)", args.graph.graph.display(), graph.nodes.len());
+            ExitCode::SUCCESS
+        }
+        Err(diagnostics) => {
+            print_diagnostics(&diagnostics);
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
+    let overrides = match overrides(&args.graph) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let engine = engine_for(&args.graph.graph, &args.exec);
+    let mut run = run_options(&args.exec, None);
+    run.progress = std::io::stderr().is_terminal();
+    let options = WatchOptions { debounce: Duration::from_millis(args.debounce_ms), run, overrides };
+    let mut watch = match Watch::new(&args.graph.graph, registry, engine, options) {
+        Ok(w) => w,
+        Err(err) => {
+            eprintln!("error: {err}");
+            return ExitCode::from(2);
+        }
+    };
+    eprintln!("watching {} (Ctrl-C to stop)", args.graph.graph.display());
+    print_watch_event(watch.evaluate());
+    loop {
+        if let Some(event) = watch.next(Duration::from_secs(3600)) {
+            print_watch_event(event);
+        }
+    }
+}
+
+fn print_watch_event(event: WatchEvent) {
+    let now = time_of_day();
+    match event {
+        WatchEvent::Ran(report) => {
+            println!("[{now}] {}", report.summary());
+            eprint!("{}", report.errors());
+        }
+        WatchEvent::LoadFailed(diagnostics) => {
+            eprintln!("[{now}] the graph does not load; keeping the last good graph:");
+            eprintln!("{diagnostics}");
+        }
+        WatchEvent::Unchanged => println!("[{now}] saved, but nothing changed: nothing reran"),
+        WatchEvent::WatchError(message) => eprintln!("[{now}] watch error: {message}"),
+    }
+}
+
+fn time_of_day() -> String {
+    let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+    format!("{:02}:{:02}:{:02}", (secs / 3600) % 24, (secs / 60) % 60, secs % 60)
+}
+
+fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
+    if args.json {
+        let kinds: Vec<serde_json::Value> = registry
+            .kinds()
+            .map(|kind| {
+                let spec = kind.spec();
+                serde_json::json!({
+                    "kind": spec.name,
+                    "version": spec.version,
+                    "doc": spec.doc,
+                    "output": spec.output.name,
+                    "inputs": spec.inputs.iter().map(|p| serde_json::json!({"name": p.name, "type": p.ty, "doc": p.doc})).collect::<Vec<_>>(),
+                    "params": spec.params.iter().map(|p| serde_json::json!({
+                        "name": p.name, "type": p.ty.describe(), "default": default_text(&p.default), "doc": p.doc
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&kinds).expect("json"));
+        return ExitCode::SUCCESS;
+    }
+    for kind in registry.kinds() {
+        let spec = kind.spec();
+        let inputs: Vec<String> = spec.inputs.iter().map(|p| format!("{}: {}", p.name, p.ty)).collect();
+        println!("{}({}) -> {}   [v{}]", spec.name, inputs.join(", "), spec.output.name, spec.version);
+        println!("    {}", spec.doc);
+        for p in &spec.params {
+            println!("    {:18} {:28} = {:10}  {}", p.name, p.ty.describe(), default_text(&p.default), p.doc);
+        }
+        println!("    {:18} {:28} = {:10}  write the output to this file", "save", "a path to write", "None");
+        println!();
+    }
+    ExitCode::SUCCESS
+}
+
+fn default_text(default: &shellflow_engine::Default) -> String {
+    match default {
+        shellflow_engine::Default::Required => "required".into(),
+        shellflow_engine::Default::Optional => "None".into(),
+        shellflow_engine::Default::Value(v) => v.to_string(),
+    }
+}

@@ -1,0 +1,355 @@
+//! What a node kind declares and what it is given when it runs.
+//!
+//! A kind registers its typed input ports, its output type, its parameters (with types and
+//! defaults), a version and a one-line doc ([`KindSpec`]), and implements [`NodeKind::run`] as a
+//! pure function of its inputs, parameters and the files it reads. The engine checks graphs
+//! against these specs at load time and never calls `run` with anything that does not match.
+//! This module does not parse graph files (see `load`) nor schedule anything (see `run`).
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::value::{Data, DataType, Value};
+
+/// An input port: a named edge from another node whose output has type `ty`.
+#[derive(Clone, Debug)]
+pub struct PortSpec {
+    pub name: &'static str,
+    pub ty: &'static str,
+    pub doc: &'static str,
+}
+
+/// What a path parameter is for; read paths are hashed by content into the node's identity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PathRole {
+    /// A file the node reads.
+    Read,
+    /// A file or folder the node writes (never part of the identity).
+    Write,
+}
+
+/// The type of a parameter, as users write it in RON.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamType {
+    Int {
+        min: i64,
+        max: i64,
+    },
+    Float {
+        min: f64,
+        max: f64,
+    },
+    Bool,
+    Text,
+    /// One of a fixed set of bare identifiers, e.g. `side: V`.
+    Choice(&'static [&'static str]),
+    /// A tuple of three numbers, e.g. `box_mm: (500.0, 500.0, 500.0)`.
+    Vec3,
+    Path(PathRole),
+}
+
+impl ParamType {
+    pub const INT: ParamType = ParamType::Int { min: i64::MIN, max: i64::MAX };
+    pub const NATURAL: ParamType = ParamType::Int { min: 0, max: i64::MAX };
+    pub const POSITIVE_INT: ParamType = ParamType::Int { min: 1, max: i64::MAX };
+    pub const FLOAT: ParamType = ParamType::Float { min: f64::NEG_INFINITY, max: f64::INFINITY };
+    pub const POSITIVE: ParamType = ParamType::Float { min: f64::MIN_POSITIVE, max: f64::INFINITY };
+    pub const NON_NEGATIVE: ParamType = ParamType::Float { min: 0.0, max: f64::INFINITY };
+
+    /// A short description with its article, for messages and `shellflow nodes`: "a number ≥ 0",
+    /// "an integer", "one of U, V".
+    pub fn describe(&self) -> String {
+        match self {
+            ParamType::Int { min, max } => {
+                range_text("an integer", *min as f64, *max as f64, i64::MIN as f64, i64::MAX as f64)
+            }
+            ParamType::Float { min, max } => range_text("a number", *min, *max, f64::NEG_INFINITY, f64::INFINITY),
+            ParamType::Bool => "true or false".into(),
+            ParamType::Text => "a string".into(),
+            ParamType::Choice(options) => format!("one of {}", options.join(", ")),
+            ParamType::Vec3 => "a triple (x, y, z)".into(),
+            ParamType::Path(PathRole::Read) => "a path to read".into(),
+            ParamType::Path(PathRole::Write) => "a path to write".into(),
+        }
+    }
+}
+
+fn range_text(name: &str, min: f64, max: f64, lowest: f64, highest: f64) -> String {
+    match (min > lowest, max < highest) {
+        (false, false) => name.to_string(),
+        (true, false) if min == f64::MIN_POSITIVE => format!("{name} > 0"),
+        (true, false) => format!("{name} ≥ {min}"),
+        (false, true) => format!("{name} ≤ {max}"),
+        (true, true) => format!("{name} in {min}..={max}"),
+    }
+}
+
+/// A parameter's checked value. `Absent` is the value of an optional parameter nobody set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ParamValue {
+    Int(i64),
+    Float(f64),
+    Bool(bool),
+    Text(String),
+    Choice(String),
+    Vec3([f64; 3]),
+    Path(String),
+    Absent,
+}
+
+impl fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamValue::Int(v) => write!(f, "{v}"),
+            ParamValue::Float(v) => write!(f, "{v:?}"),
+            ParamValue::Bool(v) => write!(f, "{v}"),
+            ParamValue::Text(v) | ParamValue::Path(v) => write!(f, "{v:?}"),
+            ParamValue::Choice(v) => write!(f, "{v}"),
+            ParamValue::Vec3([x, y, z]) => write!(f, "({x:?}, {y:?}, {z:?})"),
+            ParamValue::Absent => write!(f, "None"),
+        }
+    }
+}
+
+/// The default of a parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Default {
+    /// The graph must set it.
+    Required,
+    /// Unset means [`ParamValue::Absent`].
+    Optional,
+    Value(ParamValue),
+}
+
+#[derive(Clone, Debug)]
+pub struct ParamSpec {
+    pub name: &'static str,
+    pub ty: ParamType,
+    pub default: Default,
+    pub doc: &'static str,
+}
+
+impl ParamSpec {
+    pub fn required(name: &'static str, ty: ParamType, doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty, default: Default::Required, doc }
+    }
+    pub fn optional(name: &'static str, ty: ParamType, doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty, default: Default::Optional, doc }
+    }
+    pub fn float(name: &'static str, ty: ParamType, default: f64, doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty, default: Default::Value(ParamValue::Float(default)), doc }
+    }
+    pub fn int(name: &'static str, ty: ParamType, default: i64, doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty, default: Default::Value(ParamValue::Int(default)), doc }
+    }
+    pub fn bool(name: &'static str, default: bool, doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty: ParamType::Bool, default: Default::Value(ParamValue::Bool(default)), doc }
+    }
+    pub fn text(name: &'static str, default: &str, doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty: ParamType::Text, default: Default::Value(ParamValue::Text(default.into())), doc }
+    }
+    pub fn choice(name: &'static str, options: &'static [&'static str], default: &str, doc: &'static str) -> ParamSpec {
+        ParamSpec {
+            name,
+            ty: ParamType::Choice(options),
+            default: Default::Value(ParamValue::Choice(default.into())),
+            doc,
+        }
+    }
+    pub fn vec3(name: &'static str, default: [f64; 3], doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty: ParamType::Vec3, default: Default::Value(ParamValue::Vec3(default)), doc }
+    }
+}
+
+/// Everything the engine needs to know about a kind before running it.
+#[derive(Clone, Debug)]
+pub struct KindSpec {
+    pub name: &'static str,
+    /// Bump when the kind's results change for the same inputs: it invalidates every cache entry.
+    pub version: u32,
+    pub doc: &'static str,
+    pub inputs: Vec<PortSpec>,
+    pub output: DataType,
+    pub params: Vec<ParamSpec>,
+}
+
+impl KindSpec {
+    pub fn new<T: Data>(name: &'static str, version: u32, doc: &'static str) -> KindSpec {
+        KindSpec { name, version, doc, inputs: Vec::new(), output: DataType::of::<T>(), params: Vec::new() }
+    }
+    pub fn input(mut self, name: &'static str, ty: &'static str, doc: &'static str) -> KindSpec {
+        self.inputs.push(PortSpec { name, ty, doc });
+        self
+    }
+    pub fn param(mut self, spec: ParamSpec) -> KindSpec {
+        self.params.push(spec);
+        self
+    }
+    pub fn param_spec(&self, name: &str) -> Option<&ParamSpec> {
+        self.params.iter().find(|p| p.name == name)
+    }
+}
+
+/// A node's parameters after checking: every declared parameter has a value (defaults filled in).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Params {
+    values: BTreeMap<&'static str, ParamValue>,
+}
+
+impl Params {
+    pub fn new(values: BTreeMap<&'static str, ParamValue>) -> Params {
+        Params { values }
+    }
+    pub fn get(&self, name: &str) -> &ParamValue {
+        self.values.get(name).unwrap_or(&ParamValue::Absent)
+    }
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, &ParamValue)> {
+        self.values.iter().map(|(k, v)| (*k, v))
+    }
+    pub fn set(&mut self, name: &'static str, value: ParamValue) {
+        self.values.insert(name, value);
+    }
+    /// The number, with integers converted. Panics only on a kind/spec mismatch (a bug).
+    pub fn f64(&self, name: &str) -> f64 {
+        match self.get(name) {
+            ParamValue::Float(v) => *v,
+            ParamValue::Int(v) => *v as f64,
+            other => panic!("parameter `{name}` is not a number: {other:?}"),
+        }
+    }
+    pub fn opt_f64(&self, name: &str) -> Option<f64> {
+        match self.get(name) {
+            ParamValue::Absent => None,
+            _ => Some(self.f64(name)),
+        }
+    }
+    pub fn i64(&self, name: &str) -> i64 {
+        match self.get(name) {
+            ParamValue::Int(v) => *v,
+            other => panic!("parameter `{name}` is not an integer: {other:?}"),
+        }
+    }
+    pub fn bool(&self, name: &str) -> bool {
+        match self.get(name) {
+            ParamValue::Bool(v) => *v,
+            other => panic!("parameter `{name}` is not a bool: {other:?}"),
+        }
+    }
+    pub fn text(&self, name: &str) -> &str {
+        match self.get(name) {
+            ParamValue::Text(v) | ParamValue::Choice(v) | ParamValue::Path(v) => v,
+            other => panic!("parameter `{name}` is not text: {other:?}"),
+        }
+    }
+    pub fn opt_text(&self, name: &str) -> Option<&str> {
+        match self.get(name) {
+            ParamValue::Absent => None,
+            _ => Some(self.text(name)),
+        }
+    }
+    pub fn vec3(&self, name: &str) -> [f64; 3] {
+        match self.get(name) {
+            ParamValue::Vec3(v) => *v,
+            other => panic!("parameter `{name}` is not a triple: {other:?}"),
+        }
+    }
+}
+
+/// A node's failure: a message for people, kept with the cache so it shows again.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct NodeError {
+    pub message: String,
+}
+
+impl NodeError {
+    pub fn new(message: impl Into<String>) -> NodeError {
+        NodeError { message: message.into() }
+    }
+}
+
+impl fmt::Display for NodeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for NodeError {}
+
+impl From<String> for NodeError {
+    fn from(message: String) -> NodeError {
+        NodeError { message }
+    }
+}
+
+/// A file a node reads, with the bytes the engine hashed into the node's identity.
+#[derive(Clone, Debug)]
+pub struct InputFile {
+    /// As written in the graph.
+    pub written: String,
+    /// Resolved against the graph's folder.
+    pub path: PathBuf,
+    pub bytes: Arc<Vec<u8>>,
+}
+
+/// What `run` is given. Everything a node may depend on is in here, so results are a pure
+/// function of it.
+pub struct RunContext<'a> {
+    pub node_id: &'a str,
+    pub params: &'a Params,
+    pub inputs: &'a [Value],
+    pub files: &'a BTreeMap<&'static str, InputFile>,
+    /// The graph file's folder; relative paths resolve against it.
+    pub base_dir: &'a Path,
+}
+
+impl RunContext<'_> {
+    /// The input on port `index`, downcast to the port's type (checked at load).
+    pub fn input<T: Data>(&self, index: usize) -> Result<Arc<T>, NodeError> {
+        let value = self.inputs.get(index).ok_or_else(|| NodeError::new(format!("input {index} missing")))?;
+        value
+            .arc::<T>()
+            .ok_or_else(|| NodeError::new(format!("input {index} is a {}, not a {}", value.type_name(), T::TYPE)))
+    }
+
+    /// The content of the file named by the read-path parameter `param`.
+    pub fn file(&self, param: &str) -> Result<&InputFile, NodeError> {
+        self.files.get(param).ok_or_else(|| NodeError::new(format!("no file was read for parameter `{param}`")))
+    }
+
+    pub fn resolve(&self, path: &str) -> PathBuf {
+        self.base_dir.join(path)
+    }
+}
+
+/// A file a node wants written, relative to the graph's folder (for `save` or folders of exports).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Artifact {
+    pub path: PathBuf,
+    pub bytes: Vec<u8>,
+}
+
+/// A node kind. Implementations must be deterministic: the same context gives the same output.
+pub trait NodeKind: Send + Sync + 'static {
+    fn spec(&self) -> &KindSpec;
+
+    fn run(&self, ctx: &RunContext<'_>) -> Result<Value, NodeError>;
+
+    /// The node's output in its natural file format, for `save: "path"` (partition.json for a
+    /// partition, OBJ for a mesh, …). `path` says which file, so a kind can pick a format by
+    /// extension.
+    fn save(&self, value: &Value, path: &Path) -> Result<Vec<u8>, NodeError> {
+        let _ = (value, path);
+        Err(NodeError::new(format!("{} has no file format to save", self.spec().output.name)))
+    }
+
+    /// Files the node writes besides `save` (for example a folder of robot programs), derived
+    /// from its output. The engine writes them atomically and skips unchanged ones.
+    fn artifacts(&self, value: &Value, params: &Params) -> Result<Vec<Artifact>, NodeError> {
+        let _ = (value, params);
+        Ok(Vec::new())
+    }
+}

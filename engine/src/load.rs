@@ -1,0 +1,494 @@
+//! From graph file text to a checked [`Graph`], or every problem in it at once.
+//!
+//! Checks, each reported with file:line:column and the node: RON syntax, format version,
+//! duplicate ids, unknown kinds, unknown, mistyped, out-of-range and missing parameters, inputs
+//! naming missing nodes or of the wrong type, and cycles (named). `--set` overrides are applied
+//! here too, so an override is checked exactly like a value in the file. Loading runs nothing
+//! and reads no input files.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use petgraph::graph::{DiGraph, NodeIndex};
+
+use crate::diagnostic::{Code, Diagnostic, Diagnostics, SourceMap};
+use crate::graph::{Graph, Node, NodeSource};
+use crate::graph_file::{self, NodeDecl, FORMAT_VERSION};
+use crate::kind::{Default, ParamSpec, ParamType, ParamValue, Params, PathRole};
+use crate::registry::{closest, Registry};
+use crate::value::Hash;
+
+/// The parameter every node accepts: write the output to this file in its natural format.
+pub const SAVE_PARAM: &str = "save";
+
+/// `--set NODE.PARAM=VALUE`, with VALUE in RON syntax.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Override {
+    pub node: String,
+    pub param: String,
+    pub value: String,
+}
+
+impl Override {
+    /// Parses `NODE.PARAM=VALUE`.
+    pub fn parse(text: &str) -> Result<Override, String> {
+        let (target, value) =
+            text.split_once('=').ok_or_else(|| format!("`{text}` is not NODE.PARAM=VALUE (no `=`)"))?;
+        let (node, param) = target.rsplit_once('.').ok_or_else(|| format!("`{target}` is not NODE.PARAM (no `.`)"))?;
+        if node.is_empty() || param.is_empty() {
+            return Err(format!("`{text}` is not NODE.PARAM=VALUE"));
+        }
+        Ok(Override { node: node.to_string(), param: param.to_string(), value: value.to_string() })
+    }
+}
+
+/// Reads and checks the graph file at `path`.
+pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Result<Graph, Diagnostics> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => load_str(path, &text, registry, overrides),
+        Err(err) => Err(Diagnostics(vec![Diagnostic {
+            code: Code::Io,
+            file: path.to_path_buf(),
+            line: 0,
+            column: 0,
+            node: None,
+            message: format!("cannot read the graph file: {err}"),
+            hint: None,
+        }])),
+    }
+}
+
+/// Checks graph text that was read from `path` (which names the file in messages and anchors
+/// relative paths).
+pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Override]) -> Result<Graph, Diagnostics> {
+    let map = SourceMap::new(path, text);
+    let mut problems = Vec::new();
+    let decl = match graph_file::parse(text) {
+        Ok(decl) => decl,
+        Err(err) => {
+            let mut d = map.diagnostic(Code::Syntax, 0, None, err.code.to_string());
+            d.line = err.span.start.line;
+            d.column = err.span.start.col;
+            return Err(Diagnostics(vec![d]));
+        }
+    };
+
+    let version_text = decl.version.get_ron().trim();
+    match version_text.parse::<u32>() {
+        Ok(FORMAT_VERSION) => {}
+        _ => problems.push(map.diagnostic(
+            Code::UnsupportedVersion,
+            map.offset_of(decl.version.get_ron()),
+            None,
+            format!("graph format version {version_text} is not supported; expected version: {FORMAT_VERSION}"),
+        )),
+    }
+
+    let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let base_dir = if base_dir.as_os_str().is_empty() { PathBuf::from(".") } else { base_dir };
+
+    // First pass: ids, kinds and parameters, node by node.
+    let mut index_of: HashMap<String, usize> = HashMap::new();
+    let mut pending: Vec<PendingNode> = Vec::new();
+    for (id, node_decl) in &decl.nodes.0 {
+        let id_offset =
+            id.source.map(|s| map.offset_of(s).saturating_sub(1)).unwrap_or_else(|| map.offset_of(node_decl.kind));
+        if index_of.contains_key(id.value.as_ref()) {
+            let first = &pending[index_of[id.value.as_ref()]];
+            let (line, col) = (first.source.line, first.source.column);
+            problems.push(map.diagnostic(
+                Code::DuplicateId,
+                id_offset,
+                Some(&id.value),
+                format!("node id \"{}\" is used twice; its first use is at line {line}, column {col}", id.value),
+            ));
+            continue;
+        }
+        let (line, column) = map.line_column(id_offset);
+        index_of.insert(id.value.to_string(), pending.len());
+        pending.push(check_node(&map, registry, &id.value, node_decl, NodeSource { line, column }, &mut problems));
+    }
+
+    // Overrides from the command line, checked against the same specs.
+    for ov in overrides {
+        apply_override(path, registry, ov, &index_of, &mut pending, &mut problems);
+    }
+
+    // Second pass: inputs name existing nodes of the right type.
+    let mut inputs_of: Vec<Vec<Option<usize>>> = Vec::with_capacity(pending.len());
+    for node in &pending {
+        let mut inputs = Vec::new();
+        if let Some(kind) = &node.kind {
+            for port in &kind.spec().inputs {
+                let Some(reference) = node.input_refs.get(port.name) else {
+                    inputs.push(None);
+                    continue;
+                };
+                match index_of.get(&reference.target) {
+                    None => {
+                        let mut d = map.diagnostic(
+                            Code::UnknownInput,
+                            reference.offset,
+                            Some(&node.id),
+                            format!("input `{}` names node \"{}\", which does not exist", port.name, reference.target),
+                        );
+                        d.hint = closest(&reference.target, index_of.keys().map(String::as_str))
+                            .map(|s| format!("did you mean \"{s}\"?"));
+                        problems.push(d);
+                        inputs.push(None);
+                    }
+                    Some(&source) => {
+                        if let Some(source_kind) = &pending[source].kind {
+                            let found = source_kind.spec().output.name;
+                            if found != port.ty {
+                                problems.push(map.diagnostic(
+                                    Code::InputType,
+                                    reference.offset,
+                                    Some(&node.id),
+                                    format!(
+                                        "input `{}` expects a {}, but node \"{}\" ({}) produces a {}",
+                                        port.name,
+                                        port.ty,
+                                        reference.target,
+                                        source_kind.spec().name,
+                                        found
+                                    ),
+                                ));
+                            }
+                        }
+                        inputs.push(Some(source));
+                    }
+                }
+            }
+        }
+        inputs_of.push(inputs);
+    }
+
+    // Cycles, each named once.
+    let mut dag: DiGraph<usize, ()> = DiGraph::with_capacity(pending.len(), pending.len());
+    let indices: Vec<NodeIndex> = (0..pending.len()).map(|i| dag.add_node(i)).collect();
+    for (i, inputs) in inputs_of.iter().enumerate() {
+        for source in inputs.iter().flatten() {
+            dag.add_edge(indices[*source], indices[i], ());
+        }
+    }
+    for component in petgraph::algo::tarjan_scc(&dag) {
+        let members: Vec<usize> = component.iter().map(|n| dag[*n]).collect();
+        let self_loop = members.len() == 1 && inputs_of[members[0]].contains(&Some(members[0]));
+        if members.len() < 2 && !self_loop {
+            continue;
+        }
+        let cycle = name_cycle(&members, &inputs_of);
+        let names: Vec<String> = cycle.iter().map(|&i| format!("\"{}\"", pending[i].id)).collect();
+        let first = cycle[0];
+        let previous = cycle[cycle.len() - 1];
+        let offset = pending[first]
+            .input_refs
+            .values()
+            .find(|r| r.target == pending[previous].id)
+            .map(|r| r.offset)
+            .unwrap_or(pending[first].kind_offset);
+        problems.push(map.diagnostic(
+            Code::Cycle,
+            offset,
+            Some(&pending[first].id),
+            format!("the graph has a cycle: {} → {}", names.join(" → "), names[0]),
+        ));
+    }
+
+    if !problems.is_empty() {
+        problems.sort_by_key(|d| (d.line == 0, d.line, d.column));
+        return Err(Diagnostics(problems));
+    }
+
+    let order: Vec<usize> =
+        petgraph::algo::toposort(&dag, None).expect("cycles were reported above").into_iter().map(|n| dag[n]).collect();
+    let nodes = pending
+        .into_iter()
+        .zip(inputs_of)
+        .map(|(p, inputs)| Node {
+            id: p.id,
+            kind: p.kind.expect("unknown kinds were reported above"),
+            params: p.params,
+            inputs: inputs.into_iter().map(|i| i.expect("missing inputs were reported above")).collect(),
+            save: p.save.map(|s| (s.clone(), base_dir.join(s))),
+            source: p.source,
+        })
+        .collect();
+    Ok(Graph::new(path.to_path_buf(), base_dir, Hash::of_bytes(text.as_bytes()), nodes, order))
+}
+
+struct InputRef {
+    target: String,
+    offset: usize,
+}
+
+struct PendingNode {
+    id: String,
+    kind: Option<Arc<dyn crate::kind::NodeKind>>,
+    kind_offset: usize,
+    params: Params,
+    input_refs: BTreeMap<&'static str, InputRef>,
+    save: Option<String>,
+    source: NodeSource,
+}
+
+fn check_node(
+    map: &SourceMap<'_>,
+    registry: &Registry,
+    id: &str,
+    decl: &NodeDecl<'_>,
+    source: NodeSource,
+    problems: &mut Vec<Diagnostic>,
+) -> PendingNode {
+    let kind_offset = map.offset_of(decl.kind);
+    let mut node = PendingNode {
+        id: id.to_string(),
+        kind: None,
+        kind_offset,
+        params: Params::default(),
+        input_refs: BTreeMap::new(),
+        save: None,
+        source,
+    };
+    let Some(kind) = registry.get(decl.kind) else {
+        let mut d =
+            map.diagnostic(Code::UnknownKind, kind_offset, Some(id), format!("unknown node kind `{}`", decl.kind));
+        d.hint = Some(match registry.similar(decl.kind) {
+            Some(s) => format!("did you mean `{s}`? (`shellflow nodes` lists every kind)"),
+            None => "`shellflow nodes` lists every kind".to_string(),
+        });
+        problems.push(d);
+        return node;
+    };
+    let spec = kind.spec();
+    let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
+    for (name, raw) in &decl.params {
+        let name_offset = map.offset_of(name);
+        let raw_text = raw.get_ron();
+        let value_offset = map.offset_of(raw_text);
+        if let Some(first) = seen.insert(name, name_offset) {
+            let (line, col) = map.line_column(first);
+            problems.push(map.diagnostic(
+                Code::UnknownParam,
+                name_offset,
+                Some(id),
+                format!("`{name}` is given twice; its first value is at line {line}, column {col}"),
+            ));
+            continue;
+        }
+        if let Some(port) = spec.inputs.iter().find(|p| p.name == *name) {
+            match ron::from_str::<String>(raw_text) {
+                Ok(target) => {
+                    node.input_refs.insert(port.name, InputRef { target, offset: value_offset });
+                }
+                Err(_) => problems.push(map.diagnostic(
+                    Code::MistypedParam,
+                    value_offset,
+                    Some(id),
+                    format!(
+                        "input `{name}` expects the id of a node producing a {} (a string), found `{}`",
+                        port.ty,
+                        raw_text.trim()
+                    ),
+                )),
+            }
+            continue;
+        }
+        if *name == SAVE_PARAM {
+            match ron::from_str::<String>(raw_text) {
+                Ok(path) => node.save = Some(path),
+                Err(_) => problems.push(map.diagnostic(
+                    Code::MistypedParam,
+                    value_offset,
+                    Some(id),
+                    format!("`save` expects a path to write (a string), found `{}`", raw_text.trim()),
+                )),
+            }
+            continue;
+        }
+        let Some(param) = spec.param_spec(name) else {
+            let mut d = map.diagnostic(
+                Code::UnknownParam,
+                name_offset,
+                Some(id),
+                format!("{} has no parameter or input `{name}`", spec.name),
+            );
+            let names = spec.params.iter().map(|p| p.name).chain(spec.inputs.iter().map(|p| p.name));
+            d.hint = Some(match closest(name, names.clone().chain([SAVE_PARAM])) {
+                Some(s) => format!("did you mean `{s}`?"),
+                None => format!("{} takes: {}", spec.name, names.chain([SAVE_PARAM]).collect::<Vec<_>>().join(", ")),
+            });
+            problems.push(d);
+            continue;
+        };
+        match parse_param(param, raw_text) {
+            Ok(value) => node.params.set(param.name, value),
+            Err(message) => problems.push(map.diagnostic(Code::MistypedParam, value_offset, Some(id), message)),
+        }
+    }
+    for port in &spec.inputs {
+        if !node.input_refs.contains_key(port.name) && !seen.contains_key(port.name) {
+            problems.push(map.diagnostic(
+                Code::MissingInput,
+                kind_offset,
+                Some(id),
+                format!("{} needs input `{}` (the id of a node producing a {})", spec.name, port.name, port.ty),
+            ));
+        }
+    }
+    for param in &spec.params {
+        if seen.contains_key(param.name) {
+            continue;
+        }
+        match &param.default {
+            Default::Required => problems.push(map.diagnostic(
+                Code::MissingParam,
+                kind_offset,
+                Some(id),
+                format!("{} needs parameter `{}` ({}): {}", spec.name, param.name, param.ty.describe(), param.doc),
+            )),
+            Default::Optional => node.params.set(param.name, ParamValue::Absent),
+            Default::Value(value) => node.params.set(param.name, value.clone()),
+        }
+    }
+    node.kind = Some(kind.clone());
+    node
+}
+
+fn apply_override(
+    graph_path: &Path,
+    registry: &Registry,
+    ov: &Override,
+    index_of: &HashMap<String, usize>,
+    pending: &mut [PendingNode],
+    problems: &mut Vec<Diagnostic>,
+) {
+    let problem = |message: String, node: Option<&str>| Diagnostic {
+        code: Code::BadOverride,
+        file: graph_path.to_path_buf(),
+        line: 0,
+        column: 0,
+        node: node.map(str::to_string),
+        message,
+        hint: None,
+    };
+    let Some(&index) = index_of.get(&ov.node) else {
+        let mut d = problem(format!("--set {}.{}: the graph has no node \"{}\"", ov.node, ov.param, ov.node), None);
+        d.hint = closest(&ov.node, index_of.keys().map(String::as_str)).map(|s| format!("did you mean \"{s}\"?"));
+        problems.push(d);
+        return;
+    };
+    let node = &mut pending[index];
+    let _ = registry;
+    let Some(kind) = node.kind.clone() else {
+        return; // the unknown kind is already reported
+    };
+    let spec = kind.spec();
+    let Some(param) = spec.param_spec(&ov.param) else {
+        let mut d = problem(
+            format!("--set {}.{}: {} has no parameter `{}`", ov.node, ov.param, spec.name, ov.param),
+            Some(&ov.node),
+        );
+        d.hint = closest(&ov.param, spec.params.iter().map(|p| p.name)).map(|s| format!("did you mean `{s}`?"));
+        problems.push(d);
+        return;
+    };
+    match parse_param(param, &ov.value) {
+        Ok(value) => node.params.set(param.name, value),
+        Err(message) => problems.push(problem(format!("--set {}.{}: {message}", ov.node, ov.param), Some(&ov.node))),
+    }
+}
+
+/// Interprets raw RON text as a value of the parameter's type.
+pub fn parse_param(spec: &ParamSpec, raw: &str) -> Result<ParamValue, String> {
+    let text = raw.trim();
+    if !matches!(spec.default, Default::Required | Default::Value(_)) || text == "None" || text.starts_with("Some(") {
+        if text == "None" {
+            return match spec.default {
+                Default::Optional => Ok(ParamValue::Absent),
+                _ => Err(format!("parameter `{}` cannot be None; expected {}", spec.name, spec.ty.describe())),
+            };
+        }
+        if let Some(inner) = text.strip_prefix("Some(").and_then(|t| t.strip_suffix(')')) {
+            return parse_plain(spec, inner.trim());
+        }
+    }
+    parse_plain(spec, text)
+}
+
+fn parse_plain(spec: &ParamSpec, text: &str) -> Result<ParamValue, String> {
+    let mistyped = || format!("parameter `{}` expects {}, found `{text}`", spec.name, spec.ty.describe());
+    match &spec.ty {
+        ParamType::Int { min, max } => {
+            let value = ron::from_str::<i64>(text).map_err(|_| mistyped())?;
+            if value < *min || value > *max {
+                return Err(format!("parameter `{}` must be {}, found {value}", spec.name, spec.ty.describe()));
+            }
+            Ok(ParamValue::Int(value))
+        }
+        ParamType::Float { min, max } => {
+            let value = parse_number(text).ok_or_else(mistyped)?;
+            if !value.is_finite() || value < *min || value > *max {
+                return Err(format!("parameter `{}` must be {}, found {value}", spec.name, spec.ty.describe()));
+            }
+            Ok(ParamValue::Float(value))
+        }
+        ParamType::Bool => ron::from_str::<bool>(text).map(ParamValue::Bool).map_err(|_| mistyped()),
+        ParamType::Text => ron::from_str::<String>(text).map(ParamValue::Text).map_err(|_| mistyped()),
+        ParamType::Path(_) => ron::from_str::<String>(text).map(ParamValue::Path).map_err(|_| mistyped()),
+        ParamType::Choice(options) => {
+            let word = ron::from_str::<String>(text).unwrap_or_else(|_| text.to_string());
+            match options.iter().find(|o| **o == word) {
+                Some(o) => Ok(ParamValue::Choice(o.to_string())),
+                None => Err(mistyped()),
+            }
+        }
+        ParamType::Vec3 => {
+            let inner = text
+                .strip_prefix('(')
+                .and_then(|t| t.strip_suffix(')'))
+                .or_else(|| text.strip_prefix('[').and_then(|t| t.strip_suffix(']')))
+                .ok_or_else(mistyped)?;
+            let parts: Vec<&str> = inner.split(',').map(str::trim).filter(|s| !s.is_empty()).collect();
+            if parts.len() != 3 {
+                return Err(mistyped());
+            }
+            let mut v = [0.0; 3];
+            for (slot, part) in v.iter_mut().zip(&parts) {
+                *slot = parse_number(part).filter(|x| x.is_finite()).ok_or_else(mistyped)?;
+            }
+            Ok(ParamValue::Vec3(v))
+        }
+    }
+}
+
+fn parse_number(text: &str) -> Option<f64> {
+    ron::from_str::<f64>(text).ok().or_else(|| ron::from_str::<i64>(text).ok().map(|i| i as f64))
+}
+
+/// Follows in-cycle inputs from the smallest member until a node repeats; returns that loop.
+fn name_cycle(members: &[usize], inputs_of: &[Vec<Option<usize>>]) -> Vec<usize> {
+    let in_component = |i: usize| members.contains(&i);
+    let mut path = vec![*members.iter().min().expect("non-empty component")];
+    loop {
+        let last = *path.last().expect("non-empty path");
+        let next = inputs_of[last].iter().flatten().copied().find(|&i| in_component(i)).expect("strongly connected");
+        if let Some(pos) = path.iter().position(|&p| p == next) {
+            // Inputs point upstream; reverse so the cycle reads in the direction data flows, and
+            // start it at the node declared first.
+            let mut cycle: Vec<usize> = path[pos..].to_vec();
+            cycle.reverse();
+            let start = cycle.iter().enumerate().min_by_key(|(_, &n)| n).map(|(i, _)| i).unwrap_or(0);
+            cycle.rotate_left(start);
+            return cycle;
+        }
+        path.push(next);
+    }
+}
+
+/// Whether `role` files are hashed into identities (used by `identity`).
+pub fn is_read_path(spec: &ParamSpec) -> bool {
+    spec.ty == ParamType::Path(PathRole::Read)
+}

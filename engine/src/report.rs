@@ -1,0 +1,102 @@
+//! What a run did, node by node: the data behind `--report json`, the watch summary and the
+//! exit status.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Executed in this run.
+    Ran,
+    /// Its result came from the cache.
+    Cached,
+    /// It returned an error or panicked (now, or in the cached run whose error is shown again).
+    Failed,
+    /// An input failed or was blocked, so it could not run.
+    Blocked,
+    /// Not part of this run (another branch was asked for).
+    Skipped,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct NodeReport {
+    pub id: String,
+    pub kind: String,
+    pub status: Status,
+    /// Wall time spent on this node in this run (running it, or looking it up).
+    pub ms: f64,
+    pub error: Option<String>,
+    /// True when a `failed` status was read from the cache rather than produced now.
+    pub from_cache: bool,
+    /// Files this run (re)wrote for the node; unchanged files are not rewritten and not listed.
+    pub wrote: Vec<PathBuf>,
+    /// Short content hash of the output.
+    pub output: Option<String>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport {
+    pub graph: String,
+    pub nodes: Vec<NodeReport>,
+    pub total_ms: f64,
+    pub threads: usize,
+}
+
+impl RunReport {
+    pub fn failed(&self) -> bool {
+        self.nodes.iter().any(|n| n.status == Status::Failed)
+    }
+
+    pub fn with_status(&self, status: Status) -> Vec<&str> {
+        self.nodes.iter().filter(|n| n.status == status).map(|n| n.id.as_str()).collect()
+    }
+
+    pub fn node(&self, id: &str) -> Option<&NodeReport> {
+        self.nodes.iter().find(|n| n.id == id)
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("reports serialize")
+    }
+
+    /// One line: which nodes ran, which came from cache, failures, and the time.
+    pub fn summary(&self) -> String {
+        let mut out = String::new();
+        let list = |ids: Vec<&str>| if ids.is_empty() { "-".to_string() } else { ids.join(", ") };
+        let _ = write!(
+            out,
+            "ran: {} · cached: {} · {:.0} ms",
+            list(self.with_status(Status::Ran)),
+            list(self.with_status(Status::Cached)),
+            self.total_ms
+        );
+        let failed = self.with_status(Status::Failed);
+        if !failed.is_empty() {
+            let _ = write!(out, " · failed: {}", failed.join(", "));
+        }
+        let blocked = self.with_status(Status::Blocked);
+        if !blocked.is_empty() {
+            let _ = write!(out, " · blocked: {}", blocked.join(", "));
+        }
+        out
+    }
+
+    /// The errors, one block per failed node.
+    pub fn errors(&self) -> String {
+        let mut out = String::new();
+        for node in self.nodes.iter().filter(|n| n.status == Status::Failed) {
+            let cached = if node.from_cache { " (cached)" } else { "" };
+            let _ = writeln!(
+                out,
+                "error in node \"{}\" ({}){cached}: {}",
+                node.id,
+                node.kind,
+                node.error.as_deref().unwrap_or("")
+            );
+        }
+        out
+    }
+}

@@ -1,0 +1,345 @@
+//! What reruns and what does not: identities, early cut-off, the disk cache, parallelism and
+//! failure isolation, each stated as a specification with counting nodes.
+
+mod common;
+
+use std::time::Duration;
+
+use common::*;
+use shellflow_engine::{Cache, DiskCache, Engine, RunOptions, Status};
+
+const CHAIN: &str = r#"
+        "a": Source(value: 1.0),
+        "b": Source(value: 10.0),
+        "a1": AddOne(x: "a"),
+        "b1": AddOne(x: "b"),
+        "sum": Sum(a: "a1", b: "b1"),
+        "top": AddOne(x: "sum"),
+"#;
+
+#[test]
+fn editing_a_leaf_parameter_reruns_exactly_that_node_and_its_dependants() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let engine = memory_engine();
+    ws.write_graph(CHAIN);
+    let first = run(&engine, &ws.load(&registry));
+    assert_eq!(ids_with(&first, Status::Ran).len(), 6);
+
+    counter.reset();
+    ws.write_graph(&CHAIN.replace("value: 1.0", "value: 2.0"));
+    let second = run(&engine, &ws.load(&registry));
+    assert_eq!(ids_with(&second, Status::Ran), ["a", "a1", "sum", "top"]);
+    assert_eq!(ids_with(&second, Status::Cached), ["b", "b1"]);
+    assert_eq!(counter.total(), 4);
+}
+
+#[test]
+fn an_edit_that_leaves_an_output_unchanged_stops_there() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let engine = memory_engine();
+    let graph = |v: &str| format!("\"a\": Source(value: {v}),\n\"r\": Round(x: \"a\"),\n\"top\": AddOne(x: \"r\"),");
+    ws.write_graph(&graph("1.2"));
+    run(&engine, &ws.load(&registry));
+
+    counter.reset();
+    ws.write_graph(&graph("1.3"));
+    let report = run(&engine, &ws.load(&registry));
+    assert_eq!(ids_with(&report, Status::Ran), ["a", "r"], "Round still gives 1.0, so `top` is not rerun");
+    assert_eq!(ids_with(&report, Status::Cached), ["top"]);
+    assert_eq!(counter.count("top"), 0);
+}
+
+#[test]
+fn a_second_run_of_an_unchanged_graph_executes_nothing() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph(CHAIN);
+    let graph = ws.load(&registry);
+    run(&ws.disk_engine(), &graph);
+
+    counter.reset();
+    // A new engine, as a new `shellflow run` process would have: only the disk cache carries over.
+    let report = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 0);
+    assert_eq!(ids_with(&report, Status::Cached).len(), 6);
+}
+
+#[test]
+fn a_rerun_after_a_parameter_edit_uses_the_disk_cache_for_the_rest() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph(CHAIN);
+    run(&ws.disk_engine(), &ws.load(&registry));
+    counter.reset();
+    ws.write_graph(&CHAIN.replace("value: 10.0", "value: 11.0"));
+    let report = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(ids_with(&report, Status::Ran), ["b", "b1", "sum", "top"]);
+    assert_eq!(counter.count("a1"), 0, "a1's value is loaded from disk, not recomputed");
+}
+
+#[test]
+fn without_a_disk_cache_every_run_executes_everything() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph(CHAIN);
+    run(&memory_engine(), &ws.load(&registry));
+    run(&memory_engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 12);
+}
+
+#[test]
+fn results_are_identical_for_one_and_many_threads() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let mut nodes = String::from("\"s0\": Source(value: 0.5),\n");
+    for i in 1..40 {
+        nodes.push_str(&format!("\"s{i}\": Sum(a: \"s{}\", b: \"s{}\"),\n", i - 1, i / 2));
+    }
+    ws.write_graph(&nodes);
+    let graph = ws.load(&registry);
+    let outputs = |threads| {
+        let report = memory_engine().run(&graph, &RunOptions { threads, ..RunOptions::default() });
+        report.nodes.iter().map(|n| (n.id.clone(), n.output.clone())).collect::<Vec<_>>()
+    };
+    let one = outputs(1);
+    assert_eq!(one, outputs(2));
+    assert_eq!(one, outputs(8));
+}
+
+#[test]
+fn two_independent_slow_nodes_overlap_in_time() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph(
+        r#""a": Source(value: 1.0),
+           "slow1": Slow(x: "a", ms: 300),
+           "slow2": Slow(x: "a", ms: 300),"#,
+    );
+    let graph = ws.load(&registry);
+    memory_engine().run(&graph, &RunOptions { threads: 2, ..RunOptions::default() });
+    let (start1, end1) = counter.span("slow1");
+    let (start2, end2) = counter.span("slow2");
+    assert!(start1 < end2 && start2 < end1, "the two slow nodes ran one after the other");
+}
+
+#[test]
+fn a_failing_node_blocks_only_its_dependants() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph(
+        r#""a": Source(value: 1.0),
+           "bad": Fail(x: "a"),
+           "after": AddOne(x: "bad"),
+           "after2": AddOne(x: "after"),
+           "other": AddOne(x: "a"),"#,
+    );
+    let report = run(&memory_engine(), &ws.load(&registry));
+    assert_eq!(ids_with(&report, Status::Failed), ["bad"]);
+    assert_eq!(ids_with(&report, Status::Blocked), ["after", "after2"]);
+    assert_eq!(ids_with(&report, Status::Ran), ["a", "other"]);
+    assert_eq!(report.node("bad").unwrap().error.as_deref(), Some("the input was not acceptable"));
+    assert!(report.failed());
+}
+
+#[test]
+fn a_cached_failure_shows_its_error_again() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Source(value: 1.0),\n\"bad\": Fail(x: \"a\"),\n\"after\": AddOne(x: \"bad\"),");
+    run(&ws.disk_engine(), &ws.load(&registry));
+    counter.reset();
+    let report = run(&ws.disk_engine(), &ws.load(&registry));
+    let bad = report.node("bad").unwrap();
+    assert_eq!(bad.status, Status::Failed);
+    assert!(bad.from_cache);
+    assert_eq!(bad.error.as_deref(), Some("the input was not acceptable"));
+    assert_eq!(report.node("after").unwrap().status, Status::Blocked);
+    assert_eq!(counter.total(), 0, "the failure came from the cache, nothing ran");
+}
+
+#[test]
+fn a_panicking_node_fails_alone_with_its_message_and_location() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph(
+        "\"a\": Source(value: 1.0),\n\"p\": Panic(x: \"a\"),\n\"q\": AddOne(x: \"p\"),\n\"r\": AddOne(x: \"a\"),",
+    );
+    let report = run(&memory_engine(), &ws.load(&registry));
+    let p = report.node("p").unwrap();
+    assert_eq!(p.status, Status::Failed);
+    let error = p.error.as_deref().unwrap();
+    assert!(error.contains("index out of bounds in a test node"), "{error}");
+    assert!(error.contains("common/mod.rs"), "the location is named: {error}");
+    assert_eq!(report.node("q").unwrap().status, Status::Blocked);
+    assert_eq!(report.node("r").unwrap().status, Status::Ran);
+}
+
+#[test]
+fn a_corrupt_cache_entry_is_recomputed_not_trusted() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Source(value: 1.0),\n\"b\": AddOne(x: \"a\"),\n\"c\": AddOne(x: \"b\"),");
+    let first = run(&ws.disk_engine(), &ws.load(&registry));
+    let entries = DiskCache::folder_for(&ws.graph_path()).join("entries");
+    // Flip one payload byte in every entry, truncate none: the header still parses, the hash does not.
+    for entry in std::fs::read_dir(&entries).unwrap() {
+        let path = entry.unwrap().path();
+        let mut bytes = std::fs::read(&path).unwrap();
+        let last = bytes.len() - 1;
+        bytes[last] ^= 0x55;
+        std::fs::write(&path, bytes).unwrap();
+    }
+    counter.reset();
+    let second = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 3, "every corrupt entry was recomputed");
+    assert_eq!(
+        first.nodes.iter().map(|n| &n.output).collect::<Vec<_>>(),
+        second.nodes.iter().map(|n| &n.output).collect::<Vec<_>>()
+    );
+    // Truncated and garbage entries too.
+    for entry in std::fs::read_dir(&entries).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::write(&path, b"SFCACHE1\xff\xff").unwrap();
+    }
+    counter.reset();
+    run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 3);
+}
+
+#[test]
+fn the_disk_cache_evicts_least_recently_used_entries_past_its_bound() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let folder = DiskCache::folder_for(&ws.graph_path());
+    // Each entry is ~200 bytes; a 1000-byte bound keeps only a few.
+    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
+    for v in 0..20 {
+        ws.write_graph(&format!("\"a\": Source(value: {v}.0),"));
+        run(&engine(), &ws.load(&registry));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let disk = DiskCache::open(folder.clone(), 1000).unwrap();
+    assert!(disk.size() <= 1000, "cache folder holds {} bytes", disk.size());
+    // The most recent value survived; the oldest did not.
+    counter.reset();
+    ws.write_graph("\"a\": Source(value: 19.0),");
+    run(&engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 0);
+    ws.write_graph("\"a\": Source(value: 0.0),");
+    run(&engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 1);
+}
+
+#[test]
+fn a_file_is_identified_by_its_content_not_its_time_stamp() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write("n.txt", "41\n");
+    ws.write_graph("\"n\": Read(path: \"n.txt\"),\n\"m\": AddOne(x: \"n\"),");
+    let engine = memory_engine();
+    run(&engine, &ws.load(&registry));
+    counter.reset();
+    std::thread::sleep(Duration::from_millis(20));
+    ws.write("n.txt", "41\n"); // rewritten, same bytes
+    let same = run(&engine, &ws.load(&registry));
+    assert_eq!(counter.total(), 0);
+    assert_eq!(ids_with(&same, Status::Cached), ["m", "n"]);
+    ws.write("n.txt", "42\n");
+    let changed = run(&engine, &ws.load(&registry));
+    assert_eq!(ids_with(&changed, Status::Ran), ["m", "n"]);
+}
+
+#[test]
+fn a_missing_input_file_fails_its_node_with_the_path() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"n\": Read(path: \"missing.txt\"),\n\"m\": AddOne(x: \"n\"),\n\"k\": Source(value: 1.0),");
+    let report = run(&memory_engine(), &ws.load(&registry));
+    let error = report.node("n").unwrap().error.clone().unwrap();
+    assert!(error.contains("missing.txt"), "{error}");
+    assert_eq!(report.node("m").unwrap().status, Status::Blocked);
+    assert_eq!(report.node("k").unwrap().status, Status::Ran);
+}
+
+#[test]
+fn saves_are_written_atomically_and_not_rewritten_when_unchanged() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let graph = |v: &str| {
+        format!("\"a\": Source(value: {v}, save: \"out/a.txt\"),\n\"r\": Round(x: \"a\", save: \"out/r.txt\"),")
+    };
+    ws.write_graph(&graph("1.2"));
+    let first = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(std::fs::read_to_string(ws.path("out/r.txt")).unwrap(), "1\n");
+    assert_eq!(first.node("r").unwrap().wrote, [ws.path("out/r.txt")]);
+    let modified = std::fs::metadata(ws.path("out/r.txt")).unwrap().modified().unwrap();
+
+    std::thread::sleep(Duration::from_millis(20));
+    ws.write_graph(&graph("1.3"));
+    let second = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(second.node("a").unwrap().wrote, [ws.path("out/a.txt")]);
+    assert!(second.node("r").unwrap().wrote.is_empty(), "r.txt has the same content");
+    assert_eq!(std::fs::metadata(ws.path("out/r.txt")).unwrap().modified().unwrap(), modified);
+
+    // A deleted save is written again even though the node is cached.
+    std::fs::remove_file(ws.path("out/r.txt")).unwrap();
+    let third = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(third.node("r").unwrap().status, Status::Cached);
+    assert_eq!(third.node("r").unwrap().wrote, [ws.path("out/r.txt")]);
+    // No temporary files are left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(ws.path("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
+#[test]
+fn running_one_node_evaluates_only_what_it_needs() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph(CHAIN);
+    let report = memory_engine()
+        .run(&ws.load(&registry), &RunOptions { targets: Some(vec!["a1".into()]), ..RunOptions::default() });
+    assert_eq!(ids_with(&report, Status::Ran), ["a", "a1"]);
+    assert_eq!(ids_with(&report, Status::Skipped), ["b", "b1", "sum", "top"]);
+}
+
+#[test]
+fn variants_of_one_graph_share_their_common_upstream() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let engine = memory_engine();
+    ws.write_graph(CHAIN);
+    for v in [20.0, 30.0, 40.0] {
+        let graph = shellflow_engine::load_file(
+            &ws.graph_path(),
+            &registry,
+            &[shellflow_engine::Override::parse(&format!("b.value={v}")).unwrap()],
+        )
+        .unwrap();
+        run(&engine, &graph);
+    }
+    assert_eq!(counter.count("a1"), 1, "the branch not touched by the sweep ran once");
+    assert_eq!(counter.count("b1"), 3);
+}
