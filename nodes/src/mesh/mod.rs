@@ -4,6 +4,27 @@
 //! This module knows nothing about the engine or about partitioning. It turns polygons (from a
 //! file, a generator or a refinement) into a validated [`SdqMesh`], or refuses them with a
 //! [`MeshError`] that names the place and the defect.
+//!
+//! - [`read_obj`], [`read_off`]: bytes → [`RawMesh`] (the caller reads and hashes files);
+//! - [`RawMesh::scale`], [`RawMesh::fit_mm`], [`RawMesh::weld`]: transforms before validation;
+//! - [`SdqMesh::build`]: validation and the model (half-edges, colouring, strips, topology);
+//! - [`import`]: all of it in one call, as the `Import` node does.
+
+mod build;
+pub mod error;
+mod import;
+pub mod model;
+pub mod obj;
+pub mod off;
+pub mod raw;
+mod strips;
+
+pub use error::{Location, MeshError, MeshErrorKind, OddHole, RangeHint};
+pub use import::{import, read, ImportOptions, MeshFormat};
+pub use model::{BuildOptions, Outgoing, SdqMesh, Singularity, Strip, UChoice, NO_TWIN};
+pub use obj::read_obj;
+pub use off::read_off;
+pub use raw::{Weld, DEFAULT_WELD};
 
 /// Polygons as read or generated, before any validation: the common input of
 /// `SdqMesh::build`. Indices are 0-based into `positions`; faces keep their source order.
