@@ -32,9 +32,9 @@ pub enum RenderError {
 /// Renders `scene` seen by `camera` into a `width × height` PNG and returns its bytes.
 ///
 /// Triangles, lines and points are sorted together by depth, far to near (triangles by their
-/// centroid; lines and points, cut into short pieces, by their nearest point less a bias of
-/// about one typical triangle size, so edges on a surface are drawn over it while surfaces in
-/// front still hide them). Front faces get `0.3 + 0.7·max(0, n·l)` of their colour, `l` a
+/// centroid; lines, cut into pieces about a triangle long, and points by their nearest point
+/// less a bias: the depth range of a typical triangle in this view), so edges on a surface are
+/// drawn over it while surfaces well in front still hide them. Front faces get `0.3 + 0.7·max(0, n·l)` of their colour, `l` a
 /// light above-left of the camera; back faces `0.12 + 0.23·max(0, −n·l)` when
 /// `scene.dim_back_faces`, else the front formula with `−n`.
 pub fn render(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<Vec<u8>, RenderError> {
@@ -159,17 +159,33 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
     let frame = proj.frame;
     let light = (-frame.forward + 0.55 * frame.up - 0.35 * frame.right).normalize();
 
-    // Depth bias for lines and points: a typical (median) triangle size.
-    let mut sizes: Vec<f64> = scene
+    // Depth bias for lines and points: how much depth typically varies across one triangle in
+    // this view (the upper quartile), at least a hair of the scene size to break ties. An edge
+    // of a triangle is never deeper than the triangle's centroid by more than its depth range.
+    let mut ranges: Vec<f64> = scene
         .triangles
         .iter()
-        .map(|t| (t.p[0] - t.p[1]).length().max((t.p[1] - t.p[2]).length()).max((t.p[2] - t.p[0]).length()))
+        .map(|t| {
+            let d = t.p.map(|p| (p - frame.eye).dot(frame.forward));
+            d[0].max(d[1]).max(d[2]) - d[0].min(d[1]).min(d[2])
+        })
         .collect();
-    let bias = if sizes.is_empty() {
-        0.0
+    let hair = 1e-6 * scene_size;
+    let bias = if ranges.is_empty() {
+        hair
+    } else {
+        let q = ranges.len() * 3 / 4;
+        ranges.select_nth_unstable_by(q, f64::total_cmp).1.max(hair)
+    };
+    // Lines are cut into pieces about as long as a typical triangle is wide, so each piece is
+    // sorted by its own depth.
+    let mut sizes: Vec<f64> =
+        scene.triangles.iter().map(|t| (t.p[0] - t.p[1]).length().max((t.p[1] - t.p[2]).length())).collect();
+    let piece = if sizes.is_empty() {
+        f64::INFINITY
     } else {
         let mid = sizes.len() / 2;
-        *sizes.select_nth_unstable_by(mid, f64::total_cmp).1
+        (*sizes.select_nth_unstable_by(mid, f64::total_cmp).1).max(hair)
     };
 
     let mut items: Vec<(f64, Item)> =
@@ -203,7 +219,6 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
         let depth = (cam[0].z + cam[1].z + cam[2].z) / 3.0;
         items.push((depth, Item::Triangle { pts: [a, b, c], color }));
     }
-    let piece = if bias > 0.0 { 2.0 * bias } else { f64::INFINITY };
     for l in &scene.lines {
         let n = if piece.is_finite() { ((l.a - l.b).length() / piece).ceil().clamp(1.0, 64.0) as usize } else { 1 };
         for k in 0..n {
