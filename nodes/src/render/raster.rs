@@ -130,7 +130,7 @@ impl Projector {
 }
 
 enum Item {
-    Triangle { pts: [DVec2; 3], color: [u8; 4] },
+    Polygon { pts: Vec<DVec2>, color: [u8; 4] },
     Line { a: DVec2, b: DVec2, color: [u8; 4], width: f32 },
     Point { p: DVec2, color: [u8; 4], radius: f32 },
 }
@@ -190,34 +190,54 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
 
     let mut items: Vec<(f64, Item)> =
         Vec::with_capacity(scene.triangles.len() + scene.lines.len() + scene.points.len());
-    for t in &scene.triangles {
-        let cam = t.p.map(|p| frame.to_camera(p));
-        let (Some(a), Some(b), Some(c)) = (proj.pixel(cam[0]), proj.pixel(cam[1]), proj.pixel(cam[2])) else {
+    let shaded: Vec<Option<(f64, [DVec2; 3], [u8; 4])>> = scene
+        .triangles
+        .iter()
+        .map(|t| {
+            let cam = t.p.map(|p| frame.to_camera(p));
+            let (Some(a), Some(b), Some(c)) = (proj.pixel(cam[0]), proj.pixel(cam[1]), proj.pixel(cam[2])) else {
+                return None;
+            };
+            let own = (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]).try_normalize()?;
+            // The winding decides the front; a supplied normal only refines the shading.
+            let normal = match t.normal {
+                Some(n) if n.dot(own) > 0.0 => n,
+                Some(n) if n.dot(own) < 0.0 => -n,
+                _ => own,
+            };
+            let centroid = (t.p[0] + t.p[1] + t.p[2]) / 3.0;
+            let front = own.dot(proj.to_viewer(centroid)) >= 0.0;
+            let intensity = if front {
+                0.3 + 0.7 * normal.dot(light).max(0.0)
+            } else if scene.dim_back_faces {
+                0.12 + 0.23 * (-normal).dot(light).max(0.0)
+            } else {
+                0.3 + 0.7 * (-normal).dot(light).max(0.0)
+            };
+            let shade = |c: u8| (c as f64 * intensity).round().clamp(0.0, 255.0) as u8;
+            let color = [shade(t.color[0]), shade(t.color[1]), shade(t.color[2]), t.color[3]];
+            Some(((cam[0].z + cam[1].z + cam[2].z) / 3.0, [a, b, c], color))
+        })
+        .collect();
+    let mut k = 0;
+    while k < shaded.len() {
+        let Some((depth, pts, color)) = shaded[k] else {
+            k += 1;
             continue;
         };
-        let own = (t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]);
-        let Some(own) = own.try_normalize() else {
-            continue;
-        };
-        // The winding decides the front; a supplied normal only refines the shading.
-        let normal = match t.normal {
-            Some(n) if n.dot(own) > 0.0 => n,
-            Some(n) if n.dot(own) < 0.0 => -n,
-            _ => own,
-        };
-        let centroid = (t.p[0] + t.p[1] + t.p[2]) / 3.0;
-        let front = own.dot(proj.to_viewer(centroid)) >= 0.0;
-        let intensity = if front {
-            0.3 + 0.7 * normal.dot(light).max(0.0)
-        } else if scene.dim_back_faces {
-            0.12 + 0.23 * (-normal).dot(light).max(0.0)
-        } else {
-            0.3 + 0.7 * (-normal).dot(light).max(0.0)
-        };
-        let shade = |c: u8| (c as f64 * intensity).round().clamp(0.0, 255.0) as u8;
-        let color = [shade(t.color[0]), shade(t.color[1]), shade(t.color[2]), t.color[3]];
-        let depth = (cam[0].z + cam[1].z + cam[2].z) / 3.0;
-        items.push((depth, Item::Triangle { pts: [a, b, c], color }));
+        // The two triangles of a quad (consecutive, as `Scene::add_faces` adds them) are filled
+        // as one polygon when they shade alike: no faint anti-aliased seam along the diagonal.
+        if let Some(Some((d2, pts2, c2))) = shaded.get(k + 1) {
+            if *c2 == color {
+                if let Some(quad) = merge_triangles(pts, *pts2) {
+                    items.push((0.5 * (depth + d2), Item::Polygon { pts: quad.to_vec(), color }));
+                    k += 2;
+                    continue;
+                }
+            }
+        }
+        items.push((depth, Item::Polygon { pts: pts.to_vec(), color }));
+        k += 1;
     }
     for l in &scene.lines {
         let n = if piece.is_finite() { ((l.a - l.b).length() / piece).ceil().clamp(1.0, 64.0) as usize } else { 1 };
@@ -248,17 +268,18 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
     let seam = Stroke { width: 0.8, ..Stroke::default() };
     for (_, item) in &items {
         match *item {
-            Item::Triangle { pts, color } => {
+            Item::Polygon { ref pts, color } => {
                 let mut pb = PathBuilder::new();
                 pb.move_to(pts[0].x as f32, pts[0].y as f32);
-                pb.line_to(pts[1].x as f32, pts[1].y as f32);
-                pb.line_to(pts[2].x as f32, pts[2].y as f32);
+                for p in &pts[1..] {
+                    pb.line_to(p.x as f32, p.y as f32);
+                }
                 pb.close();
                 let Some(path) = pb.finish() else { continue };
                 paint.set_color_rgba8(color[0], color[1], color[2], color[3]);
                 pixmap.fill_path(&path, &paint, FillRule::Winding, Transform::identity(), None);
                 // A thin outline in the same colour hides the anti-aliasing seams between
-                // neighbouring triangles (only for opaque ones: it would double translucency).
+                // neighbouring faces (only for opaque ones: it would double translucency).
                 if color[3] == 255 {
                     pixmap.stroke_path(&path, &paint, &seam, Transform::identity(), None);
                 }
@@ -288,4 +309,26 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
         }
     }
     Ok(pixmap)
+}
+
+/// The quadrilateral outline of two triangles that share an edge (and lie on opposite sides of
+/// it, with the same winding), or `None`.
+fn merge_triangles(a: [DVec2; 3], b: [DVec2; 3]) -> Option<[DVec2; 4]> {
+    for k in 0..3 {
+        let (p, q) = (a[k], a[(k + 1) % 3]);
+        // With the same winding, b runs the shared edge the other way: q → p.
+        for m in 0..3 {
+            if b[m] == q && b[(m + 1) % 3] == p {
+                let other = b[(m + 2) % 3];
+                let apex = a[(k + 2) % 3];
+                let cross = |o: DVec2, u: DVec2, v: DVec2| (u - o).perp_dot(v - o);
+                // The two apexes must lie on opposite sides of the shared edge.
+                if cross(p, q, apex) * cross(p, q, other) >= 0.0 {
+                    return None;
+                }
+                return Some([p, other, q, apex]);
+            }
+        }
+    }
+    None
 }

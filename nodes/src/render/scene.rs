@@ -1,7 +1,8 @@
 //! The primitives a picture is made of, in world coordinates (millimetres), and helpers that add
 //! meshes and polylines. Nothing here projects or draws; see `raster`.
 
-use crate::mesh::RawMesh;
+use super::palette;
+use crate::mesh::{Family, RawMesh, SdqMesh};
 use glam::DVec3;
 
 /// A flat-coloured triangle. `normal`, when given, is used for shading instead of the
@@ -88,6 +89,37 @@ impl Scene {
     /// [`Scene::add_faces`] for a `RawMesh`.
     pub fn add_raw_mesh(&mut self, raw: &RawMesh, color: impl FnMut(usize) -> [u8; 4]) {
         self.add_faces(&raw.positions, &raw.faces, color);
+    }
+
+    /// Adds the faces of `mesh`, each coloured by the strip of `family` it lies in
+    /// (`palette::patch_color` of the strip index), and the edges of `family`'s colour (the
+    /// strips' sides, along which paths of that side run) in dark grey.
+    pub fn add_strips(&mut self, mesh: &SdqMesh, family: Family, edge_width_px: f32) {
+        self.add_faces(&mesh.positions, &mesh.faces, |f| palette::patch_color(mesh.strip_of(family, f as u32).0));
+        if edge_width_px > 0.0 {
+            for (e, [a, b]) in mesh.edges.iter().enumerate() {
+                if mesh.edge_family[e] == family {
+                    self.add_line(
+                        mesh.positions[*a as usize],
+                        mesh.positions[*b as usize],
+                        palette::EDGE,
+                        edge_width_px,
+                    );
+                }
+            }
+        }
+    }
+
+    /// Marks every singular vertex of `mesh` with a disc coloured by its valence
+    /// (`palette::singularity_color`).
+    pub fn add_singularities(&mut self, mesh: &SdqMesh, radius_px: f32) {
+        for s in &mesh.singularities {
+            self.add_point(
+                mesh.positions[s.vertex as usize],
+                palette::singularity_color(s.valence as usize),
+                radius_px,
+            );
+        }
     }
 
     /// Adds every edge of the faces once (an edge shared by two faces is one line).
