@@ -5,8 +5,8 @@
 use shellflow_nodes::generate::{
     catenoid, cylinder, ellipsoid_umbilic, enneper, height_field, inspect, refine, torus, HeightShape,
 };
-use shellflow_nodes::mesh::RawMesh;
-use shellflow_nodes::render::{palette, render, Camera, Scene, View};
+use shellflow_nodes::mesh::{BuildOptions, Family, RawMesh, SdqMesh};
+use shellflow_nodes::render::{palette, render, render_sheet, Camera, Scene, View};
 use std::path::PathBuf;
 
 /// A two-colouring of the faces in which faces sharing an edge differ (by a breadth-first walk;
@@ -84,25 +84,40 @@ fn every_generator_renders_to_a_non_blank_png_from_every_view() {
     for (name, raw) in gallery() {
         let scene = scene_of(&raw);
         let bbox = scene.bbox().unwrap();
-        // The four views side by side, one sheet per surface.
+        // Each view alone must be a real picture...
         let (w, h) = (480u32, 360u32);
-        let mut sheet = tiny_skia::Pixmap::new(2 * w, 2 * h).unwrap();
-        for (k, view) in View::ALL.into_iter().enumerate() {
+        for view in View::ALL {
             let png = render(&scene, &Camera::view(bbox, view), w, h).unwrap();
             let pixmap = tiny_skia::Pixmap::decode_png(&png).unwrap();
             assert_eq!((pixmap.width(), pixmap.height()), (w, h));
             let bg = pixmap.pixel(0, 0).unwrap();
             let drawn = pixmap.pixels().iter().filter(|p| **p != bg).count();
             assert!(drawn > pixmap.pixels().len() / 500, "{name} {}: only {drawn} pixels drawn", view.name());
+        }
+        // ...and the four side by side make one sheet per surface.
+        let sheet = render_sheet(&scene, &View::ALL, 2, w, h).unwrap();
+        let decoded = tiny_skia::Pixmap::decode_png(&sheet).unwrap();
+        assert_eq!((decoded.width(), decoded.height()), (2 * w, 2 * h));
+        std::fs::write(dir.join(format!("{name}.png")), &sheet).unwrap();
+
+        // The U and V strips of the validated model, side by side in the iso view.
+        let mesh = SdqMesh::build(raw.clone(), &BuildOptions::default()).unwrap();
+        let mut sheet = tiny_skia::Pixmap::new(2 * w, h).unwrap();
+        for (k, family) in Family::BOTH.into_iter().enumerate() {
+            let mut scene = Scene::new();
+            scene.add_strips(&mesh, family, 1.0);
+            scene.add_singularities(&mesh, 5.0);
+            let png = render(&scene, &Camera::view(bbox, View::Iso), w, h).unwrap();
+            let pixmap = tiny_skia::Pixmap::decode_png(&png).unwrap();
             sheet.draw_pixmap(
-                (k as u32 % 2 * w) as i32,
-                (k as u32 / 2 * h) as i32,
+                (k as u32 * w) as i32,
+                0,
                 pixmap.as_ref(),
                 &tiny_skia::PixmapPaint::default(),
                 tiny_skia::Transform::identity(),
                 None,
             );
         }
-        sheet.save_png(dir.join(format!("{name}.png"))).unwrap();
+        sheet.save_png(dir.join(format!("{name}_strips.png"))).unwrap();
     }
 }

@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 use shellflow_nodes::generate::{enneper, height_field, torus, HeightShape};
-use shellflow_nodes::render::{palette, render, save_png, Camera, Projection, RenderError, Scene, View};
+use shellflow_nodes::render::{palette, render, render_sheet, save_png, Camera, Projection, RenderError, Scene, View};
 use tiny_skia::Pixmap;
 
 fn decode(png: &[u8]) -> Pixmap {
@@ -206,6 +206,10 @@ fn bad_sizes_cameras_and_coordinates_are_typed_errors() {
     let mut nan = scene.clone();
     nan.add_line(DVec3::ZERO, DVec3::new(f64::NAN, 0.0, 0.0), [0, 0, 0, 255], 1.0);
     assert!(matches!(render(&nan, &camera, 10, 10), Err(RenderError::NonFinite { kind: "line", index: 0 })));
+    assert!(matches!(
+        render_sheet(&scene, &View::ALL, 2, 10_000, 10),
+        Err(RenderError::InvalidSize { width: 20_000, .. })
+    ));
     let missing = tempfile::tempdir().unwrap().path().join("no/such/dir/x.png");
     assert!(matches!(save_png(&scene, &camera, 10, 10, missing), Err(RenderError::Io { .. })));
 }

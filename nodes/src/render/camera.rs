@@ -70,7 +70,7 @@ pub(crate) struct Frame {
 
 impl Frame {
     /// `(across, up, depth)` of `p` in camera space.
-    pub fn to_camera(&self, p: DVec3) -> DVec3 {
+    pub fn local(&self, p: DVec3) -> DVec3 {
         let d = p - self.eye;
         DVec3::new(d.dot(self.right), d.dot(self.up), d.dot(self.forward))
     }
@@ -97,7 +97,7 @@ impl Camera {
                 if k & 2 == 0 { lo.y } else { hi.y },
                 if k & 4 == 0 { lo.z } else { hi.z },
             );
-            let c = frame.to_camera(corner);
+            let c = frame.local(corner);
             hw = hw.max(c.x.abs());
             hh = hh.max(c.y.abs());
         }

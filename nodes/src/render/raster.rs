@@ -1,7 +1,7 @@
 //! From a scene and a camera to PNG bytes: projection, back-to-front sorting, Lambert shading and
 //! rasterization with `tiny-skia`. It does not keep a depth buffer.
 
-use super::camera::{Camera, Frame, Projection};
+use super::camera::{Camera, Frame, Projection, View};
 use super::scene::Scene;
 use glam::{DVec2, DVec3};
 use std::path::Path;
@@ -40,6 +40,41 @@ pub enum RenderError {
 pub fn render(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<Vec<u8>, RenderError> {
     let pixmap = rasterize(scene, camera, width, height)?;
     pixmap.encode_png().map_err(|e| RenderError::Encode(e.to_string()))
+}
+
+/// A contact sheet: `scene` from each of `views` (each camera fitted with [`Camera::view`] to
+/// the scene's bounding box), as tiles of `tile_width × tile_height` in rows of `columns`,
+/// returned as one PNG. For a quick look at a stage's output (`shellflow snapshot`).
+pub fn render_sheet(
+    scene: &Scene,
+    views: &[View],
+    columns: u32,
+    tile_width: u32,
+    tile_height: u32,
+) -> Result<Vec<u8>, RenderError> {
+    let columns = columns.clamp(1, views.len().max(1) as u32);
+    let rows = (views.len() as u32).div_ceil(columns).max(1);
+    let (width, height) = (columns.saturating_mul(tile_width), rows.saturating_mul(tile_height));
+    if !(1..=MAX_SIZE).contains(&width) || !(1..=MAX_SIZE).contains(&height) {
+        return Err(RenderError::InvalidSize { width, height });
+    }
+    let bbox = scene.bbox().unwrap_or((DVec3::ZERO, DVec3::ONE));
+    let mut sheet = Pixmap::new(width, height).ok_or(RenderError::InvalidSize { width, height })?;
+    let [r, g, b, a] = scene.background;
+    sheet.fill(Color::from_rgba8(r, g, b, a));
+    for (k, view) in views.iter().enumerate() {
+        let tile = rasterize(scene, &Camera::view(bbox, *view), tile_width, tile_height)?;
+        let (col, row) = (k as u32 % columns, k as u32 / columns);
+        sheet.draw_pixmap(
+            (col * tile_width) as i32,
+            (row * tile_height) as i32,
+            tile.as_ref(),
+            &tiny_skia::PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
+    }
+    sheet.encode_png().map_err(|e| RenderError::Encode(e.to_string()))
 }
 
 /// [`render`], then writes the PNG to `path` atomically (a temporary file beside it, then a
@@ -129,6 +164,9 @@ impl Projector {
     }
 }
 
+/// A projected, shaded triangle: centroid depth, pixel corners, colour.
+type Shaded = (f64, [DVec2; 3], [u8; 4]);
+
 enum Item {
     Polygon { pts: Vec<DVec2>, color: [u8; 4] },
     Line { a: DVec2, b: DVec2, color: [u8; 4], width: f32 },
@@ -190,11 +228,11 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
 
     let mut items: Vec<(f64, Item)> =
         Vec::with_capacity(scene.triangles.len() + scene.lines.len() + scene.points.len());
-    let shaded: Vec<Option<(f64, [DVec2; 3], [u8; 4])>> = scene
+    let shaded: Vec<Option<Shaded>> = scene
         .triangles
         .iter()
         .map(|t| {
-            let cam = t.p.map(|p| frame.to_camera(p));
+            let cam = t.p.map(|p| frame.local(p));
             let (Some(a), Some(b), Some(c)) = (proj.pixel(cam[0]), proj.pixel(cam[1]), proj.pixel(cam[2])) else {
                 return None;
             };
@@ -244,7 +282,7 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
         for k in 0..n {
             let pa = l.a.lerp(l.b, k as f64 / n as f64);
             let pb = l.a.lerp(l.b, (k + 1) as f64 / n as f64);
-            let (ca, cb) = (frame.to_camera(pa), frame.to_camera(pb));
+            let (ca, cb) = (frame.local(pa), frame.local(pb));
             let (Some(a), Some(b)) = (proj.pixel(ca), proj.pixel(cb)) else {
                 continue;
             };
@@ -252,7 +290,7 @@ fn rasterize(scene: &Scene, camera: &Camera, width: u32, height: u32) -> Result<
         }
     }
     for p in &scene.points {
-        let c = frame.to_camera(p.p);
+        let c = frame.local(p.p);
         let Some(px) = proj.pixel(c) else {
             continue;
         };
