@@ -14,8 +14,10 @@
 //! The domain is the union of those squares; its far corners lie at `|z| = radius`. For
 //! `radius ≤ 1` we have `|g| ≤ 1`: the front normal stays in the upper hemisphere, the projection
 //! to the `xy` plane is a local diffeomorphism, and (checked by the tests: its boundary projects
-//! to a simple polygon) the surface is a graph over that plane, so it cannot self-intersect. It does not trim the domain to a disc
-//! and does not place the surface anywhere but centred on the singular vertex at the origin.
+//! to a simple polygon) the surface is a graph over that plane, so it cannot self-intersect.
+//!
+//! This module does not trim the domain to a disc, and always centres the surface on the
+//! singular vertex at the origin.
 
 use super::{check_count, check_faces, check_positive, invalid, scale_to_size, GenerateError};
 use crate::mesh::RawMesh;
