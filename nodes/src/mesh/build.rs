@@ -17,6 +17,7 @@ use super::error::{Location, MeshError, MeshErrorKind, OddHole, RangeHint};
 use super::model::{face_he, next_he, prev_he, BuildOptions, SdqMesh, Singularity, UChoice, NO_TWIN};
 use super::raw::bbox_of;
 use super::{strips, Family, RawMesh};
+use rayon::prelude::*;
 
 /// How faces are laid out in the flat corner array: all quads (`he = 4f + k`) or general
 /// polygons (only used to report what is wrong with a mesh that has non-quads).
@@ -119,9 +120,35 @@ impl Outgoing {
     }
 }
 
+/// Marks a half-edge or vertex with a defect in the parallel passes.
+const BAD: u32 = u32::MAX - 1;
+
 /// Pairs half-edges into twins; refuses edges with more than two faces and edges two faces
-/// traverse in the same direction.
-fn pair_twins<L: Layout>(l: &L, out: &Outgoing, src: &[u32]) -> Result<Vec<u32>, MeshError> {
+/// traverse in the same direction. Runs in parallel; on a defect, the sequential pass below
+/// finds and words it.
+fn pair_twins<L: Layout + Sync>(l: &L, out: &Outgoing, src: &[u32]) -> Result<Vec<u32>, MeshError> {
+    let corners = l.corners();
+    let twins: Vec<u32> = (0..corners.len() as u32)
+        .into_par_iter()
+        .map(|h| {
+            let (a, b) = (corners[h as usize], l.target(h));
+            let n_same = out.of(a).iter().filter(|e| e[1] == b).count();
+            let mut rev = out.of(b).iter().filter(|e| e[1] == a);
+            let t = rev.next();
+            if n_same > 1 || rev.next().is_some() {
+                BAD
+            } else {
+                t.map_or(NO_TWIN, |e| e[0])
+            }
+        })
+        .collect();
+    if twins.contains(&BAD) {
+        return pair_twins_sequential(l, out, src);
+    }
+    Ok(twins)
+}
+
+fn pair_twins_sequential<L: Layout>(l: &L, out: &Outgoing, src: &[u32]) -> Result<Vec<u32>, MeshError> {
     let n_h = l.corners().len();
     let mut twins = vec![NO_TWIN; n_h];
     let n_v = out.offsets.len() - 1;
@@ -161,12 +188,54 @@ fn pair_twins<L: Layout>(l: &L, out: &Outgoing, src: &[u32]) -> Result<Vec<u32>,
     Ok(twins)
 }
 
+/// The first outgoing half-edge of `v` (the boundary one at a boundary vertex) if its faces
+/// form one fan, else `BAD`.
+fn fan_start<L: Layout>(l: &L, list: &[[u32; 2]], twins: &[u32]) -> u32 {
+    let deg = list.len() as u32;
+    let mut boundary = list.iter().filter(|e| twins[e[0] as usize] == NO_TWIN);
+    let start = match boundary.next() {
+        Some(e) => e[0],
+        None => list[0][0],
+    };
+    if boundary.next().is_some() {
+        return BAD;
+    }
+    let mut count = 1u32;
+    let mut h = start;
+    loop {
+        let n = twins[l.prev(h) as usize];
+        if n == NO_TWIN || n == start || count > deg {
+            break;
+        }
+        h = n;
+        count += 1;
+    }
+    if count == deg {
+        start
+    } else {
+        BAD
+    }
+}
+
 /// Checks that every vertex's faces form one fan; returns, per vertex, its first outgoing
 /// half-edge (the boundary one at a boundary vertex) and its valence (number of faces).
-fn fans<L: Layout>(l: &L, out: &Outgoing, twins: &[u32], src: &[u32]) -> Result<(Vec<u32>, Vec<u32>), MeshError> {
+fn fans<L: Layout + Sync>(
+    l: &L,
+    out: &Outgoing,
+    twins: &[u32],
+    src: &[u32],
+) -> Result<(Vec<u32>, Vec<u32>), MeshError> {
     let n_v = out.offsets.len() - 1;
-    let mut vertex_he = Vec::with_capacity(n_v);
-    let mut valence = Vec::with_capacity(n_v);
+    let (vertex_he, valence): (Vec<u32>, Vec<u32>) = (0..n_v as u32)
+        .into_par_iter()
+        .map(|v| {
+            let list = out.of(v);
+            (fan_start(l, list, twins), list.len() as u32)
+        })
+        .unzip();
+    if !vertex_he.contains(&BAD) {
+        return Ok((vertex_he, valence));
+    }
     for v in 0..n_v as u32 {
         let list = out.of(v);
         let deg = list.len() as u32;
@@ -196,8 +265,6 @@ fn fans<L: Layout>(l: &L, out: &Outgoing, twins: &[u32], src: &[u32]) -> Result<
                 },
             ));
         }
-        vertex_he.push(start);
-        valence.push(deg);
     }
     Ok((vertex_he, valence))
 }
@@ -353,24 +420,23 @@ impl SdqMesh {
 
         // Zero area (relative to the face's own size).
         {
-            let mut start = 0usize;
-            for (fi, f) in faces.iter().enumerate() {
-                let c = &corners[start..start + f.len()];
-                start += f.len();
-                let p0 = positions[c[0] as usize];
-                let mut area = 0.0;
-                let mut perimeter = 0.0;
-                for k in 0..c.len() {
-                    let a = positions[c[k] as usize];
-                    let b = positions[c[(k + 1) % c.len()] as usize];
-                    perimeter += a.distance(b);
-                    if k >= 1 && k + 1 < c.len() {
-                        area += 0.5 * (a - p0).cross(b - p0).length();
-                    }
-                }
-                if area.is_nan() || area <= 1e-12 * perimeter * perimeter {
-                    return Err(err(Location::Face(fi as u32), MeshErrorKind::ZeroArea { face: fi as u32, area }));
-                }
+            let degenerate = |c: &[u32]| {
+                let area = face_area(&positions, c);
+                (area.is_nan() || area <= 1e-12 * perimeter(&positions, c).powi(2)).then_some(area)
+            };
+            let zero = if all_quads {
+                corners.par_chunks_exact(4).position_first(|c| degenerate(c).is_some())
+            } else {
+                let mut start = 0usize;
+                faces.iter().position(|f| {
+                    start += f.len();
+                    degenerate(&corners[start - f.len()..start]).is_some()
+                })
+            };
+            if let Some(fi) = zero {
+                let start: usize = faces[..fi].iter().map(|f| f.len()).sum();
+                let area = degenerate(&corners[start..start + faces[fi].len()]).unwrap_or(0.0);
+                return Err(err(Location::Face(fi as u32), MeshErrorKind::ZeroArea { face: fi as u32, area }));
             }
         }
 
@@ -541,13 +607,24 @@ impl SdqMesh {
             face_strip: [Vec::new(), Vec::new()],
             bbox,
         };
-        for family in Family::BOTH {
-            let (s, fs) = strips::extract(&mesh, family);
-            mesh.strips[family.index()] = s;
-            mesh.face_strip[family.index()] = fs;
-        }
+        let ((su, fu), (sv, fv)) =
+            rayon::join(|| strips::extract(&mesh, Family::U), || strips::extract(&mesh, Family::V));
+        mesh.strips = [su, sv];
+        mesh.face_strip = [fu, fv];
         Ok(mesh)
     }
+}
+
+/// The area of a polygon as the sum of its fan triangles' areas (from corner 0).
+fn face_area(positions: &[DVec3], c: &[u32]) -> f64 {
+    let p0 = positions[c[0] as usize];
+    (1..c.len() - 1)
+        .map(|k| 0.5 * (positions[c[k] as usize] - p0).cross(positions[c[k + 1] as usize] - p0).length())
+        .sum()
+}
+
+fn perimeter(positions: &[DVec3], c: &[u32]) -> f64 {
+    (0..c.len()).map(|k| positions[c[k] as usize].distance(positions[c[(k + 1) % c.len()] as usize])).sum()
 }
 
 /// A vertex that a face uses twice.

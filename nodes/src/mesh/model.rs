@@ -311,9 +311,9 @@ impl SdqMesh {
 
     // ---- strips ----
 
-    /// The strips of a family, ordered by the lowest-numbered face not in an earlier strip. A
-    /// strip is traversed so that this first face is crossed from its lower-numbered rung side
-    /// to the other.
+    /// The strips of a family, ordered by their lowest-numbered face. A strip runs in the
+    /// direction of that face's lower-numbered edge of the strip's own colour (so on a grid
+    /// whose face 0 has its edge 0 along +x, U strips run along +x and V strips along +y).
     pub fn strips(&self, family: Family) -> &[Strip] {
         &self.strips[family.index()]
     }

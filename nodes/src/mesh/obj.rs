@@ -29,20 +29,25 @@ use super::RawMesh;
 /// normals and materials are ignored. Bytes that are not UTF-8 are replaced (they can only
 /// matter in comments and names).
 pub fn read_obj(bytes: &[u8]) -> Result<RawMesh, MeshError> {
-    let text: Cow<str> = String::from_utf8_lossy(bytes);
+    let text: Cow<str> = match std::str::from_utf8(bytes) {
+        Ok(t) => Cow::Borrowed(t),
+        Err(_) => String::from_utf8_lossy(bytes),
+    };
     if text.trim().is_empty() {
         return Err(MeshError::new(Location::Mesh, MeshErrorKind::Empty));
     }
-    let scan = scan(&text)?;
+    let options =
+        tobj::LoadOptions { triangulate: false, single_index: false, ignore_points: false, ignore_lines: false };
+    // The index pass and tobj are independent: run them side by side.
+    let (scan, parsed) = rayon::join(
+        || scan(&text),
+        || tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| Ok((Vec::new(), Default::default()))),
+    );
+    let scan = scan?;
     if scan.face_count == 0 {
         return Err(MeshError::new(Location::Mesh, MeshErrorKind::NoFaces { vertices: scan.vertices }));
     }
-
-    let options =
-        tobj::LoadOptions { triangulate: false, single_index: false, ignore_points: false, ignore_lines: false };
-    let (models, _materials) =
-        tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| Ok((Vec::new(), Default::default())))
-            .map_err(|e| diagnose(&text, e))?;
+    let (models, _materials) = parsed.map_err(|e| diagnose(&text, e))?;
 
     // Give each file vertex its position from tobj's corners, which are in record order.
     let n = scan.vertices;
@@ -165,8 +170,41 @@ fn scan(text: &str) -> Result<Scan, MeshError> {
     let mut record_lines: Vec<u32> = Vec::new();
     let mut record_face: Vec<u32> = Vec::new();
 
+    let mut buf: Vec<u32> = Vec::with_capacity(16);
     for (ln, line) in text.split('\n').enumerate() {
         let line_no = ln + 1;
+        // Fast path for plain ASCII records; anything unusual goes the general way below.
+        match classify(line.as_bytes()) {
+            Fast::Vertex => {
+                s.vertices += 1;
+                continue;
+            }
+            Fast::Tex => {
+                nvt += 1;
+                continue;
+            }
+            Fast::Normal => {
+                nvn += 1;
+                continue;
+            }
+            Fast::Skip => continue,
+            Fast::Face(rest) => {
+                buf.clear();
+                if fast_face(rest, s.vertices, &mut buf, [&mut max_vt, &mut max_vn], line_no)
+                    && buf.len() >= 3
+                    && s.corners.len() + buf.len() <= u32::MAX as usize
+                {
+                    s.corners.extend_from_slice(&buf);
+                    s.starts.push(s.corners.len() as u32);
+                    s.is_face.push(true);
+                    record_lines.push(line_no as u32);
+                    record_face.push(s.face_count as u32);
+                    s.face_count += 1;
+                    continue;
+                }
+            }
+            Fast::Slow => {}
+        }
         let mut words = line.split_whitespace();
         let kind = match words.next() {
             Some("v") => {
@@ -313,6 +351,130 @@ fn scan(text: &str) -> Result<Scan, MeshError> {
         }
     }
     Ok(s)
+}
+
+/// How the fast path sees a line.
+enum Fast<'a> {
+    Vertex,
+    Tex,
+    Normal,
+    /// A face record; the bytes after `f`.
+    Face(&'a [u8]),
+    /// Not a record the index pass needs.
+    Skip,
+    /// Needs the general (Unicode-aware) path.
+    Slow,
+}
+
+/// Whitespace as `str::split_whitespace` sees it, for ASCII bytes.
+#[inline]
+fn is_ws(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\r' | 0x0b | 0x0c)
+}
+
+#[inline]
+fn classify(b: &[u8]) -> Fast<'_> {
+    let mut i = 0;
+    while i < b.len() && is_ws(b[i]) {
+        i += 1;
+    }
+    // Some(true): the word ends at j; Some(false): it goes on; None: cannot tell in ASCII
+    let ends = |j: usize| match b.get(j) {
+        None => Some(true),
+        Some(&c) if is_ws(c) => Some(true),
+        Some(&c) if c >= 0x80 => None,
+        _ => Some(false),
+    };
+    let Some(&c) = b.get(i) else {
+        return Fast::Skip;
+    };
+    let word = |j: usize, f: Fast<'static>| match ends(j) {
+        Some(true) => f,
+        Some(false) => Fast::Skip,
+        None => Fast::Slow,
+    };
+    match c {
+        b'v' => match b.get(i + 1) {
+            Some(b't') => word(i + 2, Fast::Tex),
+            Some(b'n') => word(i + 2, Fast::Normal),
+            _ => word(i + 1, Fast::Vertex),
+        },
+        b'f' => match ends(i + 1) {
+            Some(true) => Fast::Face(&b[i + 1..]),
+            Some(false) => Fast::Skip,
+            None => Fast::Slow,
+        },
+        b'l' => word(i + 1, Fast::Slow),
+        c if c >= 0x80 => Fast::Slow,
+        _ => Fast::Skip,
+    }
+}
+
+/// Parses `[+-]digits` (at most 18 digits).
+#[inline]
+fn small_int(b: &[u8]) -> Option<i64> {
+    let (neg, digits) = match b.first() {
+        Some(b'-') => (true, &b[1..]),
+        Some(b'+') => (false, &b[1..]),
+        _ => (false, b),
+    };
+    if digits.is_empty() || digits.len() > 18 {
+        return None;
+    }
+    let mut x = 0i64;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        x = x * 10 + (d - b'0') as i64;
+    }
+    Some(if neg { -x } else { x })
+}
+
+/// The face record's position indices (0-based) into `out`, or `false` when the record needs
+/// the general path (anything unusual, including every kind of error).
+#[inline]
+fn fast_face(
+    rest: &[u8],
+    vertices_so_far: usize,
+    out: &mut Vec<u32>,
+    max: [&mut Option<(usize, usize)>; 2],
+    line_no: usize,
+) -> bool {
+    let [max_vt, max_vn] = max;
+    for word in rest.split(|&c| is_ws(c)).filter(|w| !w.is_empty()) {
+        if word.iter().any(|&c| c >= 0x80) {
+            return false;
+        }
+        let mut parts = word.split(|&c| c == b'/');
+        let Some(x) = parts.next().and_then(small_int) else {
+            return false;
+        };
+        let index = if x > 0 { x - 1 } else { vertices_so_far as i64 + x };
+        if x == 0 || index < 0 || index >= u32::MAX as i64 {
+            return false;
+        }
+        out.push(index as u32);
+        for max in [&mut *max_vt, &mut *max_vn] {
+            let Some(part) = parts.next() else { break };
+            if part.is_empty() {
+                continue;
+            }
+            match small_int(part) {
+                Some(y) if y > 0 => {
+                    let i = (y - 1) as usize;
+                    if max.is_none_or(|(m, _)| i > m) {
+                        *max = Some((i, line_no));
+                    }
+                }
+                _ => return false,
+            }
+        }
+        if parts.next().is_some() {
+            return false;
+        }
+    }
+    true
 }
 
 /// `(vertex index, line, rest of the line after "v")` for every `v` record.

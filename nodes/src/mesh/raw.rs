@@ -4,9 +4,6 @@
 //! None of these check the mesh: out-of-range indices and non-finite coordinates are left alone
 //! (skipped where they would get in the way) for `SdqMesh::build` to report.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-
 use glam::DVec3;
 
 use super::RawMesh;
@@ -78,7 +75,7 @@ impl RawMesh {
         if tol.is_nan() || tol <= 0.0 || !tol.is_finite() {
             return none(identity());
         }
-        let (representative, merged) = weld_positions(&self.positions, tol);
+        let (representative, merged) = weld_positions(&self.positions, tol, lo, hi);
         if merged == 0 {
             return Weld { tolerance: tol, merged, representative, collapsed: None };
         }
@@ -130,92 +127,89 @@ pub(crate) fn bbox_of(positions: &[DVec3]) -> Option<(DVec3, DVec3)> {
     any.then_some((lo, hi))
 }
 
-/// A small, fast hasher for integer keys (multiply-rotate, as in rustc's FxHasher).
-#[derive(Default, Clone, Copy)]
-pub(crate) struct FastHasher(u64);
-
-impl Hasher for FastHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut b = [0u8; 8];
-            b[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(b));
-        }
-    }
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-    fn write_i64(&mut self, x: i64) {
-        self.write_u64(x as u64);
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.write_u64(x as u64);
-    }
-    fn write_usize(&mut self, x: usize) {
-        self.write_u64(x as u64);
-    }
-}
-
-pub(crate) type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<FastHasher>>;
-
-/// Cells are this many tolerances wide, so most points need to look only at their own cell.
+/// Cells are at least this many tolerances wide, so most points need to look only at their
+/// own cell.
 const CELL_IN_TOLERANCES: f64 = 32.0;
-const NONE: u32 = u32::MAX;
+/// Bits per axis of a cell coordinate (three of them are packed into one sort key).
+const CELL_BITS: u32 = 21;
 
 /// Greedy clustering in file order; returns (representative of each vertex, number merged).
-fn weld_positions(positions: &[DVec3], tol: f64) -> (Vec<u32>, usize) {
-    let cell = tol * CELL_IN_TOLERANCES;
+///
+/// Points are sorted by cell (a cache-friendly alternative to a hash grid); then, in file
+/// order, each point looks for earlier representatives in its own cell and, when it is within
+/// the tolerance of a cell face, in the neighbouring cells, and joins the lowest-numbered one
+/// within the tolerance.
+fn weld_positions(positions: &[DVec3], tol: f64, lo: DVec3, hi: DVec3) -> (Vec<u32>, usize) {
+    let n = positions.len();
+    let max_cell = (1u64 << CELL_BITS) - 1;
+    let extent = (hi - lo).max_element();
+    let cell = (tol * CELL_IN_TOLERANCES).max(extent / max_cell as f64 * (1.0 + 1e-9));
     let inv = 1.0 / cell;
+    let reach = tol * inv;
+    let coord = |p: DVec3| -> (DVec3, [u64; 3]) {
+        let s = (p - lo) * inv;
+        let c = s.floor().clamp(DVec3::ZERO, DVec3::splat(max_cell as f64));
+        (s - c, [c.x as u64, c.y as u64, c.z as u64])
+    };
+    let key = |c: [u64; 3]| (c[0] << (2 * CELL_BITS)) | (c[1] << CELL_BITS) | c[2];
+    let mut order: Vec<(u64, u32)> = positions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.is_finite())
+        .map(|(i, p)| (key(coord(*p).1), i as u32))
+        .collect();
+    order.sort_unstable();
+    let mut slot = vec![u32::MAX; n];
+    for (k, &(_, i)) in order.iter().enumerate() {
+        slot[i as usize] = k as u32;
+    }
     let tol2 = tol * tol;
-    let mut heads: FastMap<(i64, i64, i64), u32> = FastMap::default();
-    heads.reserve(positions.len());
-    // chain of representatives in the same cell
-    let mut next = vec![NONE; positions.len()];
-    let mut rep = Vec::with_capacity(positions.len());
+    let mut rep: Vec<u32> = (0..n as u32).collect();
     let mut merged = 0;
-    let key_of = |c: DVec3| (c.x as i64, c.y as i64, c.z as i64);
-    for (i, p) in positions.iter().enumerate() {
-        if !p.is_finite() {
-            rep.push(i as u32);
+    for i in 0..n {
+        let k0 = slot[i] as usize;
+        if k0 == u32::MAX as usize {
             continue;
         }
-        let scaled = *p * inv;
-        let c = scaled.floor();
-        let frac = scaled - c;
-        let key = key_of(c);
-        // neighbouring cells this point's tolerance ball reaches into, per axis
-        let reach = tol * inv;
-        let axis = |f: f64| -> (i64, i64) { (if f < reach { -1 } else { 0 }, if f > 1.0 - reach { 1 } else { 0 }) };
-        let (x0, x1) = axis(frac.x);
-        let (y0, y1) = axis(frac.y);
-        let (z0, z1) = axis(frac.z);
-        let mut found = NONE;
-        'search: for dx in x0..=x1 {
+        let p = positions[i];
+        let mut best = u32::MAX;
+        let mut consider = |j: u32, rep: &[u32]| {
+            if rep[j as usize] == j && j < best && positions[j as usize].distance_squared(p) <= tol2 {
+                best = j;
+            }
+        };
+        // own cell: entries before this one in the same cell have lower indices
+        let key0 = order[k0].0;
+        let mut k = k0;
+        while k > 0 && order[k - 1].0 == key0 {
+            k -= 1;
+            consider(order[k].1, &rep);
+        }
+        let (frac, c) = coord(p);
+        let axis = |f: f64, c: u64| -> (i64, i64) {
+            (if f < reach && c > 0 { -1 } else { 0 }, if f > 1.0 - reach && c < max_cell { 1 } else { 0 })
+        };
+        let (x0, x1) = axis(frac.x, c[0]);
+        let (y0, y1) = axis(frac.y, c[1]);
+        let (z0, z1) = axis(frac.z, c[2]);
+        for dx in x0..=x1 {
             for dy in y0..=y1 {
                 for dz in z0..=z1 {
-                    let k = (key.0 + dx, key.1 + dy, key.2 + dz);
-                    let mut r = heads.get(&k).copied().unwrap_or(NONE);
-                    while r != NONE {
-                        if positions[r as usize].distance_squared(*p) <= tol2 {
-                            found = r;
-                            break 'search;
-                        }
-                        r = next[r as usize];
+                    if dx == 0 && dy == 0 && dz == 0 {
+                        continue;
+                    }
+                    let kk = key([(c[0] as i64 + dx) as u64, (c[1] as i64 + dy) as u64, (c[2] as i64 + dz) as u64]);
+                    let mut k = order.partition_point(|e| e.0 < kk);
+                    while k < order.len() && order[k].0 == kk && (order[k].1 as usize) < i {
+                        consider(order[k].1, &rep);
+                        k += 1;
                     }
                 }
             }
         }
-        if found != NONE {
-            rep.push(found);
+        if best != u32::MAX {
+            rep[i] = best;
             merged += 1;
-        } else {
-            rep.push(i as u32);
-            let head = heads.entry(key).or_insert(NONE);
-            next[i] = *head;
-            *head = i as u32;
         }
     }
     (rep, merged)

@@ -13,13 +13,12 @@ pub(crate) fn extract(mesh: &SdqMesh, family: Family) -> (Vec<Strip>, Vec<[u32; 
     let rung_family = family.other();
     let n_f = mesh.faces.len();
     let twins = &mesh.twins;
-    // the lower rung position (0 or 1) of each face
-    let rung = |f: u32| -> u32 {
-        if mesh.edge_family[mesh.he_edge[(4 * f) as usize] as usize] == rung_family {
-            0
-        } else {
-            1
-        }
+    // The half-edge of face f we enter by: the strip runs along the face's lower-numbered edge
+    // of the strip's own colour (position p), so it enters across rung p + 3 and leaves across
+    // rung p + 1.
+    let entry = |f: u32| -> u32 {
+        let p = if mesh.edge_family[mesh.he_edge[(4 * f) as usize] as usize] == rung_family { 1 } else { 0 };
+        4 * f + (p + 3) % 4
     };
     let mut face_strip = vec![[u32::MAX; 2]; n_f];
     let mut strips = Vec::new();
@@ -27,7 +26,7 @@ pub(crate) fn extract(mesh: &SdqMesh, family: Family) -> (Vec<Strip>, Vec<[u32; 
         if face_strip[f0 as usize][0] != u32::MAX {
             continue;
         }
-        let back = 4 * f0 + rung(f0);
+        let back = entry(f0);
         // Walk backwards through `back` to the strip's end, or around to f0.
         let mut h = back;
         let mut closed = false;
