@@ -134,7 +134,7 @@ pub enum MeshErrorKind {
     #[error("the file is empty")]
     Empty,
 
-    #[error("the mesh has no faces (it has {vertices} vertices and no face records)")]
+    #[error("{}", if *vertices == 0 { "the file has no vertices and no faces".to_string() } else { format!("the mesh has no faces (it has {vertices} vertices and no face records)") })]
     NoFaces { vertices: usize },
 
     #[error("line {line}: {message}")]

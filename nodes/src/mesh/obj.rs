@@ -38,12 +38,19 @@ pub fn read_obj(bytes: &[u8]) -> Result<RawMesh, MeshError> {
     }
     let options =
         tobj::LoadOptions { triangulate: false, single_index: false, ignore_points: false, ignore_lines: false };
-    // The index pass and tobj are independent: run them side by side.
-    let (scan, parsed) = rayon::join(
-        || scan(&text),
-        || tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| Ok((Vec::new(), Default::default()))),
-    );
-    let scan = scan?;
+    let run_tobj = || tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| Ok((Vec::new(), Default::default())));
+    // The index pass and tobj are independent, so they run side by side, except when the file
+    // may have texture coordinates or normals: a bad `vt`/`vn` reference can make tobj overflow
+    // (a panic in debug builds), so then the index pass, which checks every reference, goes
+    // first and tobj only sees files it accepted.
+    let may_have_vt_vn = text.contains("vt") || text.contains("vn");
+    let (scan, parsed) = if may_have_vt_vn {
+        let scan = scan(&text)?;
+        (scan, run_tobj())
+    } else {
+        let (scan, parsed) = rayon::join(|| scan(&text), run_tobj);
+        (scan?, parsed)
+    };
     if scan.face_count == 0 {
         return Err(MeshError::new(Location::Mesh, MeshErrorKind::NoFaces { vertices: scan.vertices }));
     }
