@@ -50,6 +50,9 @@ fn a_million_quad_grid_imports_and_builds_within_twice_the_tobj_parse_time() {
     let (t_read, raw) = best(3, || read_obj(text.as_bytes()).unwrap());
     let (t_build, mesh) = best(3, || SdqMesh::build(raw.clone(), &BuildOptions::default()).unwrap());
     let (t_import, _) = best(3, || import(text.as_bytes(), MeshFormat::Obj, &ImportOptions::default()).unwrap());
+    // a file that mentions texture coordinates or normals takes the sequential path
+    let text_vn = format!("# vn\n{text}");
+    let (t_import_seq, _) = best(3, || import(text_vn.as_bytes(), MeshFormat::Obj, &ImportOptions::default()).unwrap());
     let (t_weld, _) = best(3, || raw.clone().weld(1e-7));
     let (t_clone, _) = best(3, || raw.clone());
     assert_eq!(mesh.num_faces(), (n * n) as usize);
@@ -59,4 +62,8 @@ fn a_million_quad_grid_imports_and_builds_within_twice_the_tobj_parse_time() {
     println!("build (incl. clone {t_clone:?}): {t_build:?}");
     println!("import (read+weld+build): {t_import:?}");
     println!("import / tobj = {:.2}", t_import.as_secs_f64() / t_tobj.as_secs_f64());
+    println!(
+        "import, sequential path (file mentions vn): {t_import_seq:?} ({:.2} × tobj)",
+        t_import_seq.as_secs_f64() / t_tobj.as_secs_f64()
+    );
 }

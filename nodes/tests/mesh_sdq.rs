@@ -471,3 +471,14 @@ fn import_options_scale_and_fit_the_mesh() {
     let (lo, hi) = fitted.bbox();
     assert!(((hi - lo).max_element() - 300.0).abs() < 1e-9);
 }
+
+#[test]
+fn a_mesh_serializes_as_its_primary_data_and_rebuilds_identically() {
+    let p = common::repo_data().join("sdq/complete01_8xd6.obj");
+    let m = common::load_with(&p, &ImportOptions { u: UChoice::Second, ..Default::default() }).unwrap();
+    let json = serde_json::to_string(&m).unwrap();
+    let back: SdqMesh = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, m);
+    assert_eq!(back.u, UChoice::Second);
+    assert!(!json.contains("twins") && !json.contains("strips"), "derived tables are not stored");
+}

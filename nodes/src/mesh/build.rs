@@ -598,6 +598,7 @@ impl SdqMesh {
             boundary_loops,
             components: nc,
             genus,
+            u: opts.u,
             twins,
             he_edge,
             edge_he,

@@ -16,7 +16,7 @@
 
 use glam::DVec3;
 
-use super::Family;
+use super::{Family, RawMesh};
 
 /// The next half-edge in the same quad.
 #[inline]
@@ -89,7 +89,11 @@ pub struct Strip {
 /// A validated SDQ mesh. Build it with [`SdqMesh::build`] (or `mesh::import`). The public
 /// fields are the model's data and must be treated as read-only: the private tables are derived
 /// from them.
-#[derive(Clone, Debug)]
+///
+/// It serializes (serde) as its primary data only (positions, faces, vertex sources, the U
+/// choice) and is rebuilt, deterministically, when deserialized; so its encoding is compact
+/// and its hash identifies the mesh and its colouring.
+#[derive(Clone, Debug, PartialEq)]
 pub struct SdqMesh {
     /// Vertex positions, compact vertex numbering.
     pub positions: Vec<DVec3>,
@@ -117,6 +121,8 @@ pub struct SdqMesh {
     /// The total genus: for each component, g = (2 − χ − b)/2 with χ = V − E + F and b its
     /// number of boundary loops; summed over the components.
     pub genus: u32,
+    /// The choice of U this mesh was built with.
+    pub u: UChoice,
     pub(crate) twins: Vec<u32>,
     pub(crate) he_edge: Vec<u32>,
     pub(crate) edge_he: Vec<[u32; 2]>,
@@ -350,5 +356,52 @@ impl SdqMesh {
     /// The family of the edges a strip of `family` crosses (its rungs): the other one.
     pub fn rung_family(family: Family) -> Family {
         family.other()
+    }
+}
+
+/// The serialized form of an [`SdqMesh`]: what it is built from.
+#[derive(serde::Serialize)]
+struct Wire<'a> {
+    positions: &'a [DVec3],
+    faces: &'a [[u32; 4]],
+    vertex_source: &'a [u32],
+    source_vertices: usize,
+    u: UChoice,
+}
+
+#[derive(serde::Deserialize)]
+struct WireOwned {
+    positions: Vec<DVec3>,
+    faces: Vec<[u32; 4]>,
+    vertex_source: Vec<u32>,
+    source_vertices: usize,
+    u: UChoice,
+}
+
+impl serde::Serialize for SdqMesh {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        Wire {
+            positions: &self.positions,
+            faces: &self.faces,
+            vertex_source: &self.vertex_source,
+            source_vertices: self.source_vertices,
+            u: self.u,
+        }
+        .serialize(serializer)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for SdqMesh {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let w = WireOwned::deserialize(deserializer)?;
+        let raw = RawMesh { positions: w.positions, faces: w.faces.iter().map(|f| f.to_vec()).collect() };
+        let mut mesh = SdqMesh::build(raw, &super::BuildOptions { u: w.u }).map_err(D::Error::custom)?;
+        if w.vertex_source.len() != mesh.positions.len() {
+            return Err(D::Error::custom("an SdqMesh's vertex sources do not match its vertices"));
+        }
+        mesh.vertex_source = w.vertex_source;
+        mesh.source_vertices = w.source_vertices;
+        Ok(mesh)
     }
 }
