@@ -482,3 +482,32 @@ fn a_mesh_serializes_as_its_primary_data_and_rebuilds_identically() {
     assert_eq!(back.u, UChoice::Second);
     assert!(!json.contains("twins") && !json.contains("strips"), "derived tables are not stored");
 }
+
+#[test]
+fn a_d2_vertex_is_a_singularity_with_one_edge_of_each_colour_and_does_not_end_strips() {
+    // two quads folded around vertex 0: both of its edges are shared, so it is interior with
+    // two faces (a D2, as found around umbilics)
+    let raw = shellflow_nodes::mesh::RawMesh {
+        positions: vec![
+            glam::DVec3::new(0.0, 0.0, 0.0),
+            glam::DVec3::new(1.0, 0.0, 0.0),
+            glam::DVec3::new(1.0, 1.0, 0.0),
+            glam::DVec3::new(0.0, 1.0, 0.0),
+            glam::DVec3::new(-1.0, -1.0, 0.0),
+        ],
+        faces: vec![vec![0, 1, 2, 3], vec![0, 3, 4, 1]],
+    };
+    let m = SdqMesh::build(raw, &BuildOptions::default()).unwrap();
+    assert_eq!(m.singularities, vec![shellflow_nodes::mesh::Singularity { vertex: 0, valence: 2 }]);
+    assert!(!m.is_boundary_vertex(0));
+    let colours: Vec<Family> = m.outgoing(0).map(|h| m.edge_family[m.edge(h) as usize]).collect();
+    assert_eq!(colours.len(), 2);
+    assert_ne!(colours[0], colours[1]);
+    for family in Family::BOTH {
+        let strips = m.strips(family);
+        assert_eq!(strips.len(), 1, "the two faces form one strip of each family, through the D2");
+        assert_eq!(strips[0].faces.len(), 2);
+        assert!(!strips[0].closed);
+    }
+    assert_eq!((m.genus, m.boundary_loops.len(), m.boundary_loops[0].len()), (0, 1, 4));
+}
