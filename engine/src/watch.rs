@@ -165,7 +165,13 @@ impl<'r> Watch<'r> {
             let mut relevant = false;
             for batch in batches {
                 match batch {
-                    Ok(events) => relevant |= events.iter().flat_map(|e| e.paths.iter()).any(|p| self.is_relevant(p)),
+                    Ok(events) => {
+                        relevant |= events
+                            .iter()
+                            .filter(|e| changes_content(&e.event.kind))
+                            .flat_map(|e| e.paths.iter())
+                            .any(|p| self.is_relevant(p))
+                    }
                     Err(errors) => {
                         let text: Vec<String> = errors.iter().map(|e| e.to_string()).collect();
                         return Some(WatchEvent::WatchError(text.join("; ")));
@@ -202,6 +208,13 @@ impl<'r> Watch<'r> {
             None => false,
         }
     }
+}
+
+/// Opening, reading and closing files (the watcher's own fingerprinting among them) and
+/// metadata-only changes cannot change content; reacting to them would loop.
+fn changes_content(kind: &notify::EventKind) -> bool {
+    use notify::event::{EventKind, ModifyKind};
+    !matches!(kind, EventKind::Access(_) | EventKind::Modify(ModifyKind::Metadata(_)))
 }
 
 fn canonical_parent(path: &Path) -> Option<PathBuf> {
