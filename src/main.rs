@@ -17,7 +17,11 @@ use shellflow_engine::{
 };
 
 #[derive(Parser)]
-#[command(name = "shellflow", version, about = "Turn SDQ quad meshes into double-shell pieces for non-planar robotic 3D printing.")]
+#[command(
+    name = "shellflow",
+    version,
+    about = "Turn SDQ quad meshes into double-shell pieces for non-planar robotic 3D printing."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -137,7 +141,10 @@ fn engine_for(graph: &Path, exec: &ExecArgs) -> Engine {
     match DiskCache::open(folder.clone(), exec.cache_size_mb << 20) {
         Ok(disk) => Engine::new(Cache::with_disk(memory_limit, disk)),
         Err(err) => {
-            eprintln!("warning: cannot use the cache folder `{}` ({err}); running without a disk cache", folder.display());
+            eprintln!(
+                "warning: cannot use the cache folder `{}` ({err}); running without a disk cache",
+                folder.display()
+            );
             Engine::new(Cache::in_memory(memory_limit))
         }
     }

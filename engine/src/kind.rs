@@ -353,3 +353,53 @@ pub trait NodeKind: Send + Sync + 'static {
         Ok(Vec::new())
     }
 }
+
+/// A node's `run` as a plain function.
+pub type RunFn = fn(&RunContext<'_>) -> Result<Value, NodeError>;
+/// A node's `save` as a plain function.
+pub type SaveFn = fn(&Value, &Path) -> Result<Vec<u8>, NodeError>;
+/// A node's `artifacts` as a plain function.
+pub type ArtifactsFn = fn(&Value, &Params) -> Result<Vec<Artifact>, NodeError>;
+
+/// A kind made of a spec and plain functions: what most kinds are.
+pub struct FnKind {
+    pub spec: KindSpec,
+    pub run: RunFn,
+    pub save: Option<SaveFn>,
+    pub artifacts: Option<ArtifactsFn>,
+}
+
+impl FnKind {
+    pub fn new(spec: KindSpec, run: RunFn) -> FnKind {
+        FnKind { spec, run, save: None, artifacts: None }
+    }
+    pub fn with_save(mut self, save: SaveFn) -> FnKind {
+        self.save = Some(save);
+        self
+    }
+    pub fn with_artifacts(mut self, artifacts: ArtifactsFn) -> FnKind {
+        self.artifacts = Some(artifacts);
+        self
+    }
+}
+
+impl NodeKind for FnKind {
+    fn spec(&self) -> &KindSpec {
+        &self.spec
+    }
+    fn run(&self, ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+        (self.run)(ctx)
+    }
+    fn save(&self, value: &Value, path: &Path) -> Result<Vec<u8>, NodeError> {
+        match self.save {
+            Some(save) => save(value, path),
+            None => Err(NodeError::new(format!("{} has no file format to save", self.spec.output.name))),
+        }
+    }
+    fn artifacts(&self, value: &Value, params: &Params) -> Result<Vec<Artifact>, NodeError> {
+        match self.artifacts {
+            Some(artifacts) => artifacts(value, params),
+            None => Ok(Vec::new()),
+        }
+    }
+}

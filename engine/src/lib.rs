@@ -36,8 +36,8 @@ pub use cache::{Cache, DiskCache};
 pub use diagnostic::{Code, Diagnostic, Diagnostics};
 pub use graph::{Graph, Node};
 pub use kind::{
-    Artifact, Default, KindSpec, NodeError, NodeKind, ParamSpec, ParamType, ParamValue, Params, PathRole, PortSpec,
-    RunContext,
+    Artifact, Default, FnKind, KindSpec, NodeError, NodeKind, ParamSpec, ParamType, ParamValue, Params, PathRole,
+    PortSpec, RunContext,
 };
 pub use load::{load_file, load_str, Override};
 pub use registry::Registry;

@@ -64,9 +64,11 @@ debug_kind!(
 
 debug_kind!(
     Add,
-    KindSpec::new::<Number>("Add", 1, "The sum of two numbers.")
-        .input("a", "Number", "first term")
-        .input("b", "Number", "second term"),
+    KindSpec::new::<Number>("Add", 1, "The sum of two numbers.").input("a", "Number", "first term").input(
+        "b",
+        "Number",
+        "second term"
+    ),
     |ctx| number(ctx.input::<Number>(0)?.0 + ctx.input::<Number>(1)?.0)
 );
 

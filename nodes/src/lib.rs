@@ -7,6 +7,7 @@
 
 pub mod debug;
 pub mod generate;
+pub mod kinds;
 pub mod mesh;
 pub mod render;
 
@@ -16,5 +17,6 @@ use shellflow_engine::Registry;
 pub fn registry() -> Registry {
     let mut registry = Registry::new();
     debug::register(&mut registry);
+    kinds::register(&mut registry);
     registry
 }

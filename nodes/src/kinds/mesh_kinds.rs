@@ -1,0 +1,243 @@
+//! Kinds that produce meshes: `Import` from OBJ/OFF files, the analytic generators, and
+//! `Refine`. Every one outputs a validated [`SdqMesh`] (type `Mesh`); `save` writes OBJ.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use shellflow_engine::{
+    Data, FnKind, KindSpec, NodeError, ParamSpec, ParamType, PathRole, Registry, RunContext, Value,
+};
+
+use super::{get, value};
+use crate::generate::{self, GenerateError, HeightShape};
+use crate::mesh::{self, BuildOptions, ImportOptions, MeshFormat, RawMesh, SdqMesh, UChoice};
+
+impl Data for SdqMesh {
+    const TYPE: &'static str = "Mesh";
+}
+
+const U_CHOICES: &[&str] = &["First", "Second"];
+
+fn u_param() -> ParamSpec {
+    ParamSpec::choice(
+        "u",
+        U_CHOICES,
+        "First",
+        "which colour family is U: First = the family of the first edge of each component's first face",
+    )
+}
+
+fn u_choice(ctx: &RunContext<'_>) -> UChoice {
+    match ctx.params.text("u") {
+        "Second" => UChoice::Second,
+        _ => UChoice::First,
+    }
+}
+
+/// A mesh as OBJ text: vertices in model numbering, quads 1-based.
+pub fn mesh_to_obj(mesh: &SdqMesh) -> String {
+    let mut out = String::with_capacity(mesh.positions.len() * 40 + mesh.faces.len() * 24);
+    let _ = writeln!(out, "# shellflow SDQ mesh: {} vertices, {} quads", mesh.positions.len(), mesh.faces.len());
+    for p in &mesh.positions {
+        let _ = writeln!(out, "v {} {} {}", p.x, p.y, p.z);
+    }
+    for f in &mesh.faces {
+        let _ = writeln!(out, "f {} {} {} {}", f[0] + 1, f[1] + 1, f[2] + 1, f[3] + 1);
+    }
+    out
+}
+
+fn save_mesh(value: &Value, _path: &Path) -> Result<Vec<u8>, NodeError> {
+    Ok(mesh_to_obj(get::<SdqMesh>(value)?).into_bytes())
+}
+
+fn build(ctx: &RunContext<'_>, raw: Result<RawMesh, GenerateError>) -> Result<Value, NodeError> {
+    let raw = raw.map_err(|e| NodeError::new(e.to_string()))?;
+    let mesh = SdqMesh::build(raw, &BuildOptions { u: u_choice(ctx) })
+        .map_err(|e| NodeError::new(format!("the generated surface is not an SDQ mesh: {e}")))?;
+    value(mesh)
+}
+
+fn count(ctx: &RunContext<'_>, name: &str) -> u32 {
+    ctx.params.i64(name).clamp(0, u32::MAX as i64) as u32
+}
+
+fn import(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let file = ctx.file("path")?;
+    let format = MeshFormat::from_path(&file.path).unwrap_or_else(|| MeshFormat::sniff(&file.bytes));
+    let options = ImportOptions {
+        scale: ctx.params.f64("scale"),
+        fit_mm: ctx.params.opt_f64("fit_mm"),
+        weld: ctx.params.f64("weld"),
+        u: u_choice(ctx),
+    };
+    let mesh =
+        mesh::import(&file.bytes, format, &options).map_err(|e| NodeError::new(format!("{}: {e}", file.written)))?;
+    value(mesh)
+}
+
+fn refine(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let input = ctx.input::<SdqMesh>(0)?;
+    let times = ctx.params.i64("times");
+    if times == 0 {
+        return value((*input).clone());
+    }
+    let mut raw =
+        RawMesh { positions: input.positions.clone(), faces: input.faces.iter().map(|f| f.to_vec()).collect() };
+    for _ in 0..times {
+        raw = generate::refine(&raw).map_err(|e| NodeError::new(e.to_string()))?;
+    }
+    let mesh = SdqMesh::build(raw, &BuildOptions { u: input.u })
+        .map_err(|e| NodeError::new(format!("refinement broke the mesh (a bug): {e}")))?;
+    value(mesh)
+}
+
+fn mesh_kind(spec: KindSpec, run: shellflow_engine::kind::RunFn) -> FnKind {
+    FnKind::new(spec, run).with_save(save_mesh)
+}
+
+pub fn register(registry: &mut Registry) {
+    let positive_count =
+        |name, default, doc| ParamSpec::int(name, ParamType::Int { min: 1, max: 1 << 14 }, default, doc);
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>("Import", 1, "Read an SDQ quad mesh from an OBJ or OFF file and check it.")
+            .param(ParamSpec::required("path", ParamType::Path(PathRole::Read), "the mesh file (.obj or .off)"))
+            .param(ParamSpec::float("scale", ParamType::POSITIVE, 1.0, "multiplies coordinates into millimetres"))
+            .param(ParamSpec::optional(
+                "fit_mm",
+                ParamType::POSITIVE,
+                "scale so the largest bounding-box extent is this long (instead of `scale`)",
+            ))
+            .param(ParamSpec::float(
+                "weld",
+                ParamType::NON_NEGATIVE,
+                mesh::DEFAULT_WELD,
+                "weld duplicate vertices closer than this fraction of the bounding-box diagonal (0: off)",
+            ))
+            .param(u_param()),
+        import,
+    ));
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>(
+            "Enneper",
+            1,
+            "Generalized Enneper minimal surface along its curvature lines: order 2 has one D6, order 3 one D8.",
+        )
+        .param(ParamSpec::int("order", ParamType::Int { min: 1, max: 16 }, 2, "n in g = z^n"))
+        .param(ParamSpec::float("size_mm", ParamType::POSITIVE, 300.0, "largest bounding-box extent"))
+        .param(positive_count("resolution", 8, "quads along each side of the 2n+2 sectors"))
+        .param(u_param()),
+        |ctx| build(ctx, generate::enneper(count(ctx, "order"), ctx.params.f64("size_mm"), count(ctx, "resolution"))),
+    ));
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>(
+            "EllipsoidUmbilic",
+            1,
+            "A triaxial ellipsoid patch around an umbilic, in curvature-line coordinates: one D2.",
+        )
+        .param(ParamSpec::vec3("semi_axes", [3.0, 2.0, 1.0], "semi-axes A > B > C"))
+        .param(ParamSpec::float("extent", ParamType::Float { min: 1e-3, max: 1.0 }, 0.8, "patch size (1: a quarter)"))
+        .param(positive_count("resolution", 8, "quads along each direction"))
+        .param(ParamSpec::float("size_mm", ParamType::POSITIVE, 300.0, "largest bounding-box extent"))
+        .param(u_param()),
+        |ctx| {
+            build(
+                ctx,
+                generate::ellipsoid_umbilic(
+                    ctx.params.vec3("semi_axes"),
+                    ctx.params.f64("extent"),
+                    count(ctx, "resolution"),
+                    ctx.params.f64("size_mm"),
+                ),
+            )
+        },
+    ));
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>("Catenoid", 1, "A catenoid tube meshed by meridians and parallels.")
+            .param(ParamSpec::float("waist_radius_mm", ParamType::POSITIVE, 60.0, "radius at the neck"))
+            .param(ParamSpec::float("height_mm", ParamType::POSITIVE, 200.0, "height along z"))
+            .param(positive_count("segments_around", 32, "quads around"))
+            .param(positive_count("segments_along", 16, "quads along"))
+            .param(u_param()),
+        |ctx| {
+            build(
+                ctx,
+                generate::catenoid(
+                    ctx.params.f64("waist_radius_mm"),
+                    ctx.params.f64("height_mm"),
+                    count(ctx, "segments_around"),
+                    count(ctx, "segments_along"),
+                ),
+            )
+        },
+    ));
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>("Torus", 1, "A torus (genus 1, closed) meshed by meridians and parallels.")
+            .param(ParamSpec::float("major_radius_mm", ParamType::POSITIVE, 150.0, "radius of the core circle"))
+            .param(ParamSpec::float("minor_radius_mm", ParamType::POSITIVE, 50.0, "radius of the tube"))
+            .param(positive_count("segments_major", 48, "quads around the axis"))
+            .param(positive_count("segments_minor", 16, "quads around the tube"))
+            .param(u_param()),
+        |ctx| {
+            build(
+                ctx,
+                generate::torus(
+                    ctx.params.f64("major_radius_mm"),
+                    ctx.params.f64("minor_radius_mm"),
+                    count(ctx, "segments_major"),
+                    count(ctx, "segments_minor"),
+                ),
+            )
+        },
+    ));
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>("Cylinder", 1, "A cylinder segment about x swept through sweep_deg (180: a vault).")
+            .param(ParamSpec::float("radius_mm", ParamType::POSITIVE, 150.0, "radius"))
+            .param(ParamSpec::float("length_mm", ParamType::POSITIVE, 300.0, "length along x"))
+            .param(ParamSpec::float("sweep_deg", ParamType::Float { min: 1e-6, max: 360.0 }, 180.0, "angle swept"))
+            .param(positive_count("segments_around", 24, "quads around"))
+            .param(positive_count("segments_along", 24, "quads along"))
+            .param(u_param()),
+        |ctx| {
+            build(
+                ctx,
+                generate::cylinder(
+                    ctx.params.f64("radius_mm"),
+                    ctx.params.f64("length_mm"),
+                    ctx.params.f64("sweep_deg"),
+                    count(ctx, "segments_around"),
+                    count(ctx, "segments_along"),
+                ),
+            )
+        },
+    ));
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>("HeightField", 1, "A regular grid z = f(x, y) of a named shape.")
+            .param(ParamSpec::choice("shape", &["Flat", "Saddle", "Dome", "Wave"], "Saddle", "the surface shape"))
+            .param(positive_count("nx", 20, "quads along x"))
+            .param(positive_count("ny", 20, "quads along y"))
+            .param(ParamSpec::float("size_mm", ParamType::POSITIVE, 300.0, "side of the square"))
+            .param(ParamSpec::float("height_mm", ParamType::NON_NEGATIVE, 60.0, "height of the shape"))
+            .param(u_param()),
+        |ctx| {
+            let shape: HeightShape =
+                ctx.params.text("shape").parse().map_err(|e: GenerateError| NodeError::new(e.to_string()))?;
+            build(
+                ctx,
+                generate::height_field(
+                    shape,
+                    count(ctx, "nx"),
+                    count(ctx, "ny"),
+                    ctx.params.f64("size_mm"),
+                    ctx.params.f64("height_mm"),
+                ),
+            )
+        },
+    ));
+    registry.register(mesh_kind(
+        KindSpec::new::<SdqMesh>("Refine", 1, "Split every quad into four (`times` times); an SDQ mesh stays SDQ.")
+            .input("mesh", "Mesh", "the mesh to refine")
+            .param(ParamSpec::int("times", ParamType::Int { min: 0, max: 8 }, 1, "how many 1→4 subdivisions")),
+        refine,
+    ));
+}

@@ -1,0 +1,205 @@
+//! The `shellflow` command line, end to end: exit codes, the JSON report, overrides, checking,
+//! the node catalogue and the disk cache between two processes.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn shellflow(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_shellflow")).current_dir(dir).args(args).output().expect("run shellflow")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+const GRAPH: &str = r#"Graph(
+    version: 1,
+    nodes: {
+        "a":   Constant(value: 1.5),
+        "r":   Round(x: "a", save: "out/r.txt"),
+        "top": Multiply(x: "r", factor: 2.0),
+    },
+)
+"#;
+
+fn workspace(graph: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("g.ron"), graph).unwrap();
+    dir
+}
+
+fn report(o: &Output) -> serde_json::Value {
+    serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", stdout(o)))
+}
+
+fn statuses(report: &serde_json::Value) -> Vec<(String, String)> {
+    report["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| (n["id"].as_str().unwrap().to_string(), n["status"].as_str().unwrap().to_string()))
+        .collect()
+}
+
+#[test]
+fn run_prints_a_table_and_writes_saves() {
+    let dir = workspace(GRAPH);
+    let out = shellflow(dir.path(), &["run", "g.ron"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("ran: a, r, top"), "{}", stdout(&out));
+    assert_eq!(std::fs::read_to_string(dir.path().join("out/r.txt")).unwrap(), "2\n");
+}
+
+#[test]
+fn report_json_is_one_document_with_every_node() {
+    let dir = workspace(GRAPH);
+    let out = shellflow(dir.path(), &["run", "g.ron", "--report", "json"]);
+    assert!(out.status.success());
+    let report = report(&out);
+    assert!(report["graph"].as_str().unwrap().ends_with("g.ron"));
+    assert_eq!(
+        statuses(&report),
+        [("a".into(), "ran".into()), ("r".into(), "ran".into()), ("top".into(), "ran".into())]
+    );
+    for node in report["nodes"].as_array().unwrap() {
+        assert!(node["ms"].is_number() && node["error"].is_null() && node["kind"].is_string());
+    }
+}
+
+#[test]
+fn a_second_run_in_a_new_process_comes_from_the_disk_cache() {
+    let dir = workspace(GRAPH);
+    shellflow(dir.path(), &["run", "g.ron"]);
+    let second = report(&shellflow(dir.path(), &["run", "g.ron", "--report", "json"]));
+    assert!(statuses(&second).iter().all(|(_, s)| s == "cached"), "{second}");
+    let bypass = report(&shellflow(dir.path(), &["run", "g.ron", "--report", "json", "--no-cache"]));
+    assert!(statuses(&bypass).iter().all(|(_, s)| s == "ran"), "{bypass}");
+}
+
+#[test]
+fn set_overrides_a_parameter_and_early_cut_off_keeps_the_rest() {
+    let dir = workspace(GRAPH);
+    shellflow(dir.path(), &["run", "g.ron"]);
+    let out = shellflow(dir.path(), &["run", "g.ron", "--report", "json", "--set", "a.value=1.7"]);
+    let report = report(&out);
+    assert_eq!(
+        statuses(&report),
+        [("a".into(), "ran".into()), ("r".into(), "ran".into()), ("top".into(), "cached".into())],
+        "1.7 still rounds to 2"
+    );
+}
+
+#[test]
+fn a_failing_node_makes_the_exit_status_one_and_shows_its_error() {
+    let dir = workspace(
+        "Graph(version: 1, nodes: { \"a\": Constant(value: 1.0), \"f\": Fail(x: \"a\", message: \"no good\"), \"g\": Multiply(x: \"f\"), \"h\": Multiply(x: \"a\") })",
+    );
+    let out = shellflow(dir.path(), &["run", "g.ron", "--report", "json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let report = report(&out);
+    assert_eq!(
+        statuses(&report),
+        [
+            ("a".into(), "ran".into()),
+            ("f".into(), "failed".into()),
+            ("g".into(), "blocked".into()),
+            ("h".into(), "ran".into())
+        ]
+    );
+    assert_eq!(report["nodes"][1]["error"], "no good");
+    assert!(stderr(&out).contains("error in node \"f\" (Fail): no good"));
+}
+
+#[test]
+fn check_reports_every_error_with_its_place_and_exits_two() {
+    let dir = workspace("Graph(\n    version: 1,\n    nodes: {\n        \"a\": Constnt(value: 1.0),\n        \"b\": Multiply(x: \"zz\"),\n    },\n)\n");
+    let out = shellflow(dir.path(), &["check", "g.ron"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("g.ron:4:14: error[unknown-kind] in node \"a\": unknown node kind `Constnt`"), "{err}");
+    assert!(err.contains("g.ron:5:26: error[unknown-input] in node \"b\""), "{err}");
+    assert!(err.contains("2 errors in the graph"), "{err}");
+    let ok = shellflow(dir.path(), &["check", "g.ron", "--set", "a.value=2"]);
+    assert_eq!(ok.status.code(), Some(2), "overrides do not fix a broken file");
+}
+
+#[test]
+fn check_accepts_a_good_graph() {
+    let dir = workspace(GRAPH);
+    let out = shellflow(dir.path(), &["check", "g.ron"]);
+    assert!(out.status.success());
+    assert!(stdout(&out).contains("ok (3 nodes)"));
+}
+
+#[test]
+fn a_bad_override_is_a_usage_error() {
+    let dir = workspace(GRAPH);
+    let out = shellflow(dir.path(), &["run", "g.ron", "--set", "a.value"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("NODE.PARAM=VALUE"), "{}", stderr(&out));
+    let out = shellflow(dir.path(), &["run", "g.ron", "--set", "nope.value=1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("the graph has no node \"nope\""), "{}", stderr(&out));
+}
+
+#[test]
+fn nodes_lists_every_kind_with_ports_parameters_and_defaults() {
+    let out = shellflow(Path::new("."), &["nodes"]);
+    assert!(out.status.success());
+    let text = stdout(&out);
+    for kind in [
+        "Import(",
+        "Enneper(",
+        "EllipsoidUmbilic(",
+        "Catenoid(",
+        "Torus(",
+        "Cylinder(",
+        "HeightField(",
+        "Refine(mesh: Mesh)",
+        "Constant(",
+    ] {
+        assert!(text.contains(kind), "`{kind}` missing from:\n{text}");
+    }
+    assert!(text.contains("size_mm"));
+    let json: serde_json::Value =
+        serde_json::from_str(&stdout(&shellflow(Path::new("."), &["nodes", "--json"]))).unwrap();
+    let enneper = json.as_array().unwrap().iter().find(|k| k["kind"] == "Enneper").unwrap();
+    assert_eq!(enneper["output"], "Mesh");
+    assert!(enneper["params"].as_array().unwrap().iter().any(|p| p["name"] == "order" && p["default"] == "2"));
+}
+
+#[test]
+fn help_and_unknown_commands_follow_clap_conventions() {
+    let help = shellflow(Path::new("."), &["--help"]);
+    assert!(help.status.success());
+    for cmd in ["run", "check", "watch", "nodes"] {
+        assert!(stdout(&help).contains(cmd));
+    }
+    let bad = shellflow(Path::new("."), &["frobnicate"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(!stderr(&bad).is_empty());
+}
+
+#[test]
+fn a_missing_graph_file_is_an_error_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = shellflow(dir.path(), &["run", "nowhere.ron"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("nowhere.ron"), "{}", stderr(&out));
+}
+
+#[test]
+fn the_shipped_graphs_check() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for entry in std::fs::read_dir(root.join("graphs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let out = shellflow(root, &["check", path.to_str().unwrap()]);
+            assert!(out.status.success(), "{}: {}", path.display(), stderr(&out));
+        }
+    }
+}
