@@ -6,7 +6,9 @@
 //! [`registry`] lists every kind a graph may use.
 
 pub mod debug;
+pub mod fab;
 pub mod generate;
+pub mod geometric;
 pub mod kinds;
 pub mod mesh;
 pub mod render;

@@ -1,0 +1,1 @@
+//! Geometric partitioning (the paper's Section 4.2): size and angle cuts.
