@@ -343,3 +343,44 @@ fn variants_of_one_graph_share_their_common_upstream() {
     assert_eq!(counter.count("a1"), 1, "the branch not touched by the sweep ran once");
     assert_eq!(counter.count("b1"), 3);
 }
+
+#[test]
+fn bumping_a_kinds_version_invalidates_its_cached_results() {
+    use shellflow_engine::{FnKind, KindSpec, NodeError, ParamSpec, ParamType, Registry, Value};
+    fn registry_at(version: u32) -> Registry {
+        let mut r = Registry::new();
+        r.register(FnKind::new(
+            KindSpec::new::<Num>("Versioned", version, "a number").param(ParamSpec::float(
+                "value",
+                ParamType::FLOAT,
+                1.0,
+                "",
+            )),
+            |ctx| Value::new(Num(ctx.params.f64("value"))).map_err(NodeError::new),
+        ));
+        r
+    }
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Versioned(value: 2.0),");
+    let v1 = registry_at(1);
+    run(&ws.disk_engine(), &ws.load(&v1));
+    assert_eq!(ids_with(&run(&ws.disk_engine(), &ws.load(&v1)), Status::Cached), ["a"]);
+    let v2 = registry_at(2);
+    assert_eq!(ids_with(&run(&ws.disk_engine(), &ws.load(&v2)), Status::Ran), ["a"]);
+}
+
+#[test]
+fn two_nodes_doing_the_same_computation_on_equal_inputs_share_one_result() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Source(value: 4.0),\n\"x\": AddOne(x: \"a\"),\n\"y\": AddOne(x: \"x\"),");
+    let engine = memory_engine();
+    run(&engine, &ws.load(&registry));
+    counter.reset();
+    // A second branch with the same definition as the first: nothing new to compute.
+    ws.write_graph("\"a\": Source(value: 4.0),\n\"x\": AddOne(x: \"a\"),\n\"y\": AddOne(x: \"x\"),\n\"a2\": Source(value: 4.0),\n\"x2\": AddOne(x: \"a2\"),");
+    let report = run(&engine, &ws.load(&registry));
+    assert_eq!(ids_with(&report, Status::Cached), ["a", "a2", "x", "x2", "y"]);
+    assert_eq!(counter.total(), 0);
+}
