@@ -11,6 +11,7 @@ pub mod generate;
 pub mod geometric;
 pub mod kinds;
 pub mod mesh;
+pub mod partition;
 pub mod render;
 
 use shellflow_engine::Registry;

@@ -1,0 +1,369 @@
+//! From one side's cut edges to its patches, their strips, the strips' adjacency and print order.
+//!
+//! Everything here is linear in the mesh size, up to one sort of the adjacent strip pairs:
+//!
+//! 1. **Strips**: each mesh strip of the side's family is split at its cut rungs (a closed
+//!    strip with a cut rung becomes open, starting after its first cut rung). A non-cut rung
+//!    always joins two consecutive faces of one mesh strip, so these pieces are exactly the
+//!    maximal chains of faces through non-cut rungs.
+//! 2. **Patches**: strips joined by non-cut side edges (union–find); numbered by lowest face.
+//! 3. **Adjacency**: for each non-cut interior side edge, the pair of strips on its two sides,
+//!    counted (a pair `(s, s)` is a strip adjacent to itself).
+//! 4. **Print order**: when a patch's adjacency is a simple path, strips follow it from one
+//!    end; the end is the one that leaves fewer unsupported faces, ties broken by the longer
+//!    first strip, then by the lower strip number. Otherwise (an infeasible patch) a
+//!    breadth-first order from a strip of least degree, so the result is still deterministic.
+//!
+//! It does not decide where cuts go and never fails: feasibility is judged elsewhere.
+
+use crate::mesh::{Family, SdqMesh};
+
+use super::{Patch, PatchStrip, Seam, SidePartition};
+
+/// A strip of the partition: a piece of one mesh strip.
+#[derive(Clone, Debug)]
+pub(crate) struct Seg {
+    pub faces: Vec<u32>,
+    pub closed: bool,
+    /// The mesh strip (of the side's family) it is part of.
+    pub mesh_strip: u32,
+}
+
+/// Strips `a ≤ b` share `count` non-cut side edges, `shared` of which the other side has cut
+/// (counted only when the other side's cuts are given).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Adj {
+    pub a: u32,
+    pub b: u32,
+    pub count: u32,
+    pub shared: u32,
+}
+
+/// One side, derived from its cut mask.
+pub(crate) struct Analysis {
+    pub family: Family,
+    pub strips: Vec<Seg>,
+    pub face_strip: Vec<u32>,
+    pub face_patch: Vec<u32>,
+    /// Per patch its faces (sorted).
+    pub patch_faces: Vec<Vec<u32>>,
+    /// Per patch its strips in print order.
+    pub patch_order: Vec<Vec<u32>>,
+    /// Per patch, whether its adjacency is a simple path without self-adjacency.
+    pub patch_is_path: Vec<bool>,
+    /// Per patch its unsupported faces (sorted) in the chosen order.
+    pub patch_unsupported: Vec<Vec<u32>>,
+    /// Adjacent pairs sorted by (patch, a, b).
+    pub adjacency: Vec<Adj>,
+    /// `adjacency[adj_start[p]..adj_start[p + 1]]` are patch `p`'s pairs.
+    pub adj_start: Vec<usize>,
+}
+
+/// The two half-edges of face `f` whose edges have `family`'s colour (its side edges when
+/// `family` is the side's family, its rungs otherwise).
+#[inline]
+pub(crate) fn face_half_edges_of(mesh: &SdqMesh, f: u32, family: Family) -> [u32; 2] {
+    let k = if mesh.edge_family[mesh.edge(4 * f) as usize] == family { 0 } else { 1 };
+    [4 * f + k, 4 * f + k + 2]
+}
+
+struct UnionFind(Vec<u32>);
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind((0..n as u32).collect())
+    }
+    fn find(&mut self, mut x: u32) -> u32 {
+        while self.0[x as usize] != x {
+            let p = self.0[x as usize];
+            self.0[x as usize] = self.0[p as usize];
+            x = p;
+        }
+        x
+    }
+    fn union(&mut self, a: u32, b: u32) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            let (lo, hi) = (ra.min(rb), ra.max(rb));
+            self.0[hi as usize] = lo;
+        }
+    }
+}
+
+/// Splits the mesh strips of `family` at cut rungs.
+fn split_strips(mesh: &SdqMesh, family: Family, cut: &[bool]) -> Vec<Seg> {
+    let mut segs = Vec::new();
+    for (ms, strip) in mesh.strips(family).iter().enumerate() {
+        let ms = ms as u32;
+        let n = strip.faces.len();
+        if n == 0 {
+            continue;
+        }
+        let rung_cut = |i: usize| cut[strip.rungs[i] as usize];
+        if !strip.closed {
+            let mut cur = vec![strip.faces[0]];
+            for i in 1..n {
+                if rung_cut(i) {
+                    segs.push(Seg { faces: std::mem::take(&mut cur), closed: false, mesh_strip: ms });
+                }
+                cur.push(strip.faces[i]);
+            }
+            segs.push(Seg { faces: cur, closed: false, mesh_strip: ms });
+        } else {
+            match (0..n).find(|&i| rung_cut(i)) {
+                None => segs.push(Seg { faces: strip.faces.clone(), closed: true, mesh_strip: ms }),
+                Some(i0) => {
+                    let mut cur = Vec::new();
+                    for j in i0..i0 + n {
+                        let i = j % n;
+                        if j != i0 && rung_cut(i) {
+                            segs.push(Seg { faces: std::mem::take(&mut cur), closed: false, mesh_strip: ms });
+                        }
+                        cur.push(strip.faces[i]);
+                    }
+                    segs.push(Seg { faces: cur, closed: false, mesh_strip: ms });
+                }
+            }
+        }
+    }
+    segs
+}
+
+/// Derives one side from its cut mask (`cut[e]` for every edge); `other`, the other side's
+/// mask, only serves to count [`Adj::shared`].
+pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Option<&[bool]>) -> Analysis {
+    let n_f = mesh.num_faces();
+    let strips = split_strips(mesh, family, cut);
+    let mut face_strip = vec![u32::MAX; n_f];
+    for (s, seg) in strips.iter().enumerate() {
+        for &f in &seg.faces {
+            face_strip[f as usize] = s as u32;
+        }
+    }
+
+    // Adjacent pairs across non-cut interior side edges, and the patches they make.
+    let mut uf = UnionFind::new(strips.len());
+    let mut pairs: Vec<(u32, u32, bool)> = Vec::new();
+    for (e, &fam) in mesh.edge_family.iter().enumerate() {
+        if fam != family || cut[e] {
+            continue;
+        }
+        let (h, t) = mesh.edge_half_edges(e as u32);
+        let Some(t) = t else { continue };
+        let (sa, sb) = (face_strip[mesh.face(h) as usize], face_strip[mesh.face(t) as usize]);
+        let (a, b) = (sa.min(sb), sa.max(sb));
+        pairs.push((a, b, other.is_some_and(|o| o[e])));
+        uf.union(a, b);
+    }
+
+    // Patches numbered in order of their lowest face.
+    let mut root_patch = vec![u32::MAX; strips.len()];
+    let mut face_patch = vec![0u32; n_f];
+    let mut patch_faces: Vec<Vec<u32>> = Vec::new();
+    for f in 0..n_f {
+        let r = uf.find(face_strip[f]) as usize;
+        if root_patch[r] == u32::MAX {
+            root_patch[r] = patch_faces.len() as u32;
+            patch_faces.push(Vec::new());
+        }
+        let p = root_patch[r];
+        face_patch[f] = p;
+        patch_faces[p as usize].push(f as u32);
+    }
+    let strip_patch: Vec<u32> = (0..strips.len() as u32).map(|s| root_patch[uf.find(s) as usize]).collect();
+    let n_p = patch_faces.len();
+
+    // Count the pairs, then group them by patch.
+    pairs.sort_unstable();
+    let mut adjacency: Vec<Adj> = Vec::new();
+    for &(a, b, shared) in &pairs {
+        match adjacency.last_mut() {
+            Some(last) if last.a == a && last.b == b => {
+                last.count += 1;
+                last.shared += shared as u32;
+            }
+            _ => adjacency.push(Adj { a, b, count: 1, shared: shared as u32 }),
+        }
+    }
+    drop(pairs);
+    adjacency.sort_by_key(|x| (strip_patch[x.a as usize], x.a, x.b));
+    let mut adj_start = vec![0usize; n_p + 1];
+    for x in &adjacency {
+        adj_start[strip_patch[x.a as usize] as usize + 1] += 1;
+    }
+    for p in 0..n_p {
+        adj_start[p + 1] += adj_start[p];
+    }
+    let mut patch_strips: Vec<Vec<u32>> = vec![Vec::new(); n_p];
+    for (s, &p) in strip_patch.iter().enumerate() {
+        patch_strips[p as usize].push(s as u32);
+    }
+
+    // Print order per patch.
+    let mut local = vec![u32::MAX; strips.len()];
+    let mut pos = vec![u32::MAX; strips.len()];
+    let mut patch_order = Vec::with_capacity(n_p);
+    let mut patch_is_path = Vec::with_capacity(n_p);
+    let mut patch_unsupported = Vec::with_capacity(n_p);
+    for p in 0..n_p {
+        let members = &patch_strips[p];
+        for (i, &s) in members.iter().enumerate() {
+            local[s as usize] = i as u32;
+        }
+        let adj = &adjacency[adj_start[p]..adj_start[p + 1]];
+        let (order, is_path) = order_strips(members, adj, &local);
+        for (k, &s) in order.iter().enumerate() {
+            pos[s as usize] = k as u32;
+        }
+        let (order, unsupported) = choose_direction(mesh, family, cut, &strips, &face_strip, &mut pos, order);
+        patch_order.push(order);
+        patch_is_path.push(is_path);
+        patch_unsupported.push(unsupported);
+    }
+
+    Analysis {
+        family,
+        strips,
+        face_strip,
+        face_patch,
+        patch_faces,
+        patch_order,
+        patch_is_path,
+        patch_unsupported,
+        adjacency,
+        adj_start,
+    }
+}
+
+/// A patch's strips in path order (and `true`) when their adjacency is a simple path without
+/// self-adjacency; otherwise a breadth-first order from a strip of least degree (and `false`).
+/// `local[s]` is strip `s`'s index in `members`.
+fn order_strips(members: &[u32], adj: &[Adj], local: &[u32]) -> (Vec<u32>, bool) {
+    let n = members.len();
+    if n == 1 {
+        return (members.to_vec(), adj.is_empty());
+    }
+    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut self_adjacent = false;
+    for x in adj {
+        if x.a == x.b {
+            self_adjacent = true;
+            continue;
+        }
+        let (la, lb) = (local[x.a as usize], local[x.b as usize]);
+        nbrs[la as usize].push(lb);
+        nbrs[lb as usize].push(la);
+    }
+    let edges: usize = nbrs.iter().map(Vec::len).sum::<usize>() / 2;
+    let is_path = !self_adjacent && edges == n - 1 && nbrs.iter().all(|v| v.len() <= 2);
+    // Start at a strip of least degree (lowest index among them); for a path that is the end
+    // with the lower strip number.
+    let start = (0..n).min_by_key(|&i| (nbrs[i].len(), i)).expect("a patch has a strip");
+    let mut seen = vec![false; n];
+    let mut order = Vec::with_capacity(n);
+    let mut queue = std::collections::VecDeque::from([start as u32]);
+    seen[start] = true;
+    while let Some(i) = queue.pop_front() {
+        order.push(members[i as usize]);
+        let mut next: Vec<u32> = nbrs[i as usize].iter().copied().filter(|&j| !seen[j as usize]).collect();
+        next.sort_unstable();
+        for j in next {
+            seen[j as usize] = true;
+            queue.push_back(j);
+        }
+    }
+    // A patch is connected through its strips' adjacency, so every strip is reached.
+    debug_assert_eq!(order.len(), n);
+    (order, is_path)
+}
+
+/// Picks which end of `order` is printed first (fewer unsupported faces, then the longer first
+/// strip, else as given) and returns the order and its unsupported faces (sorted). `pos[s]` must
+/// hold each strip's index in `order` on entry; it holds the index in the returned order on exit.
+fn choose_direction(
+    mesh: &SdqMesh,
+    family: Family,
+    cut: &[bool],
+    strips: &[Seg],
+    face_strip: &[u32],
+    pos: &mut [u32],
+    mut order: Vec<u32>,
+) -> (Vec<u32>, Vec<u32>) {
+    let m = order.len() as u32;
+    // Per face: (supported by the previous strip, supported by the next strip).
+    let support = |f: u32, pos: &[u32]| -> (bool, bool) {
+        let k = pos[face_strip[f as usize] as usize];
+        let (mut prev, mut next) = (false, false);
+        for h in face_half_edges_of(mesh, f, family) {
+            if cut[mesh.edge(h) as usize] {
+                continue;
+            }
+            if let Some(t) = mesh.twin(h) {
+                let kg = pos[face_strip[mesh.face(t) as usize] as usize];
+                prev |= kg.wrapping_add(1) == k;
+                next |= kg == k.wrapping_add(1);
+            }
+        }
+        (prev, next)
+    };
+    let (mut fwd, mut bwd) = (0usize, 0usize);
+    for (k, &s) in order.iter().enumerate() {
+        for &f in &strips[s as usize].faces {
+            let (prev, next) = support(f, pos);
+            if k > 0 && !prev {
+                fwd += 1;
+            }
+            if (k as u32) + 1 < m && !next {
+                bwd += 1;
+            }
+        }
+    }
+    let first_len = strips[order[0] as usize].faces.len();
+    let last_len = strips[order[order.len() - 1] as usize].faces.len();
+    if bwd < fwd || (bwd == fwd && last_len > first_len) {
+        order.reverse();
+        for (k, &s) in order.iter().enumerate() {
+            pos[s as usize] = k as u32;
+        }
+    }
+    let mut unsupported = Vec::new();
+    for &s in order.iter().skip(1) {
+        for &f in &strips[s as usize].faces {
+            if !support(f, pos).0 {
+                unsupported.push(f);
+            }
+        }
+    }
+    unsupported.sort_unstable();
+    (order, unsupported)
+}
+
+impl Analysis {
+    /// The strips of patch `p` that are adjacent to themselves or to another strip, as pairs.
+    pub fn patch_adjacency(&self, p: usize) -> &[Adj] {
+        &self.adjacency[self.adj_start[p]..self.adj_start[p + 1]]
+    }
+
+    /// The side partition this analysis describes.
+    pub fn into_side(self, _mesh: &SdqMesh, cut: &[bool], seams: Vec<Seam>) -> SidePartition {
+        let Analysis { family, strips, face_patch, patch_faces, patch_order, patch_unsupported, .. } = self;
+        let patches = patch_faces
+            .into_iter()
+            .zip(patch_order)
+            .zip(patch_unsupported)
+            .map(|((faces, order), unsupported)| Patch {
+                faces,
+                strips: order
+                    .iter()
+                    .map(|&s| {
+                        let seg = &strips[s as usize];
+                        PatchStrip { faces: seg.faces.clone(), closed: seg.closed }
+                    })
+                    .collect(),
+                unsupported,
+            })
+            .collect();
+        let cut = (0..cut.len() as u32).filter(|&e| cut[e as usize]).collect();
+        SidePartition { family, cut, face_patch, patches, seams }
+    }
+}
