@@ -3,6 +3,7 @@
 //! modules. No geometry is computed here.
 
 mod mesh_kinds;
+mod partition_kinds;
 
 use shellflow_engine::{Data, NodeError, Registry, Value};
 
@@ -11,6 +12,7 @@ pub use mesh_kinds::mesh_to_obj;
 /// Registers every geometry kind.
 pub fn register(registry: &mut Registry) {
     mesh_kinds::register(registry);
+    partition_kinds::register(registry);
 }
 
 /// Wraps a node's output, turning an encoding failure into a node error.
