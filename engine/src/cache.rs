@@ -197,6 +197,9 @@ impl Cache {
 pub struct DiskCache {
     root: PathBuf,
     limit_bytes: u64,
+    /// Bytes of entries as last scanned plus what was written since (an upper bound), so a run
+    /// lists the folder only when it may have outgrown its bound. `None` until the first scan.
+    size_estimate: Mutex<Option<u64>>,
 }
 
 impl DiskCache {
@@ -209,7 +212,7 @@ impl DiskCache {
         for sub in ["entries", "index", "writes"] {
             std::fs::create_dir_all(root.join(sub))?;
         }
-        Ok(DiskCache { root, limit_bytes })
+        Ok(DiskCache { root, limit_bytes, size_estimate: Mutex::new(None) })
     }
 
     pub fn root(&self) -> &Path {
@@ -332,7 +335,11 @@ impl DiskCache {
         bytes.extend_from_slice(&(header_bytes.len() as u32).to_le_bytes());
         bytes.extend_from_slice(&header_bytes);
         bytes.extend_from_slice(&payload);
-        let _ = write_atomically(&self.entry_path(key), &bytes);
+        if write_atomically(&self.entry_path(key), &bytes).is_ok() {
+            if let Some(size) = self.size_estimate.lock().unwrap().as_mut() {
+                *size += bytes.len() as u64;
+            }
+        }
     }
 
     pub fn remove(&self, key: Hash) {
@@ -354,10 +361,16 @@ impl DiskCache {
             .collect()
     }
 
-    /// Deletes least recently used entries until the folder is within its bound.
+    /// Deletes least recently used entries until the folder is within its bound. Lists the
+    /// folder only on the first call and when the running estimate passes the bound.
     pub fn evict(&self) -> usize {
+        let mut estimate = self.size_estimate.lock().unwrap();
+        if estimate.is_some_and(|size| size <= self.limit_bytes) {
+            return 0;
+        }
         let mut entries = self.entries();
         let mut total: u64 = entries.iter().map(|(_, len, _)| len).sum();
+        *estimate = Some(total);
         if total <= self.limit_bytes {
             return 0;
         }
@@ -372,6 +385,7 @@ impl DiskCache {
                 evicted += 1;
             }
         }
+        *estimate = Some(total);
         evicted
     }
 }

@@ -116,20 +116,31 @@ pub struct SourceMap<'a> {
     file: &'a Path,
     text: &'a str,
     line_starts: Vec<usize>,
+    /// Whether each line is pure ASCII, where a column is a byte offset (no character count).
+    line_ascii: Vec<bool>,
 }
 
 impl<'a> SourceMap<'a> {
     pub fn new(file: &'a Path, text: &'a str) -> SourceMap<'a> {
         let mut line_starts = vec![0];
         line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
-        SourceMap { file, text, line_starts }
+        let line_ascii = line_starts
+            .iter()
+            .enumerate()
+            .map(|(i, &start)| {
+                let end = line_starts.get(i + 1).copied().unwrap_or(text.len());
+                text.as_bytes()[start..end].is_ascii()
+            })
+            .collect();
+        SourceMap { file, text, line_starts, line_ascii }
     }
 
     pub fn line_column(&self, offset: usize) -> (usize, usize) {
         let offset = offset.min(self.text.len());
         let line = self.line_starts.partition_point(|&start| start <= offset) - 1;
         let start = self.line_starts[line];
-        let column = self.text[start..offset].chars().count() + 1;
+        let column =
+            if self.line_ascii[line] { offset - start + 1 } else { self.text[start..offset].chars().count() + 1 };
         (line + 1, column)
     }
 

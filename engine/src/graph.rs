@@ -60,7 +60,8 @@ impl Graph {
         let mut dependants = vec![Vec::new(); nodes.len()];
         for (i, node) in nodes.iter().enumerate() {
             for &input in &node.inputs {
-                if !dependants[input].contains(&i) {
+                // Readers are visited in increasing order, so a repeat can only be the last one.
+                if dependants[input].last() != Some(&i) {
                     dependants[input].push(i);
                 }
             }

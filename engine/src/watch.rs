@@ -86,7 +86,10 @@ impl<'r> Watch<'r> {
             .canonicalize()
             .map_err(|source| WatchSetupError::Graph { path: graph_path.to_path_buf(), source })?;
         let (tx, events) = channel::unbounded();
-        let debouncer = new_debouncer(options.debounce, None, move |result: DebounceEventResult| {
+        // The debouncer looks for settled events every `tick`; a fifth of the window keeps the
+        // latency close to the window itself.
+        let tick = (options.debounce / 5).max(Duration::from_millis(5));
+        let debouncer = new_debouncer(options.debounce, Some(tick), move |result: DebounceEventResult| {
             let _ = tx.send(result);
         })
         .map_err(|source| WatchSetupError::Watch { path: graph_path.clone(), source })?;
