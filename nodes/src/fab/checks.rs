@@ -1,0 +1,563 @@
+//! Checks of fabrication data, independent of how it was made: library functions the stages
+//! run (and store on every piece), the tests run on every mesh, and node wrappers may call.
+//!
+//! - [`check_layers`]: every wall point but the first path's rests on the path below (`p − h·T`
+//!   is that path's point), `h` within the layer-height bounds and never ≤ 0, T unit and
+//!   continuous along a path;
+//! - [`check_walls`]: where both sides have a wall, the walls are `t − n` apart, U on its side;
+//! - [`check_tolerance`]: faces removed only on the chosen side and only at patch boundaries, no
+//!   face left without a wall on either side;
+//! - [`OrientCheck`] (made by `orient`): the piece in the box, `0.5(h⃗ + m⃗)` vertical, tilt;
+//! - [`check_support`]: the support reaches `z = 0` and the first wall path rests on its top;
+//! - [`check_ribs`](super::ribs::check_ribs): rib spacing, excursions on every crossed path,
+//!   interruptions at the crossings.
+//!
+//! A check never fails: it returns numbers and an `ok()` verdict. This module does not repair.
+
+use glam::DVec3;
+
+use super::model::{PathKind, Piece, SegmentType};
+use super::offset::OffsetOptions;
+use super::paths::{in_bounds, PathOptions};
+use super::support::SupportOptions;
+use super::{PieceStage, Shells};
+use crate::mesh::{Family, SdqMesh};
+
+pub use super::ribs::{check_ribs, RibCheck};
+
+/// Distances below this are zero (mm).
+pub const EPS_MM: f64 = 1e-6;
+
+/// What [`check_layers`] found on one piece's wall paths.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LayerCheck {
+    /// Wall points on rungs (rib excursion points are not layer points).
+    pub points: u64,
+    /// Of those, points of the piece's first path (they rest on the support, see
+    /// [`check_support`]).
+    pub first_path_points: u64,
+    pub min_h: f64,
+    pub max_h: f64,
+    /// Points with `h ≤ 0` or not finite (never expected).
+    pub nonpositive_h: u64,
+    /// Points with `h` outside the layer-height bounds.
+    pub out_of_bounds: u64,
+    /// Points the rule of `paths` could not keep in bounds: Σ over strips of their
+    /// out-of-bounds rungs × N. Equal to `out_of_bounds` when the paths are as traced.
+    pub expected_out_of_bounds: u64,
+    /// Points whose rung is not supported by the previous strip (printed on air).
+    pub unsupported: u64,
+    /// Largest distance between `p − h·T` and the point below it on the previous path.
+    pub max_rest_error_mm: f64,
+    /// Points with `|T| ≠ 1`.
+    pub t_not_unit: u64,
+    /// Largest angle between consecutive T along a path.
+    pub max_t_turn_deg: f64,
+    /// Consecutive T along a path pointing apart (`T_i · T_{i+1} ≤ 0`).
+    pub t_reversals: u64,
+}
+
+impl LayerCheck {
+    pub fn ok(&self) -> bool {
+        self.nonpositive_h == 0
+            && self.t_not_unit == 0
+            && self.t_reversals == 0
+            && self.max_rest_error_mm <= 1e-6
+            && self.out_of_bounds == self.expected_out_of_bounds
+    }
+
+    /// Share of layer points outside the bounds.
+    pub fn out_of_bounds_share(&self) -> f64 {
+        self.out_of_bounds as f64 / self.points.max(1) as f64
+    }
+}
+
+/// Per rung of a strip, where one path crosses it.
+type RungPoints = Vec<Option<DVec3>>;
+
+/// Checks a piece's wall paths (module docs) against the layer-height bounds of `opts`. Works in
+/// any frame (it only compares points of the piece with each other).
+pub fn check_layers(piece: &Piece, opts: &PathOptions) -> LayerCheck {
+    let mut c = LayerCheck { min_h: f64::INFINITY, max_h: 0.0, ..Default::default() };
+    // Per strip, its paths by layer.
+    let mut by_strip: Vec<Vec<usize>> = vec![Vec::new(); piece.strips.len()];
+    for (i, p) in piece.paths.iter().enumerate() {
+        if let (PathKind::Wall, Some(s)) = (p.kind, p.strip) {
+            if let Some(v) = by_strip.get_mut(s as usize) {
+                v.push(i);
+            }
+        }
+    }
+    for v in &mut by_strip {
+        v.sort_by_key(|&i| piece.paths[i].layer);
+    }
+    let first_wall = piece.first_wall_path();
+    // Per rung, where a path crosses it: its point there, or the centre of its rib excursion
+    // there (halfway between where it leaves the wall and where it returns).
+    let rung_index = |path: usize, rungs: usize| -> RungPoints {
+        let pts = &piece.paths[path].points;
+        let mut at = vec![None; rungs];
+        for (k, p) in pts.iter().enumerate() {
+            let Some(r) = p.rung else { continue };
+            if (r as usize) >= rungs || at[r as usize].is_some() {
+                continue;
+            }
+            if p.segment != SegmentType::Rib {
+                at[r as usize] = Some(p.position);
+            } else if k >= 3 && pts.get(k + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
+                at[r as usize] = Some(0.5 * (p.position + pts[k - 3].position));
+            }
+        }
+        at
+    };
+    for (k, strip) in piece.strips.iter().enumerate() {
+        c.expected_out_of_bounds += strip.out_of_bounds_rungs as u64 * strip.n_paths as u64;
+        // The previous strip's last path and a lookup from its rungs' b vertices.
+        let below_strip: Option<(RungPoints, Vec<(u32, u32)>)> = if k > 0 {
+            by_strip[k - 1].last().map(|&pi| {
+                let prev = &piece.strips[k - 1];
+                let at = rung_index(pi, prev.rungs.len());
+                let mut bs: Vec<(u32, u32)> = prev.rungs.iter().enumerate().map(|(i, r)| (r.b, i as u32)).collect();
+                bs.sort_unstable();
+                (at, bs)
+            })
+        } else {
+            None
+        };
+        let mut below: Option<RungPoints> = None;
+        for &pi in &by_strip[k] {
+            let path = &piece.paths[pi];
+            let at_here = rung_index(pi, strip.rungs.len());
+            let mut prev_t: Option<DVec3> = None;
+            for p in &path.points {
+                if p.segment == SegmentType::Rib || p.rung.is_none() {
+                    continue;
+                }
+                let r = p.rung.unwrap() as usize;
+                c.points += 1;
+                if !(p.h.is_finite() && p.h > 0.0) {
+                    c.nonpositive_h += 1;
+                } else {
+                    c.min_h = c.min_h.min(p.h);
+                    c.max_h = c.max_h.max(p.h);
+                }
+                if !in_bounds(p.h, opts) {
+                    c.out_of_bounds += 1;
+                }
+                if (p.t.length() - 1.0).abs() > 1e-9 {
+                    c.t_not_unit += 1;
+                }
+                if let Some(q) = prev_t {
+                    let d = q.dot(p.t);
+                    if d <= 0.0 {
+                        c.t_reversals += 1;
+                    }
+                    c.max_t_turn_deg = c.max_t_turn_deg.max(d.clamp(-1.0, 1.0).acos().to_degrees());
+                }
+                prev_t = Some(p.t);
+                if Some(pi) == first_wall {
+                    c.first_path_points += 1;
+                    continue;
+                }
+                let rest = p.position - p.t * p.h;
+                let under: Option<DVec3> = match &below {
+                    Some(at) => at.get(r).copied().flatten(),
+                    None => {
+                        if !strip.rungs.get(r).is_some_and(|x| x.supported) {
+                            None
+                        } else {
+                            below_strip.as_ref().and_then(|(at, bs)| {
+                                let a = strip.rungs[r].a;
+                                bs.binary_search_by_key(&a, |&(v, _)| v)
+                                    .ok()
+                                    .and_then(|j| at.get(bs[j].1 as usize).copied().flatten())
+                            })
+                        }
+                    }
+                };
+                match under {
+                    Some(u) => c.max_rest_error_mm = c.max_rest_error_mm.max(rest.distance(u)),
+                    None => c.unsupported += 1,
+                }
+            }
+            below = Some(at_here);
+        }
+    }
+    if c.min_h == f64::INFINITY {
+        c.min_h = 0.0;
+    }
+    c
+}
+
+/// What [`check_walls`] found for one piece.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WallCheck {
+    /// Faces where this piece's wall and the other side's wall both exist.
+    pub faces_compared: u64,
+    /// `t − n` (the distance between the bead centres).
+    pub expected_mm: f64,
+    pub min_distance_mm: f64,
+    pub max_distance_mm: f64,
+    /// Faces where this piece's wall lies on the wrong side of the other one.
+    pub wrong_side: u64,
+}
+
+impl WallCheck {
+    /// Relative tolerance of [`WallCheck::ok`] on the wall distance.
+    pub const TOLERANCE: f64 = 0.05;
+
+    pub fn ok(&self) -> bool {
+        self.wrong_side == 0
+            && (self.faces_compared == 0
+                || ((self.min_distance_mm - self.expected_mm).abs() <= Self::TOLERANCE * self.expected_mm
+                    && (self.max_distance_mm - self.expected_mm).abs() <= Self::TOLERANCE * self.expected_mm))
+    }
+}
+
+/// For every face printed by a U piece and a V piece: the distance between the two walls,
+/// measured from the U wall quad's centroid to the V wall quad's centroid along the face normal,
+/// and its sign (U must lie on its side, `+` for [`super::UWall::Front`]). One result per piece,
+/// in order. Wall meshes are taken back to mesh coordinates with the pieces' transforms.
+pub fn check_walls(mesh: &SdqMesh, pieces: &[Piece], opts: &OffsetOptions) -> Vec<WallCheck> {
+    let n_f = mesh.num_faces();
+    // face → (piece, local face) per side
+    let mut at: [Vec<(u32, u32)>; 2] = [vec![(u32::MAX, 0); n_f], vec![(u32::MAX, 0); n_f]];
+    for (i, p) in pieces.iter().enumerate() {
+        if let Some(w) = &p.wall {
+            for (lf, &f) in w.mesh_face.iter().enumerate() {
+                at[p.side.index()][f as usize] = (i as u32, lf as u32);
+            }
+        }
+    }
+    let expected = opts.wall_distance();
+    let sign = opts.signed_offset(Family::U).signum();
+    let mut out: Vec<WallCheck> = pieces
+        .iter()
+        .map(|_| WallCheck {
+            expected_mm: expected,
+            min_distance_mm: f64::INFINITY,
+            max_distance_mm: 0.0,
+            ..Default::default()
+        })
+        .collect();
+    let centroid = |piece: &Piece, lf: u32| -> DVec3 {
+        let w = piece.wall.as_ref().expect("indexed walls exist");
+        let inv = piece.transform.inverse();
+        let q = w.faces[lf as usize];
+        q.iter().map(|&v| inv.apply(w.positions[v as usize])).sum::<DVec3>() * 0.25
+    };
+    for (f, (&(pu, lu), &(pv, lv))) in at[0].iter().zip(&at[1]).enumerate() {
+        if pu == u32::MAX || pv == u32::MAX {
+            continue;
+        }
+        let n = mesh.face_normal(f as u32);
+        let d = (centroid(&pieces[pu as usize], lu) - centroid(&pieces[pv as usize], lv)).dot(n) * sign;
+        for pi in [pu, pv] {
+            let c = &mut out[pi as usize];
+            c.faces_compared += 1;
+            if d <= 0.0 {
+                c.wrong_side += 1;
+            }
+            c.min_distance_mm = c.min_distance_mm.min(d.abs());
+            c.max_distance_mm = c.max_distance_mm.max(d.abs());
+        }
+    }
+    for c in &mut out {
+        if c.faces_compared == 0 {
+            c.min_distance_mm = 0.0;
+        }
+    }
+    out
+}
+
+/// What [`check_tolerance`] found.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ToleranceCheck {
+    pub side: Option<Family>,
+    pub removed_faces: u64,
+    /// Removed faces on the side that must keep all its faces.
+    pub removed_on_other_side: u64,
+    /// Removed faces with no edge on a boundary between two patches of their side (apart from
+    /// the ones `Tolerance` reports as removed to keep a strip in one piece).
+    pub removed_not_at_boundary: u64,
+    /// Faces that were in a patch of some side and now have no wall on either side.
+    pub holes: u64,
+    /// Boundaries between two patches of the chosen side, and those without a removed strip.
+    pub boundaries: u64,
+    pub boundaries_without_gap: u64,
+}
+
+impl ToleranceCheck {
+    pub fn ok(&self) -> bool {
+        self.removed_on_other_side == 0 && self.removed_not_at_boundary == 0 && self.holes == 0
+    }
+}
+
+/// Checks what `Tolerance` removed (module docs).
+pub fn check_tolerance(shells: &Shells) -> ToleranceCheck {
+    let mesh = &*shells.mesh;
+    let n_f = mesh.num_faces();
+    let report = shells.tolerance.as_ref();
+    let side = report.map(|r| r.side);
+    let mut c = ToleranceCheck { side, ..Default::default() };
+    let mut owner: [Vec<u32>; 2] = [vec![u32::MAX; n_f], vec![u32::MAX; n_f]];
+    let mut printed = vec![0u8; n_f];
+    let mut listed = vec![false; n_f];
+    for (i, p) in shells.pieces.iter().enumerate() {
+        for &f in &p.faces {
+            owner[p.side.index()][f as usize] = i as u32;
+            listed[f as usize] = true;
+        }
+        for f in p.printed_faces() {
+            printed[f as usize] += 1;
+        }
+    }
+    let extra: Vec<u32> = {
+        let mut v: Vec<u32> =
+            report.map(|r| r.removed.iter().flat_map(|s| s.extra_faces.iter().copied()).collect()).unwrap_or_default();
+        v.sort_unstable();
+        v
+    };
+    for p in &shells.pieces {
+        for &f in &p.removed_faces {
+            c.removed_faces += 1;
+            if Some(p.side) != side {
+                c.removed_on_other_side += 1;
+                continue;
+            }
+            if extra.binary_search(&f).is_ok() {
+                continue;
+            }
+            let own = &owner[p.side.index()];
+            let at_boundary = (4 * f..4 * f + 4).any(|h| {
+                mesh.twin(h).is_some_and(|t| {
+                    let g = own[mesh.face(t) as usize];
+                    g != u32::MAX && g != own[f as usize]
+                })
+            });
+            if !at_boundary {
+                c.removed_not_at_boundary += 1;
+            }
+        }
+    }
+    c.holes = (0..n_f).filter(|&f| listed[f] && printed[f] == 0).count() as u64;
+    if let Some(r) = report {
+        c.boundaries = r.boundaries as u64;
+        c.boundaries_without_gap = r.skipped.len() as u64;
+    }
+    c
+}
+
+/// What `orient` found for one piece (in its print frame).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OrientCheck {
+    /// The bounding box size of the piece's points (walls, and support once it exists).
+    pub extent_mm: [f64; 3],
+    pub box_mm: [f64; 3],
+    pub fits_box: bool,
+    /// Angle between the rotated `0.5(h⃗ + m⃗)` and `+z` (0 up to rounding).
+    pub up_error_deg: f64,
+    /// Largest angle between a wall point's T and `+z`.
+    pub max_tilt_deg: f64,
+    pub max_tilt_allowed_deg: f64,
+    /// Whether the first strip's lowest point is the piece's lowest wall point.
+    pub first_strip_lowest: bool,
+    /// How far the lowest wall point lies below the first path's lowest point (0 when none).
+    pub below_first_path_mm: f64,
+}
+
+impl OrientCheck {
+    /// The piece fits the box with `0.5(h⃗ + m⃗)` vertical. The tilt is reported apart
+    /// ([`OrientCheck::tilt_ok`]): it is the angle cut's business to keep it within γ.
+    pub fn ok(&self) -> bool {
+        self.fits_box && self.up_error_deg < 1e-6
+    }
+
+    /// No T tilts more than the allowed angle from the vertical.
+    pub fn tilt_ok(&self) -> bool {
+        self.max_tilt_deg <= self.max_tilt_allowed_deg + 1e-9
+    }
+}
+
+/// What [`check_support`] found for one piece (in its print frame).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SupportCheck {
+    pub platform_layers: u32,
+    pub scaffold_layers: u32,
+    /// Lowest bottom of any support bead (`z − h`): 0 when the support stands on the plate.
+    pub min_bottom_z_mm: f64,
+    /// Lowest wall point bottom (`z − h`) and lowest wall point `z`: above the plate.
+    pub min_piece_z_mm: f64,
+    /// Largest distance from a first-path point's `p − h·T` to the platform's top layer.
+    pub max_gap_to_first_path_mm: f64,
+    /// Range of the support's layer heights.
+    pub min_h: f64,
+    pub max_h: f64,
+    /// Support points not resting on the layer below (`p − h·ẑ` not on it).
+    pub unsupported: u64,
+    pub extent_mm: [f64; 3],
+    pub fits_box: bool,
+}
+
+impl SupportCheck {
+    pub fn reaches_plate(&self) -> bool {
+        self.min_bottom_z_mm.abs() <= 1e-6
+    }
+
+    pub fn meets_first_path(&self) -> bool {
+        self.max_gap_to_first_path_mm <= 1e-6
+    }
+
+    pub fn ok(&self) -> bool {
+        self.reaches_plate()
+            && self.meets_first_path()
+            && self.unsupported == 0
+            && self.min_piece_z_mm > 0.0
+            && self.fits_box
+            && self.min_h > 0.0
+    }
+}
+
+/// Checks a piece's support (module docs): the first scaffold layer stands on `z = 0`, every
+/// support layer above it stands on the one below, and the first wall path's points minus `h·T`
+/// lie on the platform's top layer (as polyline). `box_mm` is the reachable box.
+pub fn check_support(piece: &Piece, opts: &SupportOptions, box_mm: [f64; 3]) -> SupportCheck {
+    let _ = opts;
+    let mut c = SupportCheck {
+        min_bottom_z_mm: f64::INFINITY,
+        min_piece_z_mm: f64::INFINITY,
+        min_h: f64::INFINITY,
+        ..Default::default()
+    };
+    let mut lo = DVec3::INFINITY;
+    let mut hi = DVec3::NEG_INFINITY;
+    let mut last_platform: Option<usize> = None;
+    let mut prev_support: Option<usize> = None;
+    for (i, path) in piece.paths.iter().enumerate() {
+        for p in &path.points {
+            lo = lo.min(p.position);
+            hi = hi.max(p.position);
+        }
+        match path.kind {
+            PathKind::Scaffold | PathKind::Platform => {
+                if path.kind == PathKind::Scaffold {
+                    c.scaffold_layers += 1;
+                } else {
+                    c.platform_layers += 1;
+                    last_platform = Some(i);
+                }
+                for p in &path.points {
+                    c.min_bottom_z_mm = c.min_bottom_z_mm.min(p.position.z - p.h);
+                    c.min_h = c.min_h.min(p.h);
+                    c.max_h = c.max_h.max(p.h);
+                }
+                // Rest on the layer below: `p − h·ẑ` is the point below (same shape layers, in
+                // the same or the opposite order), or lies on a planar layer below (the
+                // platform's flat bottom on the scaffolding's top), or on the plate.
+                if let Some(b) = prev_support {
+                    let below = &piece.paths[b];
+                    let n = path.points.len();
+                    let rests = |map: &dyn Fn(usize) -> usize| {
+                        below.points.len() == n
+                            && path.points.iter().enumerate().all(|(k, p)| {
+                                (p.position - DVec3::Z * p.h).distance(below.points[map(k)].position) <= 1e-6
+                            })
+                    };
+                    let same = rests(&|k| k);
+                    let reversed = !same && rests(&|k| n - 1 - k);
+                    if !(same || reversed) {
+                        let top = below.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
+                        let flat = below.points.iter().all(|p| (p.position.z - top).abs() <= 1e-6);
+                        for p in &path.points {
+                            if !flat || (p.position.z - p.h - top).abs() > 1e-6 {
+                                c.unsupported += 1;
+                            }
+                        }
+                    }
+                } else {
+                    for p in &path.points {
+                        if (p.position.z - p.h).abs() > 1e-6 {
+                            c.unsupported += 1;
+                        }
+                    }
+                }
+                prev_support = Some(i);
+            }
+            PathKind::Wall => {
+                for p in &path.points {
+                    c.min_piece_z_mm = c.min_piece_z_mm.min(p.position.z - p.h);
+                }
+            }
+        }
+    }
+    c.max_gap_to_first_path_mm = match (last_platform, piece.first_wall_path()) {
+        (Some(t), Some(w)) => piece.paths[w]
+            .points
+            .iter()
+            .filter(|p| p.segment != SegmentType::Rib && p.rung.is_some())
+            .map(|p| distance_to_polyline(p.position - p.t * p.h, &piece.paths[t].points))
+            .fold(0.0, f64::max),
+        _ => f64::INFINITY,
+    };
+    if lo.is_finite() {
+        c.extent_mm = (hi - lo).to_array();
+    }
+    c.fits_box = (0..3).all(|k| c.extent_mm[k] <= box_mm[k] + 1e-9) && lo.z >= -1e-6;
+    for v in [&mut c.min_bottom_z_mm, &mut c.min_piece_z_mm, &mut c.min_h] {
+        if *v == f64::INFINITY {
+            *v = 0.0;
+        }
+    }
+    c
+}
+
+/// Distance from `q` to the polyline through `points` (a single point counts as one).
+pub(crate) fn distance_to_polyline(q: DVec3, points: &[super::PrintPoint]) -> f64 {
+    if points.len() == 1 {
+        return q.distance(points[0].position);
+    }
+    points
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].position, w[1].position);
+            let ab = b - a;
+            let t =
+                if ab.length_squared() > 0.0 { ((q - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            q.distance(a + ab * t)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Every piece's stored checks, in one list of `(piece, what failed)`, for a quick verdict.
+pub fn failures(stage: &impl PieceStage) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for (i, p) in stage.pieces().iter().enumerate() {
+        let c = &p.checks;
+        if let Some(x) = &c.layers {
+            if !x.ok() {
+                out.push((i, format!("layers: {x:?}")));
+            }
+        }
+        if let Some(x) = &c.walls {
+            if !x.ok() {
+                out.push((i, format!("walls: {x:?}")));
+            }
+        }
+        if let Some(x) = &c.orient {
+            if !x.ok() {
+                out.push((i, format!("orient: {x:?}")));
+            }
+        }
+        if let Some(x) = &c.support {
+            if !x.ok() {
+                out.push((i, format!("support: {x:?}")));
+            }
+        }
+        if let Some(x) = &c.ribs {
+            if !x.ok() {
+                out.push((i, format!("ribs: {x:?}")));
+            }
+        }
+    }
+    out
+}

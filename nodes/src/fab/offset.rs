@@ -1,0 +1,216 @@
+//! Surface thickening (the paper's Section 4.3, "offsetting"): the two walls of the double
+//! shell, each side's paths moved onto its wall.
+//!
+//! **Normals.** A face's normal is the normalised average of its two triangles' unit normals
+//! ([`SdqMesh::face_normal`]); the mesh is consistently oriented, so these agree across the whole
+//! mesh (the *front* is the side its faces wind counter-clockwise around). A vertex normal is the
+//! normalised mean of the normals of its faces; a path point's normal interpolates its rung's two
+//! vertex normals.
+//!
+//! **Walls.** The total thickness is `t` (default `4n`, nozzle `n` = 2.5 mm) and each side is
+//! moved `o = t/2 − 0.5n` (default `1.5n`) along the vertex normals: the U side to the front
+//! (`+o`) and the V side to the back (`−o`), or the other way round with
+//! [`UWall::Back`]. The bead centres of the two walls are then `2o = t − n` apart, the beads
+//! (width `n`) fill `[o − n/2, o + n/2]` on each side, the outer faces are `t` apart and the
+//! hollow between the inner faces is `2o − n = t − 2n` wide.
+//!
+//! **Paths on the walls.** Each side's strips are traced again (see `paths`) on its wall, the
+//! mesh with every vertex moved by `±o` along its normal, with the layer width set to `n`. The
+//! rungs of the wall have their own lengths (longer on the convex side, shorter on the concave
+//! one), so N is chosen again per strip and `h`, `T` are exact on the wall: a path point minus
+//! `h·T` is the point below it on the wall. The paths lie on the wall mesh's bilinear quads.
+//!
+//! [`WallMesh`] is that moved mesh, per piece, for viewing. This module does not detect
+//! self-intersections of strongly curved offsets (the paper's normal offset is "adequate for low
+//! surface detail").
+
+use glam::DVec3;
+
+use super::checks;
+use super::layout::{SideIndex, StripSpec};
+use super::model::{Piece, WallMesh};
+use super::paths::{build_piece, wall_options};
+use super::{summary, FabError, PathSet, Shells};
+use crate::mesh::{Family, SdqMesh};
+
+/// Which side of the mesh the U wall goes to (the V wall goes to the other).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum UWall {
+    /// `+o` along the normals, the side the faces wind counter-clockwise around.
+    #[default]
+    Front,
+    Back,
+}
+
+/// Parameters of [`offset()`]. Units mm.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct OffsetOptions {
+    /// Nozzle diameter `n`, also the layer width (default 2.5 mm, the paper's).
+    pub nozzle_mm: f64,
+    /// Total thickness `t`; `None` is `4n` (the paper's default).
+    pub thickness_mm: Option<f64>,
+    /// Offset of each side from the mid surface; `None` is `t/2 − 0.5n`.
+    pub offset_mm: Option<f64>,
+    pub u_wall: UWall,
+}
+
+impl Default for OffsetOptions {
+    fn default() -> Self {
+        OffsetOptions { nozzle_mm: 2.5, thickness_mm: None, offset_mm: None, u_wall: UWall::Front }
+    }
+}
+
+impl OffsetOptions {
+    pub fn thickness(&self) -> f64 {
+        self.thickness_mm.unwrap_or(4.0 * self.nozzle_mm)
+    }
+
+    /// The distance of each wall's bead centre from the mid surface.
+    pub fn offset(&self) -> f64 {
+        self.offset_mm.unwrap_or(0.5 * self.thickness() - 0.5 * self.nozzle_mm)
+    }
+
+    /// The signed offset of a side's wall along the mesh normals.
+    pub fn signed_offset(&self, side: Family) -> f64 {
+        let front = match (self.u_wall, side) {
+            (UWall::Front, Family::U) | (UWall::Back, Family::V) => 1.0,
+            _ => -1.0,
+        };
+        front * self.offset()
+    }
+
+    /// Distance between the two walls' bead centres (`t − n` by default).
+    pub fn wall_distance(&self) -> f64 {
+        2.0 * self.offset()
+    }
+
+    /// Width of the hollow between the walls' inner faces (`t − 2n` by default): the height of
+    /// a rib.
+    pub fn hollow(&self) -> f64 {
+        self.wall_distance() - self.nozzle_mm
+    }
+
+    pub fn validate(&self) -> Result<(), FabError> {
+        let n = self.nozzle_mm;
+        if !(n.is_finite() && n > 0.0) {
+            return Err(FabError::invalid("offset", "nozzle_mm", "a finite number > 0", n));
+        }
+        if let Some(t) = self.thickness_mm {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(FabError::invalid("offset", "thickness_mm", "a finite number > 0", t));
+            }
+        }
+        let o = self.offset();
+        if !(o.is_finite() && o > 0.0) {
+            return Err(FabError::invalid("offset", "offset_mm", "a finite number > 0", o));
+        }
+        if self.hollow() < 0.0 {
+            return Err(FabError::invalid(
+                "offset",
+                "thickness_mm",
+                format!("at least 2 × nozzle = {} (with offset t/2 − n/2 the walls would overlap)", 2.0 * n),
+                self.thickness(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Unit vertex normals: the normalised mean of each vertex's face normals.
+pub fn vertex_normals(mesh: &SdqMesh) -> Vec<DVec3> {
+    let mut acc = vec![DVec3::ZERO; mesh.num_vertices()];
+    for (f, face) in mesh.faces.iter().enumerate() {
+        let n = mesh.face_normal(f as u32);
+        for &v in face {
+            acc[v as usize] += n;
+        }
+    }
+    for n in &mut acc {
+        *n = n.normalize_or_zero();
+    }
+    acc
+}
+
+/// The wall mesh of `faces` moved by `offset` along `normals`.
+pub(crate) fn wall_mesh(mesh: &SdqMesh, normals: &[DVec3], faces: &[u32], offset: f64) -> WallMesh {
+    let mut verts: Vec<u32> = faces.iter().flat_map(|&f| mesh.faces[f as usize]).collect();
+    verts.sort_unstable();
+    verts.dedup();
+    let local = |v: u32| verts.binary_search(&v).expect("vertex of a listed face") as u32;
+    WallMesh {
+        positions: verts.iter().map(|&v| mesh.positions[v as usize] + normals[v as usize] * offset).collect(),
+        faces: faces.iter().map(|&f| mesh.faces[f as usize].map(local)).collect(),
+        mesh_vertex: verts.clone(),
+        mesh_face: faces.to_vec(),
+    }
+}
+
+/// What a piece is rebuilt from: side, patch, faces, removed faces, strips.
+pub(crate) type PieceSpec = (Family, u32, Vec<u32>, Vec<u32>, Vec<StripSpec>);
+
+/// Rebuilds every piece of a stage on its wall (module docs): strips re-traced with the layer
+/// width `n`, wall meshes, layer checks, and the wall-distance check across the two sides.
+pub(crate) fn build_walls(
+    mesh: &SdqMesh,
+    pieces: &[PieceSpec],
+    path_opts: &super::PathOptions,
+    opts: &OffsetOptions,
+) -> Result<Vec<Piece>, FabError> {
+    let normals = vertex_normals(mesh);
+    let wall_opts = wall_options(path_opts, opts);
+    let mut out: Vec<Option<Piece>> = vec![None; pieces.len()];
+    for side in Family::BOTH {
+        let mut index = SideIndex::new(mesh.num_faces());
+        for (key, p) in pieces.iter().enumerate() {
+            if p.0 == side {
+                index.add(key as u32, &p.4);
+            }
+        }
+        let o = opts.signed_offset(side);
+        for (key, (s, patch, faces, removed, specs)) in pieces.iter().enumerate() {
+            if *s != side {
+                continue;
+            }
+            let mut piece = build_piece(
+                mesh,
+                &normals,
+                side,
+                *patch,
+                faces.clone(),
+                removed.clone(),
+                specs,
+                &index,
+                key as u32,
+                &wall_opts,
+                o,
+            )?;
+            let printed = piece.printed_faces();
+            piece.wall = Some(wall_mesh(mesh, &normals, &printed, o));
+            piece.summary = summary::summarize(&piece);
+            out[key] = Some(piece);
+        }
+    }
+    let mut pieces: Vec<Piece> = out.into_iter().map(|p| p.expect("every piece built")).collect();
+    let walls = checks::check_walls(mesh, &pieces, opts);
+    for (piece, check) in pieces.iter_mut().zip(walls) {
+        piece.checks.walls = Some(check);
+    }
+    Ok(pieces)
+}
+
+/// The specification of a piece's strips, to rebuild it.
+pub(crate) fn specs_of(piece: &Piece) -> Vec<StripSpec> {
+    piece.strips.iter().map(|s| StripSpec { faces: s.faces.clone(), closed: s.closed }).collect()
+}
+
+/// The Offset stage: both sides' paths moved onto their walls (module docs).
+pub fn offset(paths: &PathSet, opts: &OffsetOptions) -> Result<Shells, FabError> {
+    opts.validate()?;
+    let list: Vec<_> =
+        paths.pieces.iter().map(|p| (p.side, p.patch, p.faces.clone(), p.removed_faces.clone(), specs_of(p))).collect();
+    let pieces = build_walls(&paths.mesh, &list, &paths.params.paths, opts)?;
+    let mut params = paths.params.clone();
+    params.offset = Some(*opts);
+    Ok(Shells { mesh: paths.mesh.clone(), params, pieces, screws: Vec::new(), tolerance: None })
+}

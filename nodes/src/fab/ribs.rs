@@ -1,0 +1,400 @@
+//! Ribs and connections (the paper's Section 4.3, Fig. 7c): rigidifying ribs standing in the
+//! hollow between the walls, every `every` strips, transversal to the paths; one side's ribs are
+//! interrupted where the other side's cross, so the two sides interlock; screw points at the
+//! crossings.
+//!
+//! **Where.** A rib of a piece lies along one of its rung lines (a chain of rungs across its
+//! strips, continued from strip to strip through shared vertices; see
+//! [`StripGeom::rung_coord`](super::StripGeom::rung_coord)), so it runs along the print direction
+//! T, across the paths. Rib lines are chosen every `every` rung coordinates (`every` strips of
+//! the other family), strictly inside the piece's range of coordinates and centred in it. So a
+//! U piece's ribs run along V-coloured edge lines and a V piece's along U-coloured ones: the
+//! two sides' ribs cross at mesh vertices.
+//!
+//! **How they are printed.** A rib is printed by the wall paths it crosses, layer by layer: at
+//! the rib's rung each wall path leaves the wall at `p − (w/2)τ` (`τ` the path's direction),
+//! goes `H` into the hollow, `w` along, and back to the wall at `p + (w/2)τ`, each move tagged
+//! [`SegmentType::Rib`]. Stacked along T, these excursions form a rib two beads (`2w`) thick.
+//! `H` is the distance between the two walls' bead centres less one bead width, `H = 2o − w`
+//! (`t − 2n` = 5 mm by default, from the offsets `±o` of `offset`): the rib's beads fill the
+//! hollow from this wall's inner face to the other wall's inner face. No excursion is made at
+//! the first or last point of a path (a strip's end at the piece's boundary); a closed path
+//! starting on a rib is started one point later.
+//!
+//! **Interlocking.** The ribs of [`RibOptions::interrupted_side`] (default V) are interrupted
+//! where a rib of the other side crosses: at a crossing vertex `x`, a layer whose extent along
+//! T (from `s − h` to `s`, `s` the distance from `x`) comes within `w + gap_mm` of `x` makes
+//! no excursion, leaving a slot for the other side's rib (`2w` thick) with `gap_mm` of play on
+//! each side. The other side's ribs are continuous. A **screw point** is recorded at every
+//! crossing (the mesh vertex, its normal as the screw axis, and the two pieces).
+//!
+//! This module does not drill, and does not model rib–rib contact beyond the slots.
+
+use glam::DVec3;
+
+use super::checks::check_layers;
+use super::layout::NONE;
+use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
+use super::offset::{vertex_normals, OffsetOptions};
+use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
+use crate::mesh::Family;
+
+/// Parameters of [`ribs()`].
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct RibOptions {
+    /// Ribs every this many strips (rung lines) (default 4, the paper's).
+    pub every: u32,
+    /// The side whose ribs are interrupted at the crossings (default V).
+    pub interrupted_side: Family,
+    /// Play between a rib and the slot in the other side's rib, each side (default 1 mm).
+    pub gap_mm: f64,
+}
+
+impl Default for RibOptions {
+    fn default() -> Self {
+        RibOptions { every: 4, interrupted_side: Family::V, gap_mm: 1.0 }
+    }
+}
+
+impl RibOptions {
+    pub fn validate(&self) -> Result<(), FabError> {
+        if self.every == 0 {
+            return Err(FabError::invalid("ribs", "every", "at least 1", 0));
+        }
+        if !(self.gap_mm.is_finite() && self.gap_mm >= 0.0) {
+            return Err(FabError::invalid("ribs", "gap_mm", "a finite number ≥ 0", self.gap_mm));
+        }
+        Ok(())
+    }
+}
+
+/// What [`check_ribs`] found for one piece.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RibCheck {
+    pub every: u32,
+    /// Rib lines of the piece.
+    pub ribs: u32,
+    /// Consecutive rib rungs along a strip not `every` rungs apart (a closed strip's wrap-around
+    /// gap is not counted).
+    pub spacing_violations: u32,
+    /// Points on a rib line (not a path end) with no excursion and no crossing to excuse it.
+    pub missing_excursions: u64,
+    pub excursions: u64,
+    /// Points left out at crossings (interrupted side only).
+    pub interrupted: u64,
+    /// Excursions (interrupted side) reaching into the slot of a crossing.
+    pub excursions_in_slots: u64,
+    /// Excursions that do not go from this wall towards the other one (by `H` along the
+    /// inward normal).
+    pub misdirected: u64,
+    /// Crossings (screw points) this piece takes part in.
+    pub crossings: u32,
+    /// `H`, the excursion depth.
+    pub rib_height_mm: f64,
+}
+
+impl RibCheck {
+    pub fn ok(&self) -> bool {
+        self.spacing_violations == 0
+            && self.missing_excursions == 0
+            && self.excursions_in_slots == 0
+            && self.misdirected == 0
+    }
+}
+
+/// The rib coordinates of a piece (module docs).
+pub(crate) fn rib_coords(piece: &Piece, every: u32) -> Vec<i64> {
+    let (mut lo, mut hi) = (i64::MAX, i64::MIN);
+    for s in &piece.strips {
+        for &c in &s.rung_coord {
+            lo = lo.min(c);
+            hi = hi.max(c);
+        }
+    }
+    if lo > hi {
+        return Vec::new();
+    }
+    let e = every as i64;
+    let span = hi - lo;
+    let off = (span.rem_euclid(e) + e) / 2;
+    let mut out = Vec::new();
+    let mut c = lo + off;
+    while c < hi {
+        if c > lo {
+            out.push(c);
+        }
+        c += e;
+    }
+    out
+}
+
+fn is_rib(coords: &[i64], c: i64) -> bool {
+    coords.binary_search(&c).is_ok()
+}
+
+/// Per mesh vertex, the piece of a side whose rib line passes through it (`NONE` if none).
+fn rib_vertices(pieces: &[Piece], coords: &[Vec<i64>], side: Family, n_v: usize) -> Vec<u32> {
+    let mut at = vec![NONE; n_v];
+    for (i, p) in pieces.iter().enumerate() {
+        if p.side != side {
+            continue;
+        }
+        for s in &p.strips {
+            for (r, &c) in s.rungs.iter().zip(&s.rung_coord) {
+                if is_rib(&coords[i], c) {
+                    for v in [r.a, r.b] {
+                        if at[v as usize] == NONE {
+                            at[v as usize] = i as u32;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    at
+}
+
+/// Whether a layer on a rung of length `n·h` at layer `j` (1..=n) is in the slot of a crossing
+/// at the rung's `a` (`a_cross`) or `b` end.
+fn in_slot(a_cross: bool, b_cross: bool, layer: u32, n: u32, h: f64, reach: f64) -> bool {
+    (a_cross && (layer as f64 - 1.0) * h < reach) || (b_cross && (n as f64 - layer as f64) * h < reach)
+}
+
+/// Adds the excursions to one path.
+fn rib_path(
+    path: &mut PrintPath,
+    piece_strips: &[super::StripGeom],
+    coords: &[i64],
+    crossing: Option<&[bool]>,
+    depth: f64,
+    inward_sign: f64,
+    reach: f64,
+) {
+    let Some(k) = path.strip else { return };
+    let strip = &piece_strips[k as usize];
+    let n = strip.n_paths;
+    let on_rib = |p: &PrintPoint| p.rung.is_some_and(|r| is_rib(coords, strip.rung_coord[r as usize]));
+    // A closed path starting on a rib starts one point later (or the next off a rib).
+    let mut turns = 0;
+    while path.closed && path.points.len() > 2 && on_rib(&path.points[0]) && turns + 2 < path.points.len() {
+        let first = path.points[0];
+        let mut pts: Vec<PrintPoint> = path.points[1..].to_vec();
+        pts.push(path.points[1]);
+        pts[0].segment = first.segment;
+        pts[0].flow = first.flow;
+        pts[0].speed = first.speed;
+        path.points = pts;
+        turns += 1;
+    }
+    let len = path.points.len();
+    let mut out: Vec<PrintPoint> = Vec::with_capacity(len + 8);
+    for idx in 0..len {
+        let p = path.points[idx];
+        if idx == 0 || idx + 1 == len || !on_rib(&p) {
+            out.push(p);
+            continue;
+        }
+        let r = p.rung.unwrap() as usize;
+        if let Some(cross) = crossing {
+            let rung = &strip.rungs[r];
+            if in_slot(cross[rung.a as usize], cross[rung.b as usize], path.layer, n, p.h, reach) {
+                out.push(p);
+                continue;
+            }
+        }
+        let (prev, next) = (path.points[idx - 1].position, path.points[idx + 1].position);
+        let tau = (next - prev).normalize_or_zero();
+        let inward = p.normal * inward_sign;
+        let half = 0.5 * p.w;
+        let pa = p.position - tau * half;
+        let pb = p.position + tau * half;
+        let rib = |q: DVec3| PrintPoint { position: q, segment: SegmentType::Rib, ..p };
+        out.push(PrintPoint { position: pa, rung: None, ..p });
+        out.push(rib(pa + inward * depth));
+        out.push(rib(pb + inward * depth));
+        out.push(rib(pb));
+    }
+    path.points = out;
+}
+
+/// The Ribs stage (module docs).
+pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<FabricatedPieces, FabError> {
+    opts.validate()?;
+    let offset = supported.params.offset.ok_or_else(|| {
+        FabError::invalid("ribs", "pieces", "pieces with walls (after Offset)", "no offset parameters")
+    })?;
+    let mesh = &*supported.mesh;
+    let n_v = mesh.num_vertices();
+    let coords: Vec<Vec<i64>> = supported.pieces.iter().map(|p| rib_coords(p, opts.every)).collect();
+    let continuous = opts.interrupted_side.other();
+    let cont_at = rib_vertices(&supported.pieces, &coords, continuous, n_v);
+    let intr_at = rib_vertices(&supported.pieces, &coords, opts.interrupted_side, n_v);
+    let normals = vertex_normals(mesh);
+    let mut screws = Vec::new();
+    let mut crossing = vec![false; n_v];
+    for v in 0..n_v {
+        if cont_at[v] != NONE && intr_at[v] != NONE {
+            crossing[v] = true;
+            let (u, w) = if continuous == Family::U { (cont_at[v], intr_at[v]) } else { (intr_at[v], cont_at[v]) };
+            screws.push(ScrewPoint { vertex: v as u32, position: mesh.positions[v], axis: normals[v], pieces: [u, w] });
+        }
+    }
+    let depth = rib_depth(&offset);
+    let reach = offset.nozzle_mm + opts.gap_mm;
+    let mut pieces = supported.pieces.clone();
+    for (i, piece) in pieces.iter_mut().enumerate() {
+        let inward_sign = -offset.signed_offset(piece.side).signum();
+        let cross = (piece.side == opts.interrupted_side).then_some(&crossing[..]);
+        let mut lines: Vec<RibLine> = coords[i]
+            .iter()
+            .map(|&c| RibLine { coord: c, rungs: Vec::new(), interrupted_points: 0, excursions: 0 })
+            .collect();
+        for (k, s) in piece.strips.iter().enumerate() {
+            for (r, &c) in s.rung_coord.iter().enumerate() {
+                if let Ok(j) = coords[i].binary_search(&c) {
+                    lines[j].rungs.push((k as u32, r as u32));
+                }
+            }
+        }
+        let strips = piece.strips.clone();
+        for path in piece.paths.iter_mut() {
+            rib_path(path, &strips, &coords[i], cross, depth, inward_sign, reach);
+        }
+        // Count per line from the result.
+        for path in &piece.paths {
+            let Some(k) = path.strip else { continue };
+            let s = &strips[k as usize];
+            for (idx, p) in path.points.iter().enumerate() {
+                let Some(r) = p.rung else { continue };
+                let c = s.rung_coord[r as usize];
+                let Ok(j) = coords[i].binary_search(&c) else { continue };
+                if p.segment == SegmentType::Rib {
+                    // the tip's last point: one per excursion
+                    if path.points.get(idx + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
+                        lines[j].excursions += 1;
+                    }
+                } else if idx != 0 && idx + 1 != path.points.len() {
+                    lines[j].interrupted_points += 1;
+                }
+            }
+        }
+        piece.ribs = lines;
+        piece.screws =
+            screws.iter().enumerate().filter(|(_, s)| s.pieces.contains(&(i as u32))).map(|(k, _)| k as u32).collect();
+        piece.summary = summary::summarize(piece);
+    }
+    let mut params = supported.params.clone();
+    params.ribs = Some(*opts);
+    let mut out = FabricatedPieces {
+        mesh: supported.mesh.clone(),
+        params,
+        pieces,
+        screws,
+        tolerance: supported.tolerance.clone(),
+    };
+    let checks = check_ribs(&out);
+    let path_opts = out.params.paths;
+    for (piece, c) in out.pieces.iter_mut().zip(checks) {
+        piece.checks.ribs = Some(c);
+        piece.checks.layers = Some(check_layers(piece, &path_opts));
+    }
+    Ok(out)
+}
+
+/// The excursion depth `H = 2o − w` (module docs).
+pub fn rib_depth(offset: &OffsetOptions) -> f64 {
+    offset.wall_distance() - offset.nozzle_mm
+}
+
+/// Checks every piece's ribs (see [`RibCheck`]); one result per piece, in order. Works from the
+/// pieces' paths and strips, the screw points and the stored parameters.
+pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
+    let params = stage.params();
+    let opts = params.ribs.unwrap_or_default();
+    let offset = params.offset.unwrap_or_default();
+    let mesh = stage.mesh();
+    let normals = vertex_normals(mesh);
+    let reach = offset.nozzle_mm + opts.gap_mm;
+    let mut out = Vec::new();
+    for (i, piece) in stage.pieces().iter().enumerate() {
+        let coords = rib_coords(piece, opts.every);
+        let mut c = RibCheck {
+            every: opts.every,
+            ribs: coords.len() as u32,
+            rib_height_mm: rib_depth(&offset),
+            ..Default::default()
+        };
+        // Spacing along every strip.
+        for s in &piece.strips {
+            let idx: Vec<usize> = (0..s.rungs.len()).filter(|&r| is_rib(&coords, s.rung_coord[r])).collect();
+            for w in idx.windows(2) {
+                if w[1] - w[0] != opts.every as usize {
+                    c.spacing_violations += 1;
+                }
+            }
+        }
+        // The crossings of this piece, on its wall, in its frame.
+        let mine: Vec<&ScrewPoint> = stage.screws().iter().filter(|s| s.pieces.contains(&(i as u32))).collect();
+        c.crossings = mine.len() as u32;
+        let o = offset.signed_offset(piece.side);
+        let crossings: Vec<DVec3> = mine
+            .iter()
+            .map(|s| piece.transform.apply(mesh.positions[s.vertex as usize] + normals[s.vertex as usize] * o))
+            .collect();
+        let interrupted_side = piece.side == opts.interrupted_side;
+        for path in piece.wall_paths() {
+            let Some(k) = path.strip else { continue };
+            let s = &piece.strips[k as usize];
+            let len = path.points.len();
+            for (idx, p) in path.points.iter().enumerate() {
+                if p.segment == SegmentType::Rib {
+                    if path.points.get(idx + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
+                        c.excursions += 1;
+                        // Back on the wall here; the tip is the point before.
+                        let tip = path.points[idx - 1].position - p.position;
+                        let depth = -tip.dot(p.normal) * o.signum();
+                        if idx < 3 || (depth - c.rib_height_mm).abs() > 1e-6 * (1.0 + c.rib_height_mm) {
+                            c.misdirected += 1;
+                        }
+                        if interrupted_side && idx >= 3 {
+                            // The excursion's centre on the wall is halfway between where it
+                            // left (three points back) and where it returns (here); the layer
+                            // spans [s − h, s] along T from a crossing.
+                            let centre = 0.5 * (p.position + path.points[idx - 3].position);
+                            for x in &crossings {
+                                let d = centre - *x;
+                                let along = d.dot(p.t);
+                                let lateral = (d - p.t * along).length();
+                                if lateral < p.w + 1e-9 && along - p.h < reach - 1e-9 && along > -reach + 1e-9 {
+                                    c.excursions_in_slots += 1;
+                                }
+                            }
+                        }
+                    }
+                    continue;
+                }
+                let Some(r) = p.rung else { continue };
+                if idx == 0 || idx + 1 == len || !is_rib(&coords, s.rung_coord[r as usize]) {
+                    continue;
+                }
+                // A rib-line point without an excursion: excused only in a slot.
+                let excused = interrupted_side
+                    && crossings.iter().any(|x| {
+                        let d = p.position - *x;
+                        let along = d.dot(p.t);
+                        (d - p.t * along).length() < 1e-6 * (1.0 + d.length()) + 1e-6
+                            && along - p.h < reach + 1e-9
+                            && along > -reach - 1e-9
+                    });
+                if excused {
+                    c.interrupted += 1;
+                } else {
+                    c.missing_excursions += 1;
+                }
+            }
+        }
+        out.push(c);
+    }
+    out
+}
