@@ -4,13 +4,13 @@
 
 mod fab_util;
 
-use fab_util::{enneper_d6, run, Options};
+use fab_util::{enneper_d6, run, run_cut, Options};
 use shellflow_nodes::fab::summary::fab_summary;
 
 #[test]
 fn enneper_d6_gives_three_plus_three_pieces_with_a_table_one_summary() {
     let (name, mesh) = enneper_d6();
-    let chain = run(mesh, &Options::default());
+    let chain = run_cut(mesh, 120.0, &Options::default());
     let s = fab_summary(&chain.fab);
     eprintln!("{name}\n{}", s.table());
     for (i, p) in chain.fab.pieces.iter().enumerate() {

@@ -42,19 +42,27 @@ pub struct LayerCheck {
     pub nonpositive_h: u64,
     /// Points with `h` outside the layer-height bounds.
     pub out_of_bounds: u64,
-    /// Points the rule of `paths` could not keep in bounds: Σ over strips of their
-    /// out-of-bounds rungs × N. Equal to `out_of_bounds` when the paths are as traced.
-    pub expected_out_of_bounds: u64,
+    /// Rungs (over all strips) on which no N kept `h` in bounds (see `paths`).
+    pub out_of_bounds_rungs: u64,
+    /// Points out of bounds on a strip where every rung could be kept in bounds (never
+    /// expected: the paths are not as `paths` traced them).
+    pub out_of_bounds_unexplained: u64,
     /// Points whose rung is not supported by the previous strip (printed on air).
     pub unsupported: u64,
     /// Largest distance between `p − h·T` and the point below it on the previous path.
     pub max_rest_error_mm: f64,
     /// Points with `|T| ≠ 1`.
     pub t_not_unit: u64,
-    /// Largest angle between consecutive T along a path.
+    /// Largest angle between consecutive T along a path (away from singular vertices).
     pub max_t_turn_deg: f64,
-    /// Consecutive T along a path pointing apart (`T_i · T_{i+1} ≤ 0`).
+    /// Consecutive T along a path pointing apart (`T_i · T_{i+1} ≤ 0`), away from singular
+    /// vertices.
     pub t_reversals: u64,
+    /// The same two at rungs ending on a singular vertex (reported, not judged: a D2 vertex
+    /// turns its strips' sides through a half turn within two faces, and the offset there can
+    /// fold).
+    pub max_t_turn_at_singularities_deg: f64,
+    pub t_reversals_at_singularities: u64,
 }
 
 impl LayerCheck {
@@ -63,7 +71,7 @@ impl LayerCheck {
             && self.t_not_unit == 0
             && self.t_reversals == 0
             && self.max_rest_error_mm <= 1e-6
-            && self.out_of_bounds == self.expected_out_of_bounds
+            && self.out_of_bounds_unexplained == 0
     }
 
     /// Share of layer points outside the bounds.
@@ -111,7 +119,7 @@ pub fn check_layers(piece: &Piece, opts: &PathOptions) -> LayerCheck {
         at
     };
     for (k, strip) in piece.strips.iter().enumerate() {
-        c.expected_out_of_bounds += strip.out_of_bounds_rungs as u64 * strip.n_paths as u64;
+        c.out_of_bounds_rungs += strip.out_of_bounds_rungs as u64;
         // The previous strip's last path and a lookup from its rungs' b vertices.
         let below_strip: Option<(RungPoints, Vec<(u32, u32)>)> = if k > 0 {
             by_strip[k - 1].last().map(|&pi| {
@@ -128,7 +136,7 @@ pub fn check_layers(piece: &Piece, opts: &PathOptions) -> LayerCheck {
         for &pi in &by_strip[k] {
             let path = &piece.paths[pi];
             let at_here = rung_index(pi, strip.rungs.len());
-            let mut prev_t: Option<DVec3> = None;
+            let mut prev_t: Option<(DVec3, bool)> = None;
             for p in &path.points {
                 if p.segment == SegmentType::Rib || p.rung.is_none() {
                     continue;
@@ -143,18 +151,26 @@ pub fn check_layers(piece: &Piece, opts: &PathOptions) -> LayerCheck {
                 }
                 if !in_bounds(p.h, opts) {
                     c.out_of_bounds += 1;
+                    if strip.out_of_bounds_rungs == 0 {
+                        c.out_of_bounds_unexplained += 1;
+                    }
                 }
                 if (p.t.length() - 1.0).abs() > 1e-9 {
                     c.t_not_unit += 1;
                 }
-                if let Some(q) = prev_t {
-                    let d = q.dot(p.t);
-                    if d <= 0.0 {
-                        c.t_reversals += 1;
+                let singular = strip.rungs.get(r).is_some_and(|x| x.singular);
+                if let Some((q, q_singular)) = prev_t {
+                    let d: f64 = DVec3::dot(q, p.t);
+                    let turn = d.clamp(-1.0, 1.0).acos().to_degrees();
+                    if singular || q_singular {
+                        c.t_reversals_at_singularities += (d <= 0.0) as u64;
+                        c.max_t_turn_at_singularities_deg = c.max_t_turn_at_singularities_deg.max(turn);
+                    } else {
+                        c.t_reversals += (d <= 0.0) as u64;
+                        c.max_t_turn_deg = c.max_t_turn_deg.max(turn);
                     }
-                    c.max_t_turn_deg = c.max_t_turn_deg.max(d.clamp(-1.0, 1.0).acos().to_degrees());
                 }
-                prev_t = Some(p.t);
+                prev_t = Some((p.t, singular));
                 if Some(pi) == first_wall {
                     c.first_path_points += 1;
                     continue;

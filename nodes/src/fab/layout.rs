@@ -226,7 +226,8 @@ pub(crate) fn strip_geoms(
             };
             let here = (i < m).then_some(i);
             let supported = before.is_some_and(|j| supported_face[j]) || here.is_some_and(|j| supported_face[j]);
-            rungs.push(Rung { edge, a, b, supported });
+            let singular = mesh.is_singular(a) || mesh.is_singular(b);
+            rungs.push(Rung { edge, a, b, supported, singular });
         }
         out.push(StripGeom {
             faces: spec.faces.clone(),

@@ -139,6 +139,9 @@ pub struct Rung {
     /// Whether the path points on it rest on the previous strip (always true on the first
     /// strip, which rests on the support).
     pub supported: bool,
+    /// Whether an end of it is a singular vertex (where T may turn abruptly: at a D2 vertex the
+    /// strip's side turns through a half turn within two faces).
+    pub singular: bool,
 }
 
 /// A strip of a piece with what paths needs to know about it.

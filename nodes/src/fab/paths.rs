@@ -42,7 +42,7 @@ use glam::DVec3;
 use super::checks;
 use super::layout::{strip_geoms, Layout, SideIndex, StripSpec};
 use super::model::{PathKind, Piece, PieceChecks, PrintPath, PrintPoint, SegmentType, StripGeom, Transform};
-use super::offset::{vertex_normals, OffsetOptions};
+use super::offset::{normals, Normals, OffsetOptions};
 use super::{summary, FabError, FabParams, PathSet};
 use crate::mesh::{Family, SdqMesh};
 
@@ -134,10 +134,11 @@ pub(crate) fn in_bounds(h: f64, opts: &PathOptions) -> bool {
     h >= opts.min_layer_height_mm * (1.0 - BOUND_SLACK) && h <= opts.max_layer_height_mm * (1.0 + BOUND_SLACK)
 }
 
-/// The surface paths are traced on: mesh vertices moved by `offset` along their normals.
+/// The surface paths are traced on: mesh vertices moved by `offset` along their offset
+/// directions (see `offset`).
 pub(crate) struct Surface<'a> {
     pub mesh: &'a SdqMesh,
-    pub normals: &'a [DVec3],
+    pub normals: &'a Normals,
     /// Signed distance along the normals (0: the mid surface).
     pub offset: f64,
 }
@@ -145,7 +146,7 @@ pub(crate) struct Surface<'a> {
 impl Surface<'_> {
     #[inline]
     pub fn pos(&self, v: u32) -> DVec3 {
-        self.mesh.positions[v as usize] + self.normals[v as usize] * self.offset
+        self.mesh.positions[v as usize] + self.normals.offset[v as usize] * self.offset
     }
 }
 
@@ -180,7 +181,7 @@ pub(crate) fn trace_walls(
         let m = strip.rungs.len();
         let normal_at = |i: usize, f: f64| -> DVec3 {
             let r = &strip.rungs[i];
-            let (na, nb) = (surface.normals[r.a as usize], surface.normals[r.b as usize]);
+            let (na, nb) = (surface.normals.unit[r.a as usize], surface.normals.unit[r.b as usize]);
             na.lerp(nb, f).normalize_or_zero()
         };
         let point_at = |i: usize, f: f64| -> PrintPoint {
@@ -271,7 +272,7 @@ pub(crate) fn link(paths: &mut [PrintPath], piece_speed: f64, support_speed: f64
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn build_piece(
     mesh: &SdqMesh,
-    normals: &[DVec3],
+    normals: &Normals,
     side: Family,
     patch: u32,
     faces: Vec<u32>,
@@ -309,7 +310,7 @@ pub(crate) fn build_piece(
 pub fn paths(layout: &Layout, opts: &PathOptions) -> Result<PathSet, FabError> {
     opts.validate()?;
     let mesh = &*layout.mesh;
-    let normals = vertex_normals(mesh);
+    let normals = normals(mesh);
     let mut pieces = Vec::with_capacity(layout.patches.len());
     for side in Family::BOTH {
         let mut index = SideIndex::new(mesh.num_faces());

@@ -35,7 +35,7 @@ use glam::DVec3;
 use super::checks::check_layers;
 use super::layout::NONE;
 use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
-use super::offset::{vertex_normals, OffsetOptions};
+use super::offset::{normals, Normals, OffsetOptions};
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
 use crate::mesh::Family;
 
@@ -75,8 +75,9 @@ pub struct RibCheck {
     pub every: u32,
     /// Rib lines of the piece.
     pub ribs: u32,
-    /// Consecutive rib rungs along a strip not `every` rungs apart (a closed strip's wrap-around
-    /// gap is not counted).
+    /// Consecutive rib rungs along a strip not `every` rungs apart (the gap where a closed
+    /// strip's rung coordinates wrap around is not counted: it is `every` only when the strip's
+    /// length is a multiple of it).
     pub spacing_violations: u32,
     /// Points on a rib line (not a path end) with no excursion and no crossing to excuse it.
     pub missing_excursions: u64,
@@ -155,10 +156,42 @@ fn rib_vertices(pieces: &[Piece], coords: &[Vec<i64>], side: Family, n_v: usize)
     at
 }
 
-/// Whether a layer on a rung of length `n·h` at layer `j` (1..=n) is in the slot of a crossing
-/// at the rung's `a` (`a_cross`) or `b` end.
-fn in_slot(a_cross: bool, b_cross: bool, layer: u32, n: u32, h: f64, reach: f64) -> bool {
-    (a_cross && (layer as f64 - 1.0) * h < reach) || (b_cross && (n as f64 - layer as f64) * h < reach)
+/// Whether a wall layer ending at `p` (height `h` along `t`, so spanning `[s − h, s]` along `t`
+/// from the crossing `x`) comes within `reach` of `x` on the rib line through it (`lateral`:
+/// how far off the line, across `t`, still counts as on it).
+pub(crate) fn in_slot(p: DVec3, t: DVec3, h: f64, x: DVec3, reach: f64, lateral: f64) -> bool {
+    let d = p - x;
+    let along = d.dot(t);
+    (d - t * along).length() < lateral && along - h < reach && along > -reach
+}
+
+/// Per rib line (index into `coords`), the crossings on it (`is_crossing` vertices at its
+/// rungs' ends), on the piece's wall and in its frame.
+fn rib_slots(
+    piece: &Piece,
+    coords: &[i64],
+    is_crossing: impl Fn(u32) -> bool,
+    mesh: &crate::mesh::SdqMesh,
+    normals: &Normals,
+    offset: &OffsetOptions,
+) -> Vec<Vec<DVec3>> {
+    let o = offset.signed_offset(piece.side);
+    let mut slots = vec![Vec::new(); coords.len()];
+    for s in &piece.strips {
+        for (r, &c) in s.rungs.iter().zip(&s.rung_coord) {
+            if let Ok(j) = coords.binary_search(&c) {
+                for v in [r.a, r.b] {
+                    if is_crossing(v) {
+                        let x = piece.transform.apply(mesh.positions[v as usize] + normals.offset[v as usize] * o);
+                        if !slots[j].contains(&x) {
+                            slots[j].push(x);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    slots
 }
 
 /// Adds the excursions to one path.
@@ -166,14 +199,13 @@ fn rib_path(
     path: &mut PrintPath,
     piece_strips: &[super::StripGeom],
     coords: &[i64],
-    crossing: Option<&[bool]>,
+    slots: Option<&[Vec<DVec3>]>,
     depth: f64,
     inward_sign: f64,
     reach: f64,
 ) {
     let Some(k) = path.strip else { return };
     let strip = &piece_strips[k as usize];
-    let n = strip.n_paths;
     let on_rib = |p: &PrintPoint| p.rung.is_some_and(|r| is_rib(coords, strip.rung_coord[r as usize]));
     // A closed path starting on a rib starts one point later (or the next off a rib).
     let mut turns = 0;
@@ -195,10 +227,10 @@ fn rib_path(
             out.push(p);
             continue;
         }
-        let r = p.rung.unwrap() as usize;
-        if let Some(cross) = crossing {
-            let rung = &strip.rungs[r];
-            if in_slot(cross[rung.a as usize], cross[rung.b as usize], path.layer, n, p.h, reach) {
+        let r = p.rung.expect("a rib point is on a rung") as usize;
+        if let Some(slots) = slots {
+            let j = coords.binary_search(&strip.rung_coord[r]).expect("a rib coordinate");
+            if slots[j].iter().any(|&x| in_slot(p.position, p.t, p.h, x, reach, p.w)) {
                 out.push(p);
                 continue;
             }
@@ -230,14 +262,19 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let continuous = opts.interrupted_side.other();
     let cont_at = rib_vertices(&supported.pieces, &coords, continuous, n_v);
     let intr_at = rib_vertices(&supported.pieces, &coords, opts.interrupted_side, n_v);
-    let normals = vertex_normals(mesh);
+    let normals = normals(mesh);
     let mut screws = Vec::new();
     let mut crossing = vec![false; n_v];
     for v in 0..n_v {
         if cont_at[v] != NONE && intr_at[v] != NONE {
             crossing[v] = true;
             let (u, w) = if continuous == Family::U { (cont_at[v], intr_at[v]) } else { (intr_at[v], cont_at[v]) };
-            screws.push(ScrewPoint { vertex: v as u32, position: mesh.positions[v], axis: normals[v], pieces: [u, w] });
+            screws.push(ScrewPoint {
+                vertex: v as u32,
+                position: mesh.positions[v],
+                axis: normals.unit[v],
+                pieces: [u, w],
+            });
         }
     }
     let depth = rib_depth(&offset);
@@ -245,7 +282,9 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let mut pieces = supported.pieces.clone();
     for (i, piece) in pieces.iter_mut().enumerate() {
         let inward_sign = -offset.signed_offset(piece.side).signum();
-        let cross = (piece.side == opts.interrupted_side).then_some(&crossing[..]);
+        // Per rib line of an interrupted piece, its crossings on this piece's wall.
+        let slots = (piece.side == opts.interrupted_side)
+            .then(|| rib_slots(piece, &coords[i], |v| crossing[v as usize], mesh, &normals, &offset));
         let mut lines: Vec<RibLine> = coords[i]
             .iter()
             .map(|&c| RibLine { coord: c, rungs: Vec::new(), interrupted_points: 0, excursions: 0 })
@@ -259,7 +298,7 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
         }
         let strips = piece.strips.clone();
         for path in piece.paths.iter_mut() {
-            rib_path(path, &strips, &coords[i], cross, depth, inward_sign, reach);
+            rib_path(path, &strips, &coords[i], slots.as_deref(), depth, inward_sign, reach);
         }
         // Count per line from the result.
         for path in &piece.paths {
@@ -314,8 +353,10 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
     let opts = params.ribs.unwrap_or_default();
     let offset = params.offset.unwrap_or_default();
     let mesh = stage.mesh();
-    let normals = vertex_normals(mesh);
+    let normals = normals(mesh);
     let reach = offset.nozzle_mm + opts.gap_mm;
+    let mut screw_vertices: Vec<u32> = stage.screws().iter().map(|s| s.vertex).collect();
+    screw_vertices.sort_unstable();
     let mut out = Vec::new();
     for (i, piece) in stage.pieces().iter().enumerate() {
         let coords = rib_coords(piece, opts.every);
@@ -329,19 +370,19 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
         for s in &piece.strips {
             let idx: Vec<usize> = (0..s.rungs.len()).filter(|&r| is_rib(&coords, s.rung_coord[r])).collect();
             for w in idx.windows(2) {
-                if w[1] - w[0] != opts.every as usize {
+                let wraps =
+                    s.closed && (s.rung_coord[w[1]] - s.rung_coord[w[0]]).unsigned_abs() as usize != w[1] - w[0];
+                if w[1] - w[0] != opts.every as usize && !wraps {
                     c.spacing_violations += 1;
                 }
             }
         }
-        // The crossings of this piece, on its wall, in its frame.
-        let mine: Vec<&ScrewPoint> = stage.screws().iter().filter(|s| s.pieces.contains(&(i as u32))).collect();
-        c.crossings = mine.len() as u32;
+        c.crossings = stage.screws().iter().filter(|s| s.pieces.contains(&(i as u32))).count() as u32;
+        let slots = rib_slots(piece, &coords, |v| screw_vertices.binary_search(&v).is_ok(), mesh, &normals, &offset);
+        let slots_at = |s: &super::StripGeom, r: u32| -> &[DVec3] {
+            coords.binary_search(&s.rung_coord[r as usize]).map(|j| &slots[j][..]).unwrap_or(&[])
+        };
         let o = offset.signed_offset(piece.side);
-        let crossings: Vec<DVec3> = mine
-            .iter()
-            .map(|s| piece.transform.apply(mesh.positions[s.vertex as usize] + normals[s.vertex as usize] * o))
-            .collect();
         let interrupted_side = piece.side == opts.interrupted_side;
         for path in piece.wall_paths() {
             let Some(k) = path.strip else { continue };
@@ -362,13 +403,9 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                             // left (three points back) and where it returns (here); the layer
                             // spans [s − h, s] along T from a crossing.
                             let centre = 0.5 * (p.position + path.points[idx - 3].position);
-                            for x in &crossings {
-                                let d = centre - *x;
-                                let along = d.dot(p.t);
-                                let lateral = (d - p.t * along).length();
-                                if lateral < p.w + 1e-9 && along - p.h < reach - 1e-9 && along > -reach + 1e-9 {
-                                    c.excursions_in_slots += 1;
-                                }
+                            let on_line = p.rung.map(|r| slots_at(s, r)).unwrap_or(&[]);
+                            if on_line.iter().any(|&x| in_slot(centre, p.t, p.h, x, reach - 1e-6, p.w)) {
+                                c.excursions_in_slots += 1;
                             }
                         }
                     }
@@ -380,13 +417,7 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                 }
                 // A rib-line point without an excursion: excused only in a slot.
                 let excused = interrupted_side
-                    && crossings.iter().any(|x| {
-                        let d = p.position - *x;
-                        let along = d.dot(p.t);
-                        (d - p.t * along).length() < 1e-6 * (1.0 + d.length()) + 1e-6
-                            && along - p.h < reach + 1e-9
-                            && along > -reach - 1e-9
-                    });
+                    && slots_at(s, r).iter().any(|&x| in_slot(p.position, p.t, p.h, x, reach + 1e-6, p.w));
                 if excused {
                     c.interrupted += 1;
                 } else {

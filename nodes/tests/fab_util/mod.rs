@@ -10,6 +10,7 @@ use shellflow_nodes::fab::{
     RibOptions, Shells, SupportOptions, SupportedPieces, ToleranceOptions,
 };
 use shellflow_nodes::generate;
+use shellflow_nodes::geometric::{angle_cut, size_cut, AngleOptions, SizeOptions};
 use shellflow_nodes::mesh::{BuildOptions, ImportOptions, SdqMesh};
 use shellflow_nodes::partition::{topological_cut, TopoOptions};
 
@@ -54,6 +55,21 @@ pub fn run(mesh: SdqMesh, o: &Options) -> Chain {
     let mesh = Arc::new(mesh);
     let p = topological_cut(&mesh, &TopoOptions::default()).expect("topological cut");
     run_layout(Layout::from_partition(&p), o).expect("fabrication chain")
+}
+
+/// The topological cut, the size cut (default box) and the angle cut at `gamma_deg` (the
+/// paper's rules), as a layout.
+pub fn cut(mesh: SdqMesh, gamma_deg: f64) -> Layout {
+    let mesh = Arc::new(mesh);
+    let p = topological_cut(&mesh, &TopoOptions::default()).expect("topological cut");
+    let (p, _) = size_cut(&p, &SizeOptions::default()).expect("size cut");
+    let (p, _) = angle_cut(&p, &AngleOptions { gamma_deg, ..Default::default() }).expect("angle cut");
+    Layout::from_partition(&p)
+}
+
+/// [`cut`], then every stage.
+pub fn run_cut(mesh: SdqMesh, gamma_deg: f64, o: &Options) -> Chain {
+    run_layout(cut(mesh, gamma_deg), o).expect("fabrication chain")
 }
 
 /// A mesh file fitted to `fit_mm`.
