@@ -166,7 +166,7 @@ pub(crate) fn angle_patch(w: &mut Work, side: Family, faces: &[u32], gamma: f64,
         );
     }
     let cuts = match strategy {
-        Strategy::Paper => equidistant_boundaries(&view, c_max, parts_needed(a_max, gamma)),
+        Strategy::Paper => equidistant_boundaries(w, &view, c_max, parts_needed(a_max, gamma)),
         Strategy::Greedy => balanced_sweep(&steps, &view.blocked, gamma, view.chains.len()),
     };
     let lines: Vec<Vec<u32>> = cuts.iter().map(|&b| view.boundaries[b].clone()).collect();

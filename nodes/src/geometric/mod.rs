@@ -16,7 +16,9 @@
 //!   this side) to another.
 //!
 //! A cut line is never used when any of its edges is cut on the other side ("shift to the
-//! nearest free line"), so the two sides never share an edge beyond what the topological cut
+//! nearest free line"); a rung line along which the other side's print direction turns
+//! sharply in one step (a crease, [`SizeOptions::reserve_crease_deg`]) is used only when no
+//! other line is free, since the other side's angle cut can remove that step only there; so the two sides never share an edge beyond what the topological cut
 //! already shared (the bounded D2 overlaps); and a cut is kept only when every part of the
 //! patch still stacks in a simple path, so both stages keep every patch topologically feasible.
 //!
@@ -24,11 +26,15 @@
 //! extents along them ([`pca`]). Extents sorted largest first are compared with the box's
 //! dimensions sorted largest first (rank against rank: the piece may be turned so its longest
 //! axis lies along the box's longest side). Each principal axis is matched with the patch's
-//! largest-area strip or its largest-area chain, whichever runs along it better (span along the
-//! axis over length); an axis matched with the strip is shortened by across cuts, one matched
-//! with the chain by stack cuts. [`Strategy::Paper`] cuts the matched strip or chain into
-//! ⌈extent / bound⌉ equal parts counted in quads; [`Strategy::Greedy`] walks along the patch
-//! and cuts each piece as late as the piece, measured with its own PCA, still fits.
+//! largest-area strip or its largest-area chain, whichever spans more of it (the extent of the
+//! strip's or chain's polyline along the axis: the one whose cutting shortens the patch along
+//! it); an axis matched with the strip is shortened by across cuts, one matched with the chain by
+//! stack cuts. When the matched kind is impossible (a single strip has no stack boundary, a
+//! strip one quad long has no rung line), the other kind is used. [`Strategy::Paper`] cuts the matched strip or chain into
+//! ⌈extent / bound⌉ equal parts counted in quads; [`Strategy::Greedy`] chooses, per patch and
+//! round, among grids of cuts at equal measured lengths, sweeps that grow each piece as far as
+//! it fits, and the paper's plan, by measuring every piece each would leave (and, for the whole
+//! stage, keeps the paper's result when that has fewer pieces).
 //!
 //! **Angle** ([`angle_cut`]): per patch, per chain, A = Σ|α| of the angles between consecutive
 //! T along the chain (accumulated, so a chain turning through 180° has A ≈ 180°); A_max is the
@@ -105,12 +111,22 @@ pub struct SizeOptions {
     pub refine_when_blocked: bool,
     pub max_refinements: u32,
     pub max_rounds: u32,
+    /// A cut across one side's strips runs along the boundary between two of the other side's
+    /// strips, where the other side's angle cut may later need to cut (a step of its print
+    /// direction larger than its γ can only be removed there). Rung lines along which the
+    /// other side's print direction turns by more than this in one step, degrees, are used only
+    /// when no other line is free. Default 30°.
+    pub reserve_crease_deg: f64,
 }
+
+/// Default [`SizeOptions::reserve_crease_deg`].
+pub const DEFAULT_RESERVE_CREASE_DEG: f64 = 30.0;
 
 impl Default for SizeOptions {
     fn default() -> Self {
         SizeOptions {
             box_mm: DEFAULT_BOX_MM,
+            reserve_crease_deg: DEFAULT_RESERVE_CREASE_DEG,
             strategy: Strategy::Paper,
             refine_when_blocked: true,
             max_refinements: DEFAULT_MAX_REFINEMENTS,
@@ -192,6 +208,10 @@ pub struct SizeReport {
     pub patches: [Vec<PatchMeasure>; 2],
     /// The largest PCA extent of any piece, mm.
     pub largest_extent_mm: f64,
+    /// With [`Strategy::Greedy`]: the pieces per side the paper's rule gives on the same input
+    /// (it is run too), and whether its result was returned because it had fewer pieces.
+    pub paper_pieces: Option<[usize; 2]>,
+    pub used_paper_rule: bool,
 }
 
 /// What [`angle_cut`] did.
@@ -500,11 +520,49 @@ fn check_rounds(stage: &'static str, max_rounds: u32) -> Result<(), GeometricErr
 /// Adds size cuts to `p` until every patch's PCA extents fit the box (see the module docs).
 /// The result keeps every patch a simple stack and adds no edge cut on both sides. When the
 /// mesh had to be refined, the returned partition is on the refined mesh.
+///
+/// With [`Strategy::Greedy`] the paper's rule is run on the same input as well, and its result
+/// is returned instead when it has fewer pieces in total (the report says so): the two sides
+/// compete for cut lines, and a search that is better patch by patch is not always better for
+/// the whole.
 pub fn size_cut(p: &Partition, opts: &SizeOptions) -> Result<(Partition, SizeReport), GeometricError> {
+    if opts.strategy == Strategy::Paper {
+        return size_cut_with(p, opts);
+    }
+    let greedy = size_cut_with(p, opts);
+    let paper = size_cut_with(p, &SizeOptions { strategy: Strategy::Paper, ..*opts });
+    let total = |r: &SizeReport| r.pieces[0] + r.pieces[1];
+    match (greedy, paper) {
+        (Ok((gp, mut gr)), Ok((pp, pr))) => {
+            gr.paper_pieces = Some(pr.pieces);
+            if total(&pr) < total(&gr) {
+                let report = SizeReport {
+                    strategy: Strategy::Greedy,
+                    paper_pieces: Some(pr.pieces),
+                    used_paper_rule: true,
+                    ..pr
+                };
+                Ok((pp, report))
+            } else {
+                Ok((gp, gr))
+            }
+        }
+        (Ok(g), Err(_)) => Ok(g),
+        (Err(_), Ok((pp, pr))) => {
+            let report =
+                SizeReport { strategy: Strategy::Greedy, paper_pieces: Some(pr.pieces), used_paper_rule: true, ..pr };
+            Ok((pp, report))
+        }
+        (Err(e), Err(_)) => Err(e),
+    }
+}
+
+fn size_cut_with(p: &Partition, opts: &SizeOptions) -> Result<(Partition, SizeReport), GeometricError> {
     const STAGE: &str = "size cut";
     check_box(STAGE, opts.box_mm)?;
     check_rounds(STAGE, opts.max_rounds)?;
     let mut w = start(STAGE, p)?;
+    w.reserve_crease_deg = opts.reserve_crease_deg;
     let bounds = pca::sorted_box(opts.box_mm);
     let input_measures = measure_all(&mut w, p);
     let naive_bound = [0, 1].map(|k| {
@@ -537,6 +595,8 @@ pub fn size_cut(p: &Partition, opts: &SizeOptions) -> Result<(Partition, SizeRep
         refinements,
         largest_extent_mm: largest_extent(&patches),
         patches,
+        paper_pieces: None,
+        used_paper_rule: false,
     };
     Ok((out, report))
 }
@@ -573,6 +633,7 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
         angle::angle_patch(w, side, faces, gamma, strategy)
     })?;
     let angle_lines = w.lines;
+    w.reserve_crease_deg = gamma;
     if let Some(b) = opts.box_mm {
         let bounds = pca::sorted_box(b);
         rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {

@@ -77,6 +77,9 @@ pub(crate) struct Line {
     pub edges: Vec<u32>,
     /// Some edge is cut on the other side.
     pub blocked: bool,
+    /// The largest step of the other side's print direction across one of its edges, degrees:
+    /// the other side's angle cut may need exactly this line when that exceeds its γ.
+    pub crease_deg: f64,
 }
 
 pub(crate) struct Work {
@@ -94,6 +97,9 @@ pub(crate) struct Work {
     pub alpha: Vec<f64>,
     /// Per refinement, old edge → its two child edges.
     pub edge_maps: Vec<Vec<[u32; 2]>>,
+    /// Rung lines along which the other side's print direction turns by more than this in one
+    /// step (degrees) are used for across cuts only when no other line is free.
+    pub reserve_crease_deg: f64,
     face_mark: Vec<u32>,
     face_epoch: u32,
     vert_mark: Vec<u32>,
@@ -152,6 +158,7 @@ impl Work {
             area,
             alpha,
             edge_maps: Vec::new(),
+            reserve_crease_deg: f64::INFINITY,
             face_mark: vec![0; nf],
             face_epoch: 0,
             vert_mark: vec![0; nv],
@@ -429,10 +436,9 @@ impl Work {
         ch.faces.iter().map(|&f| self.area[f as usize]).sum()
     }
 
-    /// How well a chain runs along direction `d`: the span of its polyline (the midpoint of the
-    /// edge it enters by, its face centroids, the midpoint of the edge it leaves by) along `d`,
-    /// over the polyline's length. 1 for a straight chain along `d`, 0 across it.
-    pub fn alignment(&self, ch: &Chain, through: Family, d: DVec3) -> f64 {
+    /// A chain's polyline: the midpoint of the edge it enters by, its face centroids, the
+    /// midpoint of the edge it leaves by (a closed chain: its centroids, closed).
+    pub fn polyline(&self, ch: &Chain, through: Family) -> Vec<DVec3> {
         let mesh = &*self.mesh;
         let mut pts: Vec<DVec3> = Vec::with_capacity(ch.faces.len() + 2);
         let ends = |f: u32, toward: Option<u32>| -> [DVec3; 2] {
@@ -445,28 +451,34 @@ impl Work {
             }
         };
         if !ch.closed {
-            let first = ch.faces[0];
-            pts.push(ends(first, ch.faces.get(1).copied())[0]);
+            pts.push(ends(ch.faces[0], ch.faces.get(1).copied())[0]);
         }
         pts.extend(ch.faces.iter().map(|&f| mesh.face_centroid(f)));
         if !ch.closed {
             let n = ch.faces.len();
-            let last = ch.faces[n - 1];
             let prev = if n > 1 { Some(ch.faces[n - 2]) } else { None };
-            let e = ends(last, prev);
+            let e = ends(ch.faces[n - 1], prev);
             pts.push(if n > 1 { e[0] } else { e[1] });
-        } else {
+        } else if pts.len() > 2 {
             pts.push(pts[0]);
         }
-        let length: f64 = pts.windows(2).map(|w| (w[1] - w[0]).length()).sum();
-        if length <= 0.0 {
-            return 0.0;
-        }
-        let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        pts
+    }
+
+    /// The length of a chain's [`polyline`](Work::polyline), mm.
+    pub fn length(&self, ch: &Chain, through: Family) -> f64 {
+        self.polyline(ch, through).windows(2).map(|w| (w[1] - w[0]).length()).sum()
+    }
+
+    /// How far a chain runs along direction `d`: the span of its
+    /// [`polyline`](Work::polyline) along `d`, mm. A principal axis is matched with the strip
+    /// or the chain that spans more of it: cutting that one shortens the patch along the axis.
+    pub fn span(&self, ch: &Chain, through: Family, d: DVec3) -> f64 {
+        let (lo, hi) = self.polyline(ch, through).iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
             let x = p.dot(d);
             (lo.min(x), hi.max(x))
         });
-        (hi - lo) / length
+        (hi - lo).max(0.0)
     }
 
     /// The principal frame of the vertices of `faces`.
@@ -487,8 +499,8 @@ impl Work {
 
     /// The measure of a face set of `side`: principal frame and extents; each principal axis
     /// matched with the largest-area strip or the largest-area transversal chain, whichever
-    /// runs along it better (strip: a cut across the strips shortens it; chain: a cut between
-    /// strips does); and the largest angle variation along a transversal chain.
+    /// spans more of it ([`Work::span`]; strip: a cut across the strips shortens it; chain: a
+    /// cut between strips does); and the largest angle variation along a transversal chain.
     pub fn measure(&mut self, side: Family, faces: &[u32]) -> Measure {
         let view = self.view(side, faces);
         self.measure_view(side, &view)
@@ -498,8 +510,8 @@ impl Work {
         let principal = self.principal(&view.faces);
         let (s_f, s_g) = self.largest(view);
         let kinds = principal.axes.map(|d| {
-            let along_strip = self.alignment(&view.strips[s_f], side.other(), d);
-            let along_chain = self.alignment(&view.chains[s_g], side, d);
+            let along_strip = self.span(&view.strips[s_f], side.other(), d);
+            let along_chain = self.span(&view.chains[s_g], side, d);
             if along_strip >= along_chain {
                 CutKind::Across
             } else {
@@ -550,7 +562,8 @@ impl Work {
             }
         }
         let blocked = edges.iter().any(|&x| self.cut[1 - s][x as usize]);
-        Line { edges, blocked }
+        let crease_deg = edges.iter().map(|&x| self.alpha[x as usize]).fold(0.0, f64::max);
+        Line { edges, blocked, crease_deg }
     }
 
     /// Cuts `edges` on `side` and records them as added by this stage.

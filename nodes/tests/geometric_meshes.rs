@@ -1,0 +1,113 @@
+//! Every real SDQ mesh (the shared folder's when present, else the project's MIT copies) and
+//! every generator, fitted to 300, 1,000 and 2,000 mm, through size cut (500 mm box) then angle
+//! cut at γ = 45°, 60°, 90°, 120°, with both strategies: every piece inside the box along its
+//! principal axes, A_max ≤ γ on every piece, the feasibility check passes, and no edge is cut on
+//! both sides beyond the topological cut's bounded D2 overlaps. Prints the table of pieces per
+//! side against the naive bounds (run with `--nocapture`).
+
+mod geometric_support;
+
+use geometric_support as gs;
+use shellflow_nodes::geometric::{measure_partition, pca, Strategy};
+use shellflow_nodes::partition::Partition;
+
+const BOX_MM: f64 = 500.0;
+const GAMMAS: [f64; 4] = [45.0, 60.0, 90.0, 120.0];
+
+/// Per side Σ over the topological patches of max over axes ⌈extent / box⌉, of ⌈A_max / γ⌉, and
+/// of the larger of the two.
+fn naive_bounds(topo: &Partition, gamma: f64) -> [[usize; 2]; 3] {
+    let m = measure_partition(topo);
+    let b = pca::sorted_box([BOX_MM; 3]);
+    let ceil = |x: f64, y: f64| if pca::within(x, y) { 1 } else { (x / y).ceil() as usize };
+    let mut out = [[0usize; 2]; 3];
+    for k in 0..2 {
+        for p in &m[k] {
+            let s = (0..3).map(|i| ceil(p.extents_mm[i], b[i])).max().unwrap();
+            let a = ceil(p.angle_variation_deg, gamma);
+            out[0][k] += s;
+            out[1][k] += a;
+            out[2][k] += s.max(a);
+        }
+    }
+    out
+}
+
+/// One table row per γ for one mesh at one size; checks every result.
+fn run(source: &gs::Source, fit: f64) -> Vec<String> {
+    let name = source.name();
+    let topo = gs::topo(source.mesh(fit));
+    let mut rows = Vec::new();
+    let mut sized = Vec::new();
+    for strategy in [Strategy::Paper, Strategy::Greedy] {
+        let (p, r) = shellflow_nodes::geometric::size_cut(&topo, &gs::size_opts(BOX_MM, strategy))
+            .unwrap_or_else(|e| panic!("{name} {fit} mm {strategy:?}: {e}"));
+        gs::assert_constraints(&format!("{name} {fit} mm size {strategy:?}"), &topo, &p, r.d_q_factor, BOX_MM, None);
+        sized.push((p, r));
+    }
+    for gamma in GAMMAS {
+        let mut cells = Vec::new();
+        for (k, strategy) in [Strategy::Paper, Strategy::Greedy].into_iter().enumerate() {
+            let (sp, sr) = &sized[k];
+            let (p, ar) = shellflow_nodes::geometric::angle_cut(sp, &gs::angle_opts(gamma, BOX_MM, strategy))
+                .unwrap_or_else(|e| panic!("{name} {fit} mm γ {gamma} {strategy:?}: {e}"));
+            let what = format!("{name} {fit} mm γ {gamma}° {strategy:?}");
+            gs::assert_constraints(&what, &topo, &p, sr.d_q_factor * ar.d_q_factor, BOX_MM, Some(gamma));
+            let refined = sr.refinements.len() + ar.refinements.len();
+            cells.push(format!(
+                "{:>3}+{:<3} {:>2}/{:<2}{}",
+                ar.pieces[0],
+                ar.pieces[1],
+                sr.cuts[0] + sr.cuts[1],
+                ar.cuts[0] + ar.cuts[1] + ar.size_recuts[0] + ar.size_recuts[1],
+                if refined > 0 { format!(" r{refined}") } else { "   ".into() }
+            ));
+        }
+        let [bs, ba, bb] = naive_bounds(&topo, gamma);
+        rows.push(format!(
+            "{name:<20} {fit:>5} {gamma:>4} | {:>3}+{:<3} | {:>3}+{:<3} {:>3}+{:<3} {:>3}+{:<3} | {} | {}",
+            topo.patch_counts()[0],
+            topo.patch_counts()[1],
+            bs[0],
+            bs[1],
+            ba[0],
+            ba[1],
+            bb[0],
+            bb[1],
+            cells[0],
+            cells[1]
+        ));
+    }
+    rows
+}
+
+fn header() -> String {
+    format!(
+        "{:<20} {:>5} {:>4} | {:^7} | {:^7} {:^7} {:^7} | {:^16} | {:^16}\n{:<20} {:>5} {:>4} | {:^7} | {:^7} {:^7} {:^7} | {:^16} | {:^16}",
+        "mesh", "fit", "γ", "topo", "⌈e/b⌉", "⌈A/γ⌉", "max", "paper", "greedy",
+        "", "mm", "°", "U+V", "U+V", "U+V", "U+V", "U+V size/angle", "U+V size/angle"
+    )
+}
+
+fn run_all(fit: f64) {
+    let mut rows = vec![header()];
+    for source in gs::sources() {
+        rows.extend(run(&source, fit));
+    }
+    eprintln!("\n{}\n", rows.join("\n"));
+}
+
+#[test]
+fn every_mesh_at_300_mm_meets_every_constraint_for_every_gamma_with_both_strategies() {
+    run_all(300.0);
+}
+
+#[test]
+fn every_mesh_at_1000_mm_meets_every_constraint_for_every_gamma_with_both_strategies() {
+    run_all(1000.0);
+}
+
+#[test]
+fn every_mesh_at_2000_mm_meets_every_constraint_for_every_gamma_with_both_strategies() {
+    run_all(2000.0);
+}
