@@ -104,7 +104,7 @@ pub struct FabParams {
 }
 
 /// What every stage's output offers.
-pub trait PieceStage {
+pub trait PieceStage: Sync {
     fn mesh(&self) -> &SdqMesh;
     fn params(&self) -> &FabParams;
     fn pieces(&self) -> &[Piece];

@@ -29,6 +29,7 @@
 //! surface detail").
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::checks;
 use super::layout::{SideIndex, StripSpec};
@@ -184,36 +185,38 @@ pub(crate) type PieceSpec = (Family, u32, Vec<u32>, Vec<u32>, Vec<StripSpec>);
 
 /// Rebuilds every piece of a stage on its wall (module docs): strips re-traced with the layer
 /// width `n`, wall meshes, layer checks, and the wall-distance check across the two sides.
+/// Where `keep[i]` is given, piece `i` is that piece as it is (only its wall check is redone).
+/// Pieces are built in parallel; the result does not depend on the thread count.
 pub(crate) fn build_walls(
     mesh: &SdqMesh,
     pieces: &[PieceSpec],
+    keep: &[Option<&Piece>],
     path_opts: &super::PathOptions,
     opts: &OffsetOptions,
 ) -> Result<Vec<Piece>, FabError> {
     let normals = normals(mesh);
     let wall_opts = wall_options(path_opts, opts);
-    let mut out: Vec<Option<Piece>> = vec![None; pieces.len()];
-    for side in Family::BOTH {
-        let mut index = SideIndex::new(mesh.num_faces());
-        for (key, p) in pieces.iter().enumerate() {
-            if p.0 == side {
-                index.add(key as u32, &p.4);
+    let mut index = [SideIndex::new(mesh.num_faces()), SideIndex::new(mesh.num_faces())];
+    for (key, p) in pieces.iter().enumerate() {
+        index[p.0.index()].add(key as u32, &p.4);
+    }
+    let mut pieces: Vec<Piece> = pieces
+        .par_iter()
+        .enumerate()
+        .map(|(key, (side, patch, faces, removed, specs))| {
+            if let Some(Some(piece)) = keep.get(key) {
+                return Ok((*piece).clone());
             }
-        }
-        let o = opts.signed_offset(side);
-        for (key, (s, patch, faces, removed, specs)) in pieces.iter().enumerate() {
-            if *s != side {
-                continue;
-            }
+            let o = opts.signed_offset(*side);
             let mut piece = build_piece(
                 mesh,
                 &normals,
-                side,
+                *side,
                 *patch,
                 faces.clone(),
                 removed.clone(),
                 specs,
-                &index,
+                &index[side.index()],
                 key as u32,
                 &wall_opts,
                 o,
@@ -221,10 +224,9 @@ pub(crate) fn build_walls(
             let printed = piece.printed_faces();
             piece.wall = Some(wall_mesh(mesh, &normals, &printed, o));
             piece.summary = summary::summarize(&piece);
-            out[key] = Some(piece);
-        }
-    }
-    let mut pieces: Vec<Piece> = out.into_iter().map(|p| p.expect("every piece built")).collect();
+            Ok(piece)
+        })
+        .collect::<Result<_, FabError>>()?;
     let walls = checks::check_walls(mesh, &pieces, opts);
     for (piece, check) in pieces.iter_mut().zip(walls) {
         piece.checks.walls = Some(check);
@@ -242,7 +244,7 @@ pub fn offset(paths: &PathSet, opts: &OffsetOptions) -> Result<Shells, FabError>
     opts.validate()?;
     let list: Vec<_> =
         paths.pieces.iter().map(|p| (p.side, p.patch, p.faces.clone(), p.removed_faces.clone(), specs_of(p))).collect();
-    let pieces = build_walls(&paths.mesh, &list, &paths.params.paths, opts)?;
+    let pieces = build_walls(&paths.mesh, &list, &[], &paths.params.paths, opts)?;
     let mut params = paths.params.clone();
     params.offset = Some(*opts);
     Ok(Shells { mesh: paths.mesh.clone(), params, pieces, screws: Vec::new(), tolerance: None })

@@ -22,6 +22,7 @@
 //! partition's size and angle cuts are there for that.
 
 use glam::{DMat3, DQuat, DVec3};
+use rayon::prelude::*;
 
 use super::checks::OrientCheck;
 use super::model::{PathKind, Piece, SegmentType, Transform};
@@ -251,9 +252,7 @@ pub fn check_orient(piece: &Piece, opts: &OrientOptions) -> OrientCheck {
 pub fn orient(shells: &Shells, opts: &OrientOptions) -> Result<OrientedPieces, FabError> {
     opts.validate()?;
     let mut pieces = shells.pieces.clone();
-    for (i, piece) in pieces.iter_mut().enumerate() {
-        orient_piece(piece, i, opts)?;
-    }
+    pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| orient_piece(piece, i, opts))?;
     let mut params = shells.params.clone();
     params.orient = Some(*opts);
     Ok(OrientedPieces {

@@ -38,6 +38,7 @@
 //! offset walls in `offset`). It does not offset, orient, or add support or ribs.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::checks;
 use super::layout::{strip_geoms, Layout, SideIndex, StripSpec};
@@ -306,47 +307,44 @@ pub(crate) fn build_piece(
 }
 
 /// The Paths stage: every patch of `layout` as a piece with its wall paths on the mid surface.
-/// Pieces keep the layout's order (side U's patches, then side V's).
+/// Pieces keep the layout's order (side U's patches, then side V's). Pieces are traced in
+/// parallel; the result does not depend on the thread count.
 pub fn paths(layout: &Layout, opts: &PathOptions) -> Result<PathSet, FabError> {
     opts.validate()?;
     let mesh = &*layout.mesh;
     let normals = normals(mesh);
-    let mut pieces = Vec::with_capacity(layout.patches.len());
-    for side in Family::BOTH {
-        let mut index = SideIndex::new(mesh.num_faces());
-        for (key, p) in layout.patches.iter().enumerate() {
-            if p.side == side {
-                index.add(key as u32, &p.strips);
-            }
-        }
-        for (key, p) in layout.patches.iter().enumerate() {
-            if p.side != side {
-                continue;
-            }
+    let mut index = [SideIndex::new(mesh.num_faces()), SideIndex::new(mesh.num_faces())];
+    for (key, p) in layout.patches.iter().enumerate() {
+        index[p.side.index()].add(key as u32, &p.strips);
+    }
+    let pieces: Vec<Piece> = layout
+        .patches
+        .par_iter()
+        .enumerate()
+        .map(|(key, p)| {
             if p.strips.is_empty() {
-                return Err(FabError::EmptyPatch { side, patch: p.patch });
+                return Err(FabError::EmptyPatch { side: p.side, patch: p.patch });
             }
-            let piece = build_piece(
+            let index = &index[p.side.index()];
+            build_piece(
                 mesh,
                 &normals,
-                side,
+                p.side,
                 p.patch,
                 p.faces.clone(),
                 Vec::new(),
                 &p.strips,
-                &index,
+                index,
                 key as u32,
                 opts,
                 0.0,
-            )?;
-            pieces.push((key, piece));
-        }
-    }
-    pieces.sort_by_key(|(k, _)| *k);
+            )
+        })
+        .collect::<Result<_, _>>()?;
     Ok(PathSet {
         mesh: layout.mesh.clone(),
         params: FabParams { paths: *opts, ..Default::default() },
-        pieces: pieces.into_iter().map(|(_, p)| p).collect(),
+        pieces,
         screws: Vec::new(),
         tolerance: None,
     })

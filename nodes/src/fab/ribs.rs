@@ -31,6 +31,7 @@
 //! This module does not drill, and does not model rib–rib contact beyond the slots.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::checks::check_layers;
 use super::layout::NONE;
@@ -280,7 +281,7 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let depth = rib_depth(&offset);
     let reach = offset.nozzle_mm + opts.gap_mm;
     let mut pieces = supported.pieces.clone();
-    for (i, piece) in pieces.iter_mut().enumerate() {
+    pieces.par_iter_mut().enumerate().for_each(|(i, piece)| {
         let inward_sign = -offset.signed_offset(piece.side).signum();
         // Per rib line of an interrupted piece, its crossings on this piece's wall.
         let slots = (piece.side == opts.interrupted_side)
@@ -322,7 +323,7 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
         piece.screws =
             screws.iter().enumerate().filter(|(_, s)| s.pieces.contains(&(i as u32))).map(|(k, _)| k as u32).collect();
         piece.summary = summary::summarize(piece);
-    }
+    });
     let mut params = supported.params.clone();
     params.ribs = Some(*opts);
     let mut out = FabricatedPieces {
@@ -334,10 +335,10 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     };
     let checks = check_ribs(&out);
     let path_opts = out.params.paths;
-    for (piece, c) in out.pieces.iter_mut().zip(checks) {
+    out.pieces.par_iter_mut().zip(checks).for_each(|(piece, c)| {
         piece.checks.ribs = Some(c);
         piece.checks.layers = Some(check_layers(piece, &path_opts));
-    }
+    });
     Ok(out)
 }
 
@@ -357,75 +358,79 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
     let reach = offset.nozzle_mm + opts.gap_mm;
     let mut screw_vertices: Vec<u32> = stage.screws().iter().map(|s| s.vertex).collect();
     screw_vertices.sort_unstable();
-    let mut out = Vec::new();
-    for (i, piece) in stage.pieces().iter().enumerate() {
-        let coords = rib_coords(piece, opts.every);
-        let mut c = RibCheck {
-            every: opts.every,
-            ribs: coords.len() as u32,
-            rib_height_mm: rib_depth(&offset),
-            ..Default::default()
-        };
-        // Spacing along every strip.
-        for s in &piece.strips {
-            let idx: Vec<usize> = (0..s.rungs.len()).filter(|&r| is_rib(&coords, s.rung_coord[r])).collect();
-            for w in idx.windows(2) {
-                let wraps =
-                    s.closed && (s.rung_coord[w[1]] - s.rung_coord[w[0]]).unsigned_abs() as usize != w[1] - w[0];
-                if w[1] - w[0] != opts.every as usize && !wraps {
-                    c.spacing_violations += 1;
+    stage
+        .pieces()
+        .par_iter()
+        .enumerate()
+        .map(|(i, piece)| {
+            let coords = rib_coords(piece, opts.every);
+            let mut c = RibCheck {
+                every: opts.every,
+                ribs: coords.len() as u32,
+                rib_height_mm: rib_depth(&offset),
+                ..Default::default()
+            };
+            // Spacing along every strip.
+            for s in &piece.strips {
+                let idx: Vec<usize> = (0..s.rungs.len()).filter(|&r| is_rib(&coords, s.rung_coord[r])).collect();
+                for w in idx.windows(2) {
+                    let wraps =
+                        s.closed && (s.rung_coord[w[1]] - s.rung_coord[w[0]]).unsigned_abs() as usize != w[1] - w[0];
+                    if w[1] - w[0] != opts.every as usize && !wraps {
+                        c.spacing_violations += 1;
+                    }
                 }
             }
-        }
-        c.crossings = stage.screws().iter().filter(|s| s.pieces.contains(&(i as u32))).count() as u32;
-        let slots = rib_slots(piece, &coords, |v| screw_vertices.binary_search(&v).is_ok(), mesh, &normals, &offset);
-        let slots_at = |s: &super::StripGeom, r: u32| -> &[DVec3] {
-            coords.binary_search(&s.rung_coord[r as usize]).map(|j| &slots[j][..]).unwrap_or(&[])
-        };
-        let o = offset.signed_offset(piece.side);
-        let interrupted_side = piece.side == opts.interrupted_side;
-        for path in piece.wall_paths() {
-            let Some(k) = path.strip else { continue };
-            let s = &piece.strips[k as usize];
-            let len = path.points.len();
-            for (idx, p) in path.points.iter().enumerate() {
-                if p.segment == SegmentType::Rib {
-                    if path.points.get(idx + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
-                        c.excursions += 1;
-                        // Back on the wall here; the tip is the point before.
-                        let tip = path.points[idx - 1].position - p.position;
-                        let depth = -tip.dot(p.normal) * o.signum();
-                        if idx < 3 || (depth - c.rib_height_mm).abs() > 1e-6 * (1.0 + c.rib_height_mm) {
-                            c.misdirected += 1;
-                        }
-                        if interrupted_side && idx >= 3 {
-                            // The excursion's centre on the wall is halfway between where it
-                            // left (three points back) and where it returns (here); the layer
-                            // spans [s − h, s] along T from a crossing.
-                            let centre = 0.5 * (p.position + path.points[idx - 3].position);
-                            let on_line = p.rung.map(|r| slots_at(s, r)).unwrap_or(&[]);
-                            if on_line.iter().any(|&x| in_slot(centre, p.t, p.h, x, reach - 1e-6, p.w)) {
-                                c.excursions_in_slots += 1;
+            c.crossings = stage.screws().iter().filter(|s| s.pieces.contains(&(i as u32))).count() as u32;
+            let slots =
+                rib_slots(piece, &coords, |v| screw_vertices.binary_search(&v).is_ok(), mesh, &normals, &offset);
+            let slots_at = |s: &super::StripGeom, r: u32| -> &[DVec3] {
+                coords.binary_search(&s.rung_coord[r as usize]).map(|j| &slots[j][..]).unwrap_or(&[])
+            };
+            let o = offset.signed_offset(piece.side);
+            let interrupted_side = piece.side == opts.interrupted_side;
+            for path in piece.wall_paths() {
+                let Some(k) = path.strip else { continue };
+                let s = &piece.strips[k as usize];
+                let len = path.points.len();
+                for (idx, p) in path.points.iter().enumerate() {
+                    if p.segment == SegmentType::Rib {
+                        if path.points.get(idx + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
+                            c.excursions += 1;
+                            // Back on the wall here; the tip is the point before.
+                            let tip = path.points[idx - 1].position - p.position;
+                            let depth = -tip.dot(p.normal) * o.signum();
+                            if idx < 3 || (depth - c.rib_height_mm).abs() > 1e-6 * (1.0 + c.rib_height_mm) {
+                                c.misdirected += 1;
+                            }
+                            if interrupted_side && idx >= 3 {
+                                // The excursion's centre on the wall is halfway between where it
+                                // left (three points back) and where it returns (here); the layer
+                                // spans [s − h, s] along T from a crossing.
+                                let centre = 0.5 * (p.position + path.points[idx - 3].position);
+                                let on_line = p.rung.map(|r| slots_at(s, r)).unwrap_or(&[]);
+                                if on_line.iter().any(|&x| in_slot(centre, p.t, p.h, x, reach - 1e-6, p.w)) {
+                                    c.excursions_in_slots += 1;
+                                }
                             }
                         }
+                        continue;
                     }
-                    continue;
-                }
-                let Some(r) = p.rung else { continue };
-                if idx == 0 || idx + 1 == len || !is_rib(&coords, s.rung_coord[r as usize]) {
-                    continue;
-                }
-                // A rib-line point without an excursion: excused only in a slot.
-                let excused = interrupted_side
-                    && slots_at(s, r).iter().any(|&x| in_slot(p.position, p.t, p.h, x, reach + 1e-6, p.w));
-                if excused {
-                    c.interrupted += 1;
-                } else {
-                    c.missing_excursions += 1;
+                    let Some(r) = p.rung else { continue };
+                    if idx == 0 || idx + 1 == len || !is_rib(&coords, s.rung_coord[r as usize]) {
+                        continue;
+                    }
+                    // A rib-line point without an excursion: excused only in a slot.
+                    let excused = interrupted_side
+                        && slots_at(s, r).iter().any(|&x| in_slot(p.position, p.t, p.h, x, reach + 1e-6, p.w));
+                    if excused {
+                        c.interrupted += 1;
+                    } else {
+                        c.missing_excursions += 1;
+                    }
                 }
             }
-        }
-        out.push(c);
-    }
-    out
+            c
+        })
+        .collect()
 }

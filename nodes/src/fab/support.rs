@@ -28,6 +28,7 @@
 //! platform with the piece beyond the clearance to the plate.
 
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 
 use super::checks::check_support;
 use super::model::{PathKind, Piece, PrintPath, PrintPoint, SegmentType, Transform};
@@ -329,9 +330,7 @@ pub fn support(oriented: &OrientedPieces, opts: &SupportOptions) -> Result<Suppo
     let orient = oriented.params.orient.unwrap_or_default();
     let piece_speed = oriented.params.paths.speed_mm_s;
     let mut pieces = oriented.pieces.clone();
-    for (i, piece) in pieces.iter_mut().enumerate() {
-        support_piece(piece, i, opts, &orient, piece_speed)?;
-    }
+    pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| support_piece(piece, i, opts, &orient, piece_speed))?;
     let mut params = oriented.params.clone();
     params.support = Some(*opts);
     Ok(SupportedPieces {

@@ -233,8 +233,10 @@ pub fn tolerance(shells: &Shells, opts: &ToleranceOptions) -> Result<Shells, Fab
         }
         k = end;
     }
-    // Trim and rebuild.
+    // Trim and rebuild the pieces that lost faces.
     let mut list = Vec::with_capacity(shells.pieces.len());
+    let keep: Vec<Option<&Piece>> =
+        shells.pieces.iter().enumerate().map(|(i, p)| removed[i].is_empty().then_some(p)).collect();
     for (i, p) in shells.pieces.iter().enumerate() {
         if removed[i].is_empty() {
             list.push((p.side, p.patch, p.faces.clone(), p.removed_faces.clone(), specs_of(p)));
@@ -254,7 +256,7 @@ pub fn tolerance(shells: &Shells, opts: &ToleranceOptions) -> Result<Shells, Fab
         all.dedup();
         list.push((p.side, p.patch, p.faces.clone(), all, specs));
     }
-    let pieces = build_walls(mesh, &list, &shells.params.paths, &offset_opts)?;
+    let pieces = build_walls(mesh, &list, &keep, &shells.params.paths, &offset_opts)?;
     let mut params = shells.params.clone();
     params.tolerance = Some(*opts);
     Ok(Shells { mesh: shells.mesh.clone(), params, pieces, screws: shells.screws.clone(), tolerance: Some(report) })

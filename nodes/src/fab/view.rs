@@ -129,3 +129,56 @@ pub fn assembly_scene(stage: &impl PieceStage, sides: &[Family], opts: &ViewOpti
     }
     scene
 }
+
+/// A cross-section of the assembled pieces by the plane through `origin` with normal
+/// `normal`, in mesh coordinates: each wall's cut (its quads' two triangles intersected with the
+/// plane) in its side's colour, the mid surface's cut in grey, and the rib excursion moves
+/// within `slab_mm` of the plane in red. Seen along `normal`, it shows which side each wall is
+/// on and whether the ribs stand between the walls.
+pub fn section_scene(stage: &impl PieceStage, origin: DVec3, normal: DVec3, slab_mm: f64, line_px: f32) -> Scene {
+    let n = normal.normalize_or_zero();
+    let mut scene = Scene::new();
+    let cut_triangle = |scene: &mut Scene, t: [DVec3; 3], color: [u8; 4]| {
+        let d = t.map(|p| (p - origin).dot(n));
+        let mut pts = Vec::with_capacity(2);
+        for k in 0..3 {
+            let (a, b) = (k, (k + 1) % 3);
+            if (d[a] < 0.0) != (d[b] < 0.0) {
+                let s = d[a] / (d[a] - d[b]);
+                pts.push(t[a].lerp(t[b], s));
+            }
+        }
+        if pts.len() == 2 {
+            scene.add_line(pts[0], pts[1], color, line_px);
+        }
+    };
+    let mesh = stage.mesh();
+    for f in &mesh.faces {
+        let q = f.map(|v| mesh.positions[v as usize]);
+        cut_triangle(&mut scene, [q[0], q[1], q[2]], SUPPORT);
+        cut_triangle(&mut scene, [q[0], q[2], q[3]], SUPPORT);
+    }
+    for piece in stage.pieces() {
+        let inv = piece.transform.inverse();
+        let color = palette::family_color(piece.side);
+        if let Some(w) = &piece.wall {
+            for f in &w.faces {
+                let q = f.map(|v| inv.apply(w.positions[v as usize]));
+                cut_triangle(&mut scene, [q[0], q[1], q[2]], color);
+                cut_triangle(&mut scene, [q[0], q[2], q[3]], color);
+            }
+        }
+        for path in piece.wall_paths() {
+            for w in path.points.windows(2) {
+                if w[1].segment != SegmentType::Rib {
+                    continue;
+                }
+                let (a, b) = (inv.apply(w[0].position), inv.apply(w[1].position));
+                if (a - origin).dot(n).abs() <= slab_mm && (b - origin).dot(n).abs() <= slab_mm {
+                    scene.add_line(a, b, RIB, line_px * 1.5);
+                }
+            }
+        }
+    }
+    scene
+}
