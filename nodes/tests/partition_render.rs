@@ -2,7 +2,8 @@
 //! side V below, each from the iso and the top view (faces coloured by patch, cuts thick red,
 //! edges cut on both sides cyan). Always renders the Enneper D6 partition and checks the PNG is
 //! a real picture; keeps the files for a person to look at when `SHELLFLOW_RENDER_DIR` names a
-//! folder, and then renders every mesh of the partition specs.
+//! folder, and then renders every mesh of the partition specs (and, per real mesh, a sheet with
+//! faces shaded by print order: dark first, light last).
 
 mod common;
 
@@ -12,7 +13,7 @@ use std::sync::Arc;
 use shellflow_nodes::generate::{catenoid, ellipsoid_umbilic, enneper, torus};
 use shellflow_nodes::mesh::{BuildOptions, Family, ImportOptions, SdqMesh, UChoice};
 use shellflow_nodes::partition::{side_scene, topological_cut, Partition, TopoOptions};
-use shellflow_nodes::render::{render, Camera, View};
+use shellflow_nodes::render::{palette, render, Camera, View};
 use tiny_skia::{Pixmap, PixmapPaint, Transform};
 
 const W: u32 = 640;
@@ -75,6 +76,47 @@ fn zoom(p: &Partition, v: u32, rings: usize) -> Vec<u8> {
     sheet.encode_png().unwrap()
 }
 
+/// Both sides, faces shaded by their strip's place in the print order (dark: printed first,
+/// light: last) over their patch's colour, from the iso, top and front views.
+fn order_sheet(p: &Partition) -> Vec<u8> {
+    let mesh = &p.mesh;
+    let views = [View::Iso, View::Top, View::Front];
+    let mut sheet = Pixmap::new(W * views.len() as u32, 2 * H).unwrap();
+    for (row, family) in Family::BOTH.into_iter().enumerate() {
+        let side = p.side(family);
+        let mut rank = vec![0.0f64; mesh.num_faces()];
+        for patch in &side.patches {
+            let n = patch.strips.len().max(2) as f64 - 1.0;
+            for (k, s) in patch.strips.iter().enumerate() {
+                for &f in &s.faces {
+                    rank[f as usize] = k as f64 / n;
+                }
+            }
+        }
+        let mut scene = side_scene(p, family);
+        scene.triangles.clear();
+        scene.add_faces(&mesh.positions, &mesh.faces, |f| {
+            let c = palette::patch_color(side.face_patch[f] as usize);
+            let k = 0.2 + 0.8 * rank[f];
+            [(c[0] as f64 * k) as u8, (c[1] as f64 * k) as u8, (c[2] as f64 * k) as u8, 255]
+        });
+        let bbox = scene.bbox().unwrap();
+        for (col, view) in views.into_iter().enumerate() {
+            let png = render(&scene, &Camera::view(bbox, view), W, H).unwrap();
+            let tile = Pixmap::decode_png(&png).unwrap();
+            sheet.draw_pixmap(
+                (col as u32 * W) as i32,
+                (row as u32 * H) as i32,
+                tile.as_ref(),
+                &PixmapPaint::default(),
+                Transform::identity(),
+                None,
+            );
+        }
+    }
+    sheet.encode_png().unwrap()
+}
+
 fn cut(mesh: SdqMesh, d_q: u32) -> Partition {
     topological_cut(&Arc::new(mesh), &TopoOptions { d_q, ..Default::default() }).unwrap()
 }
@@ -126,51 +168,8 @@ fn the_enneper_partition_renders_to_a_real_picture() {
     for path in files {
         let mesh = common::load_with(&path, &ImportOptions::default()).unwrap();
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
-        keep(dir, &name, &sheet(&cut(mesh, 3), &[View::Iso, View::Top, View::Front]));
+        let p = cut(mesh, 3);
+        keep(dir, &name, &sheet(&p, &[View::Iso, View::Top, View::Front]));
+        keep(dir, &format!("{name}_order"), &order_sheet(&p));
     }
-}
-
-/// Debug: faces coloured by their strip's place in the print order (dark first, light last).
-#[test]
-fn debug_costa_order() {
-    let Some(dir) = std::env::var_os("SHELLFLOW_RENDER_DIR") else { return };
-    let dir = Path::new(&dir);
-    let path = common::repo_data().join("sdq/costa_genus1.obj");
-    let p = cut(common::load(&path).unwrap(), 3);
-    let mesh = &p.mesh;
-    let mut sheet = Pixmap::new(W * 3, 2 * H).unwrap();
-    for (row, family) in Family::BOTH.into_iter().enumerate() {
-        let side = p.side(family);
-        let mut rank = vec![0.0f64; mesh.num_faces()];
-        for patch in &side.patches {
-            let n = patch.strips.len().max(2) as f64 - 1.0;
-            for (k, s) in patch.strips.iter().enumerate() {
-                for &f in &s.faces {
-                    rank[f as usize] = k as f64 / n;
-                }
-            }
-        }
-        let mut scene = side_scene(&p, family);
-        scene.triangles.clear();
-        scene.add_faces(&mesh.positions, &mesh.faces, |f| {
-            let t = rank[f];
-            let c = shellflow_nodes::render::palette::patch_color(side.face_patch[f] as usize);
-            let k = 0.25 + 0.75 * t;
-            [(c[0] as f64 * k) as u8, (c[1] as f64 * k) as u8, (c[2] as f64 * k) as u8, 255]
-        });
-        let bbox = scene.bbox().unwrap();
-        for (col, view) in [View::Iso, View::Top, View::Front].into_iter().enumerate() {
-            let png = render(&scene, &Camera::view(bbox, view), W, H).unwrap();
-            let tile = Pixmap::decode_png(&png).unwrap();
-            sheet.draw_pixmap(
-                (col as u32 * W) as i32,
-                (row as u32 * H) as i32,
-                tile.as_ref(),
-                &PixmapPaint::default(),
-                Transform::identity(),
-                None,
-            );
-        }
-    }
-    sheet.save_png(dir.join("debug_costa_order.png")).unwrap();
 }
