@@ -393,7 +393,7 @@ impl Data for Wire {
 #[test]
 fn bad_parameters_and_broken_strips_are_refused_with_what_is_wrong() {
     let layout = grid_layout(3, 3, 10.0);
-    let bad = PathOptions { min_layer_height_mm: 4.0, ..Default::default() };
+    let bad = PathOptions { min_layer_height_mm: Some(4.0), ..Default::default() };
     match fab::paths(&layout, &bad) {
         Err(FabError::InvalidParameter { parameter, .. }) => assert_eq!(parameter, "min_layer_height_mm"),
         other => panic!("{other:?}"),

@@ -28,8 +28,8 @@ fn enneper_d6_gives_three_plus_three_pieces_with_a_table_one_summary() {
     let fine = Options {
         paths: PathOptions {
             layer_height_mm: 1.0,
-            min_layer_height_mm: 0.5,
-            max_layer_height_mm: 1.5,
+            min_layer_height_mm: Some(0.5),
+            max_layer_height_mm: Some(1.5),
             ..Default::default()
         },
         ..Default::default()

@@ -9,7 +9,7 @@
 //!   face left without a wall on either side;
 //! - [`OrientCheck`] (made by `orient`): the piece in the box, `0.5(h⃗ + m⃗)` vertical, tilt;
 //! - [`check_support`]: the support reaches `z = 0` and the first wall path rests on its top;
-//! - [`check_ribs`](super::ribs::check_ribs): rib spacing, excursions on every crossed path,
+//! - [`check_ribs`]: rib spacing, excursions on every crossed path,
 //!   interruptions at the crossings.
 //!
 //! A check never fails: it returns numbers and an `ok()` verdict. This module does not repair.

@@ -53,10 +53,10 @@ use crate::mesh::{Family, SdqMesh};
 pub struct PathOptions {
     /// Target layer height (default 2.0 mm, the example graph's).
     pub layer_height_mm: f64,
-    /// Smallest layer height wanted (default 1.0 mm = 0.4 n).
-    pub min_layer_height_mm: f64,
-    /// Largest layer height allowed (default 3.0 mm = 1.2 n).
-    pub max_layer_height_mm: f64,
+    /// Smallest layer height wanted; `None` is half the target (1.0 mm by default).
+    pub min_layer_height_mm: Option<f64>,
+    /// Largest layer height allowed; `None` is 1.5 × the target (3.0 mm by default).
+    pub max_layer_height_mm: Option<f64>,
     /// Layer width before `Offset` sets it to the nozzle diameter (default 2.5 mm).
     pub width_mm: f64,
     /// Tool speed on the piece (default 15 mm/s, the paper's).
@@ -67,8 +67,8 @@ impl Default for PathOptions {
     fn default() -> Self {
         PathOptions {
             layer_height_mm: 2.0,
-            min_layer_height_mm: 1.0,
-            max_layer_height_mm: 3.0,
+            min_layer_height_mm: None,
+            max_layer_height_mm: None,
             width_mm: 2.5,
             speed_mm_s: 15.0,
         }
@@ -76,6 +76,16 @@ impl Default for PathOptions {
 }
 
 impl PathOptions {
+    /// The smallest layer height wanted.
+    pub fn min_h(&self) -> f64 {
+        self.min_layer_height_mm.unwrap_or(0.5 * self.layer_height_mm)
+    }
+
+    /// The largest layer height allowed.
+    pub fn max_h(&self) -> f64 {
+        self.max_layer_height_mm.unwrap_or(1.5 * self.layer_height_mm)
+    }
+
     pub fn validate(&self) -> Result<(), FabError> {
         let positive = |parameter: &'static str, v: f64| {
             if v.is_finite() && v > 0.0 {
@@ -85,23 +95,23 @@ impl PathOptions {
             }
         };
         positive("layer_height_mm", self.layer_height_mm)?;
-        positive("min_layer_height_mm", self.min_layer_height_mm)?;
-        positive("max_layer_height_mm", self.max_layer_height_mm)?;
+        positive("min_layer_height_mm", self.min_h())?;
+        positive("max_layer_height_mm", self.max_h())?;
         positive("width_mm", self.width_mm)?;
         positive("speed_mm_s", self.speed_mm_s)?;
-        if self.min_layer_height_mm > self.max_layer_height_mm {
+        if self.min_h() > self.max_h() {
             return Err(FabError::invalid(
                 "paths",
                 "min_layer_height_mm",
-                format!("at most max_layer_height_mm = {}", self.max_layer_height_mm),
-                self.min_layer_height_mm,
+                format!("at most max_layer_height_mm = {}", self.max_h()),
+                self.min_h(),
             ));
         }
-        if !(self.min_layer_height_mm..=self.max_layer_height_mm).contains(&self.layer_height_mm) {
+        if !(self.min_h()..=self.max_h()).contains(&self.layer_height_mm) {
             return Err(FabError::invalid(
                 "paths",
                 "layer_height_mm",
-                format!("within [{}, {}]", self.min_layer_height_mm, self.max_layer_height_mm),
+                format!("within [{}, {}]", self.min_h(), self.max_h()),
                 self.layer_height_mm,
             ));
         }
@@ -122,8 +132,8 @@ pub fn choose_n(lengths: &[f64], opts: &PathOptions) -> (u32, u32) {
         sum += l;
     }
     let mean = sum / lengths.len().max(1) as f64;
-    let n_lo = ((hi / opts.max_layer_height_mm) * (1.0 - BOUND_SLACK)).ceil().max(1.0);
-    let n_hi = ((lo / opts.min_layer_height_mm) * (1.0 + BOUND_SLACK)).floor();
+    let n_lo = ((hi / opts.max_h()) * (1.0 - BOUND_SLACK)).ceil().max(1.0);
+    let n_hi = ((lo / opts.min_h()) * (1.0 + BOUND_SLACK)).floor();
     let target = (mean / opts.layer_height_mm).round().max(1.0);
     let n = if n_lo <= n_hi { target.clamp(n_lo, n_hi) } else { n_lo };
     let n = n.min(u32::MAX as f64) as u32;
@@ -132,7 +142,7 @@ pub fn choose_n(lengths: &[f64], opts: &PathOptions) -> (u32, u32) {
 }
 
 pub(crate) fn in_bounds(h: f64, opts: &PathOptions) -> bool {
-    h >= opts.min_layer_height_mm * (1.0 - BOUND_SLACK) && h <= opts.max_layer_height_mm * (1.0 + BOUND_SLACK)
+    h >= opts.min_h() * (1.0 - BOUND_SLACK) && h <= opts.max_h() * (1.0 + BOUND_SLACK)
 }
 
 /// The surface paths are traced on: mesh vertices moved by `offset` along their offset
