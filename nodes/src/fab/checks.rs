@@ -7,7 +7,7 @@
 //! - [`check_walls`]: where both sides have a wall, the walls are `t − n` apart, U on its side;
 //! - [`check_tolerance`]: faces removed only on the chosen side and only at patch boundaries, no
 //!   face left without a wall on either side;
-//! - [`OrientCheck`] (made by `orient`): the piece in the box, `0.5(h⃗ + m⃗)` vertical, tilt;
+//! - [`check_orient`]: the piece in the box, `0.5(h⃗ + m⃗)` vertical, tilt;
 //! - [`check_support`]: the support reaches `z = 0` and the first wall path rests on its top;
 //! - [`check_ribs`]: rib spacing, excursions on every crossed path,
 //!   interruptions at the crossings.
@@ -19,10 +19,10 @@ use glam::DVec3;
 use super::model::{PathKind, Piece, SegmentType};
 use super::offset::OffsetOptions;
 use super::paths::{in_bounds, PathOptions};
-use super::support::SupportOptions;
 use super::{PieceStage, Shells};
 use crate::mesh::{Family, SdqMesh};
 
+pub use super::orient::check_orient;
 pub use super::ribs::{check_ribs, RibCheck};
 
 /// Distances below this are zero (mm).
@@ -437,8 +437,7 @@ impl SupportCheck {
 /// Checks a piece's support (module docs): the first scaffold layer stands on `z = 0`, every
 /// support layer above it stands on the one below, and the first wall path's points minus `h·T`
 /// lie on the platform's top layer (as polyline). `box_mm` is the reachable box.
-pub fn check_support(piece: &Piece, opts: &SupportOptions, box_mm: [f64; 3]) -> SupportCheck {
-    let _ = opts;
+pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
     let mut c = SupportCheck {
         min_bottom_z_mm: f64::INFINITY,
         min_piece_z_mm: f64::INFINITY,

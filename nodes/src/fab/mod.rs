@@ -54,7 +54,7 @@ pub use model::{
 pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall, MIN_MITRE_COSINE};
 pub use orient::{orient, OrientOptions};
 pub use paths::{choose_n, paths, PathOptions};
-pub use ribs::{ribs, RibOptions};
+pub use ribs::{rib_depth, ribs, RibOptions};
 pub use support::{support, SupportOptions};
 pub use tolerance::{tolerance, RemovedStrip, ToleranceOptions, ToleranceReport};
 

@@ -319,7 +319,7 @@ pub(crate) fn support_piece(
     );
     // Exact plate: the first scaffold layer's bottom is z = 0.
     piece.summary = summary::summarize(piece);
-    piece.checks.support = Some(check_support(piece, opts, orient.box_mm));
+    piece.checks.support = Some(check_support(piece, orient.box_mm));
     piece.checks.orient = Some(check_orient(piece, orient));
     Ok(())
 }
