@@ -215,7 +215,8 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
         for (k, &s) in order.iter().enumerate() {
             pos[s as usize] = k as u32;
         }
-        let (order, unsupported) = choose_direction(mesh, family, cut, &strips, &face_strip, &mut pos, order);
+        let (order, unsupported) =
+            choose_direction(mesh, family, cut, &strips, &face_strip, &patch_faces[p], &mut pos, order);
         patch_order.push(order);
         patch_is_path.push(is_path);
         patch_unsupported.push(unsupported);
@@ -278,20 +279,27 @@ fn order_strips(members: &[u32], adj: &[Adj], local: &[u32]) -> (Vec<u32>, bool)
 }
 
 /// Picks which end of `order` is printed first (fewer unsupported faces, then the longer first
-/// strip, else as given) and returns the order and its unsupported faces (sorted). `pos[s]` must
-/// hold each strip's index in `order` on entry; it holds the index in the returned order on exit.
+/// strip, else as given) and returns the order and its unsupported faces (sorted). `faces` are
+/// the patch's faces, sorted (they are visited in that order, which keeps memory access close to
+/// sequential). `pos[s]` must hold each strip's index in `order` on entry; it holds the index in
+/// the returned order on exit.
+#[allow(clippy::too_many_arguments)]
 fn choose_direction(
     mesh: &SdqMesh,
     family: Family,
     cut: &[bool],
     strips: &[Seg],
     face_strip: &[u32],
+    faces: &[u32],
     pos: &mut [u32],
     mut order: Vec<u32>,
 ) -> (Vec<u32>, Vec<u32>) {
     let m = order.len() as u32;
-    // Per face: (supported by the previous strip, supported by the next strip).
-    let support = |f: u32, pos: &[u32]| -> (bool, bool) {
+    // Per face: bit 0 when it has no neighbour in the strip before it (and is not in the first
+    // strip), bit 1 when it has none in the strip after it (and is not in the last).
+    let mut hanging = Vec::with_capacity(faces.len());
+    let (mut fwd, mut bwd) = (0usize, 0usize);
+    for &f in faces {
         let k = pos[face_strip[f as usize] as usize];
         let (mut prev, mut next) = (false, false);
         for h in face_half_edges_of(mesh, f, family) {
@@ -304,37 +312,22 @@ fn choose_direction(
                 next |= kg == k.wrapping_add(1);
             }
         }
-        (prev, next)
-    };
-    let (mut fwd, mut bwd) = (0usize, 0usize);
-    for (k, &s) in order.iter().enumerate() {
-        for &f in &strips[s as usize].faces {
-            let (prev, next) = support(f, pos);
-            if k > 0 && !prev {
-                fwd += 1;
-            }
-            if (k as u32) + 1 < m && !next {
-                bwd += 1;
-            }
-        }
+        let bits = (k > 0 && !prev) as u8 | (((k + 1 < m) && !next) as u8) << 1;
+        fwd += (bits & 1) as usize;
+        bwd += (bits >> 1) as usize;
+        hanging.push(bits);
     }
     let first_len = strips[order[0] as usize].faces.len();
     let last_len = strips[order[order.len() - 1] as usize].faces.len();
-    if bwd < fwd || (bwd == fwd && last_len > first_len) {
+    let reverse = bwd < fwd || (bwd == fwd && last_len > first_len);
+    if reverse {
         order.reverse();
         for (k, &s) in order.iter().enumerate() {
             pos[s as usize] = k as u32;
         }
     }
-    let mut unsupported = Vec::new();
-    for &s in order.iter().skip(1) {
-        for &f in &strips[s as usize].faces {
-            if !support(f, pos).0 {
-                unsupported.push(f);
-            }
-        }
-    }
-    unsupported.sort_unstable();
+    let bit = if reverse { 2 } else { 1 };
+    let unsupported = faces.iter().zip(&hanging).filter(|(_, &b)| b & bit != 0).map(|(&f, _)| f).collect();
     (order, unsupported)
 }
 
@@ -345,7 +338,7 @@ impl Analysis {
     }
 
     /// The side partition this analysis describes.
-    pub fn into_side(self, _mesh: &SdqMesh, cut: &[bool], seams: Vec<Seam>) -> SidePartition {
+    pub fn into_side(self, cut: &[bool], seams: Vec<Seam>) -> SidePartition {
         let Analysis { family, strips, face_patch, patch_faces, patch_order, patch_unsupported, .. } = self;
         let patches = patch_faces
             .into_iter()

@@ -53,6 +53,27 @@ pub struct Partition {
     /// The shared edges outside every D2 overlap, each with what cut it on each side: places
     /// where the mesh left no other choice. Empty on every mesh tried so far.
     pub shared_edges_report: Vec<SharedEdge>,
+    /// What the partitioning stages did so far (set by the node kinds): the `d_q` the overlaps
+    /// are bounded by, and the geometric cuts, for `stats.json`.
+    #[serde(default)]
+    pub record: CutRecord,
+}
+
+/// The history of a partition across the stages that made it, as the paper's Table 1 counts it.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CutRecord {
+    /// D2 overlap bound in edges of this partition's mesh (0: not recorded).
+    pub d_q: u32,
+    /// Size cuts per side (U, V).
+    pub size_cuts: [u32; 2],
+    /// Angle cuts per side (U, V).
+    pub angle_cuts: [u32; 2],
+    /// Global refinements made because a bound could not be met otherwise.
+    pub refinements: u32,
+    /// Largest angle variation A_max over the patches of each side, degrees (after the angle cut).
+    pub max_angle_variation_deg: Option<[f64; 2]>,
+    /// Largest PCA extent of any patch, mm (after a size or angle cut).
+    pub largest_extent_mm: Option<f64>,
 }
 
 /// One side's partition.
@@ -166,24 +187,32 @@ impl Partition {
     /// shared, this function does not.
     pub fn from_cuts(mesh: &Arc<SdqMesh>, cuts: [Vec<u32>; 2]) -> Result<Partition, PartitionError> {
         let [cu, cv] = cuts;
-        let mut sides = Vec::with_capacity(2);
-        let mut masks = Vec::with_capacity(2);
-        for (family, list) in [(Family::U, cu), (Family::V, cv)] {
-            let mask = cut_mask(mesh, family, &list)?;
-            let analysis = derive::analyse(mesh, family, &mask, None);
-            sides.push(analysis.into_side(mesh, &mask, Vec::new()));
-            masks.push(mask);
-        }
+        let masks = [cut_mask(mesh, Family::U, &cu)?, cut_mask(mesh, Family::V, &cv)?];
+        let analyses = Family::BOTH.map(|family| derive::analyse(mesh, family, &masks[family.index()], None));
+        Ok(Partition::assemble(mesh, analyses, &masks, [Vec::new(), Vec::new()]))
+    }
+
+    /// The partition made of both sides' analyses (derived from `masks`), with the seams that
+    /// made them; no D2 overlaps or shared-edge reports yet. The one place partitions are built.
+    pub(crate) fn assemble(
+        mesh: &Arc<SdqMesh>,
+        analyses: [derive::Analysis; 2],
+        masks: &[Vec<bool>; 2],
+        seams: [Vec<Seam>; 2],
+    ) -> Partition {
+        let [au, av] = analyses;
+        let [su, sv] = seams;
+        let sides = [au.into_side(&masks[0], su), av.into_side(&masks[1], sv)];
         let shared_edges =
             (0..mesh.num_edges() as u32).filter(|&e| masks[0][e as usize] && masks[1][e as usize]).collect();
-        let [u, v]: [SidePartition; 2] = sides.try_into().expect("two sides");
-        Ok(Partition {
+        Partition {
             mesh: mesh.clone(),
-            sides: [u, v],
+            sides,
             shared_edges,
             d2_overlaps: Vec::new(),
             shared_edges_report: Vec::new(),
-        })
+            record: CutRecord::default(),
+        }
     }
 
     /// This partition with more cut edges on each side (side U, then V), re-derived with
@@ -200,6 +229,7 @@ impl Partition {
             p.sides[k].seams = self.sides[k].seams.clone();
         }
         p.d2_overlaps = self.d2_overlaps.clone();
+        p.record = self.record.clone();
         let in_overlap: Vec<u32> = {
             let mut v: Vec<u32> = self.d2_overlaps.iter().flat_map(|o| o.shared_edges.iter().copied()).collect();
             v.sort_unstable();

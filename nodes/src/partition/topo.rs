@@ -48,7 +48,7 @@ use crate::mesh::{Family, SdqMesh};
 
 use super::derive::{analyse, Analysis};
 use super::trace::{line_edges, trace, SideCuts, TraceEnd};
-use super::{CutOrigin, D2Overlap, Partition, PartitionError, Seam, SeamReason, SharedEdge, SidePartition};
+use super::{CutOrigin, D2Overlap, Partition, PartitionError, Seam, SeamReason, SharedEdge};
 
 /// How many rounds of seams (each followed by re-deriving the patches) are tried before
 /// giving up.
@@ -102,10 +102,13 @@ pub fn topological_cut(mesh: &Arc<SdqMesh>, opts: &TopoOptions) -> Result<Partit
         separatrix_cuts(mesh, family, opts.d_q, &mut cuts[family.index()]);
     }
     let mut seams: [Vec<Seam>; 2] = [Vec::new(), Vec::new()];
+    let mut analyses: Vec<Analysis> = Vec::with_capacity(2);
     for family in Family::BOTH {
         let [u, v] = &mut cuts;
         let (own, other) = if family == Family::U { (u, &*v) } else { (v, &*u) };
-        seams[family.index()] = add_seams(mesh, family, own, &other.mask)?;
+        let (side_seams, analysis) = add_seams(mesh, family, own, &other.mask)?;
+        seams[family.index()] = side_seams;
+        analyses.push(analysis);
     }
     if opts.cut_closed_strips {
         // Both sides' rung cuts avoid the other side's cuts as they were before this step
@@ -113,35 +116,33 @@ pub fn topological_cut(mesh: &Arc<SdqMesh>, opts: &TopoOptions) -> Result<Partit
         let before = [cuts[0].mask.clone(), cuts[1].mask.clone()];
         for family in Family::BOTH {
             let k = family.index();
-            let extra = open_closed_strips(mesh, family, &mut cuts[k], &before[1 - k]);
+            let extra = open_closed_strips(mesh, family, &analyses[k], &mut cuts[k], &before[1 - k]);
             seams[k].extend(extra);
+            analyses[k] = analyse(mesh, family, &cuts[k].mask, None);
+            if let Some(p) = analyses[k].patch_is_path.iter().position(|ok| !ok) {
+                return Err(not_converged(&analyses[k], family, p, MAX_ROUNDS));
+            }
         }
     }
 
-    let mut sides = Vec::with_capacity(2);
-    for family in Family::BOTH {
-        let k = family.index();
-        let an = analyse(mesh, family, &cuts[k].mask, None);
-        if let Some(p) = an.patch_is_path.iter().position(|ok| !ok) {
-            return Err(not_converged(&an, family, p, MAX_ROUNDS));
-        }
-        sides.push(an.into_side(mesh, &cuts[k].mask, std::mem::take(&mut seams[k])));
-    }
-    let [u, v]: [SidePartition; 2] = sides.try_into().expect("two sides");
-
-    let shared_edges: Vec<u32> = (0..n_e as u32).filter(|&e| cuts[0].is_cut(e) && cuts[1].is_cut(e)).collect();
-    let d2_overlaps = d2_overlaps(mesh, &shared_edges, opts.d_q);
-    let mut in_overlap: Vec<u32> = d2_overlaps.iter().flat_map(|o| o.shared_edges.iter().copied()).collect();
+    let [cu, cv] = cuts;
+    let masks = [cu.mask, cv.mask];
+    let origins = [cu.origin, cv.origin];
+    let analyses: [Analysis; 2] = analyses.try_into().unwrap_or_else(|_| unreachable!("two sides"));
+    let mut p = Partition::assemble(mesh, analyses, &masks, seams);
+    p.d2_overlaps = d2_overlaps(mesh, &p.shared_edges, opts.d_q);
+    let mut in_overlap: Vec<u32> = p.d2_overlaps.iter().flat_map(|o| o.shared_edges.iter().copied()).collect();
     in_overlap.sort_unstable();
-    let shared_edges_report = shared_edges
+    p.shared_edges_report = p
+        .shared_edges
         .iter()
         .filter(|e| in_overlap.binary_search(e).is_err())
         .map(|&edge| SharedEdge {
             edge,
-            origins: [0, 1].map(|k| cuts[k].origin[edge as usize].unwrap_or(CutOrigin::Given)),
+            origins: [0, 1].map(|k| origins[k][edge as usize].unwrap_or(CutOrigin::Given)),
         })
         .collect();
-    Ok(Partition { mesh: mesh.clone(), sides: [u, v], shared_edges, d2_overlaps, shared_edges_report })
+    Ok(p)
 }
 
 /// The outgoing half-edges of `v` whose edges have `family`'s colour.
@@ -180,8 +181,14 @@ fn seam_cost(count: u32, shared: u32, n_edges: usize) -> u64 {
     count as u64 + shared as u64 * (n_edges as u64 + 1)
 }
 
-/// Step 4 of the module docs for one side: seams until every patch is a simple stack.
-fn add_seams(mesh: &SdqMesh, family: Family, cuts: &mut SideCuts, other: &[bool]) -> Result<Vec<Seam>, TopoError> {
+/// Step 4 of the module docs for one side: seams until every patch is a simple stack. Returns
+/// the seams and the analysis of the side as it is then.
+fn add_seams(
+    mesh: &SdqMesh,
+    family: Family,
+    cuts: &mut SideCuts,
+    other: &[bool],
+) -> Result<(Vec<Seam>, Analysis), TopoError> {
     let mut seams = Vec::new();
     let mut local = Vec::new();
     for _round in 0..MAX_ROUNDS {
@@ -196,7 +203,7 @@ fn add_seams(mesh: &SdqMesh, family: Family, cuts: &mut SideCuts, other: &[bool]
             }
         }
         if chosen.is_empty() {
-            return Ok(seams);
+            return Ok((seams, an));
         }
         chosen.sort_unstable_by_key(|&(a, b, _)| (a, b));
         let mut edges: Vec<Vec<u32>> = vec![Vec::new(); chosen.len()];
@@ -220,7 +227,7 @@ fn add_seams(mesh: &SdqMesh, family: Family, cuts: &mut SideCuts, other: &[bool]
     }
     let an = analyse(mesh, family, &cuts.mask, None);
     match an.patch_is_path.iter().position(|ok| !ok) {
-        None => Ok(seams),
+        None => Ok((seams, an)),
         Some(p) => Err(not_converged(&an, family, p, MAX_ROUNDS)),
     }
 }
@@ -293,8 +300,7 @@ fn not_converged(an: &Analysis, side: Family, p: usize, rounds: u32) -> TopoErro
 }
 
 /// Step 5 of the module docs for one side: one rung cut per closed strip, lined up per stack.
-fn open_closed_strips(mesh: &SdqMesh, family: Family, cuts: &mut SideCuts, other: &[bool]) -> Vec<Seam> {
-    let an = analyse(mesh, family, &cuts.mask, None);
+fn open_closed_strips(mesh: &SdqMesh, family: Family, an: &Analysis, cuts: &mut SideCuts, other: &[bool]) -> Vec<Seam> {
     let mut seams = Vec::new();
     for order in &an.patch_order {
         let mut edges = Vec::new();
