@@ -299,3 +299,44 @@ fn added_cuts_keep_the_topological_records() {
     assert_eq!(q.side(Family::V), p.side(Family::V));
     assert!(check_feasibility(&q, 2).is_feasible());
 }
+
+#[test]
+fn the_check_judges_tampered_partitions_without_panicking() {
+    let mesh = build(common::grid(4, 3));
+    let good = topo(&mesh, 3);
+    let kinds =
+        |p: &Partition| -> Vec<ProblemKind> { check_feasibility(p, 3).problems.into_iter().map(|x| x.kind).collect() };
+
+    // Strips out of print order: row 0, row 2, row 1.
+    let mut p = good.clone();
+    p.sides[0].patches[0].strips.swap(1, 2);
+    assert!(kinds(&p).iter().any(|k| matches!(k, ProblemKind::NotAStack { .. })), "{:?}", kinds(&p));
+
+    // An empty strip, a face listed twice, a face in no patch.
+    let mut p = good.clone();
+    p.sides[0].patches[0].strips.push(shellflow_nodes::partition::PatchStrip { faces: Vec::new(), closed: false });
+    assert!(kinds(&p).contains(&ProblemKind::EmptyStrip { strip: 3 }));
+    let mut p = good.clone();
+    p.sides[1].patches[0].faces.push(0);
+    assert!(kinds(&p).contains(&ProblemKind::FaceNotInOnePatch { face: 0, count: 2 }));
+    let mut p = good.clone();
+    p.sides[1].patches[0].faces.retain(|&f| f != 5);
+    assert!(kinds(&p).contains(&ProblemKind::FaceNotInOnePatch { face: 5, count: 0 }));
+
+    // A strip that skips a face, and wrong unsupported faces.
+    let mut p = good.clone();
+    p.sides[0].patches[0].strips[0].faces.remove(1);
+    p.sides[0].patches[0].strips[1].faces.push(1);
+    assert!(kinds(&p).iter().any(|k| matches!(k, ProblemKind::StripBroken { .. })));
+    let mut p = good.clone();
+    p.sides[0].patches[0].unsupported.push(7);
+    assert!(kinds(&p).iter().any(|k| matches!(k, ProblemKind::UnsupportedMismatch { .. })));
+
+    // A cut list that is not sorted, and a cut that names no edge.
+    let mut p = good.clone();
+    p.sides[0].cut = vec![3, 1];
+    assert!(kinds(&p).contains(&ProblemKind::BadCutList { edge: 1 }));
+    let mut p = good;
+    p.sides[1].cut = vec![9_999];
+    assert!(kinds(&p).contains(&ProblemKind::BadCutList { edge: 9_999 }));
+}

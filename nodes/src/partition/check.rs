@@ -76,6 +76,8 @@ pub enum ProblemKind {
     NotSeparated { edge: u32, other: u32 },
     #[error("strip {strip}: faces {faces:?} follow each other without a non-cut rung between them")]
     StripBroken { strip: usize, faces: [u32; 2] },
+    #[error("strip {strip} has no faces")]
+    EmptyStrip { strip: usize },
     #[error("strip {strip} is not maximal: face {face} continues through a non-cut rung")]
     StripNotMaximal { strip: usize, face: u32 },
     #[error("face {face} is in {count} of its strips (or in a strip of another patch)")]
@@ -270,6 +272,10 @@ fn check_side(mesh: &SdqMesh, p: &Partition, family: Family, report: &mut Feasib
         let pp = Some(pi as u32);
         let mut bad_cover = false;
         for (k, strip) in patch.strips.iter().enumerate() {
+            if strip.faces.is_empty() {
+                report.push(s, pp, ProblemKind::EmptyStrip { strip: k });
+                bad_cover = true;
+            }
             for &f in &strip.faces {
                 let ok =
                     (f as usize) < n_f && side.face_patch[f as usize] == pi as u32 && strip_pos[f as usize] == u32::MAX;
