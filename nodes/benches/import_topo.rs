@@ -83,8 +83,9 @@ fn child(step: &str, path: &Path) {
 }
 
 fn topological_cut(mesh: SdqMesh) {
-    // Filled in when the topological cut lands.
-    std::hint::black_box(mesh);
+    let mesh = std::sync::Arc::new(mesh);
+    let partition = shellflow_nodes::partition::topological_cut(&mesh, &Default::default()).expect("topological cut");
+    std::hint::black_box(partition);
 }
 
 fn peak_mib() -> f64 {

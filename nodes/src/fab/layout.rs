@@ -40,6 +40,9 @@ pub struct Layout {
     pub mesh: Arc<SdqMesh>,
     /// Side U's patches, then side V's.
     pub patches: Vec<PatchSpec>,
+    /// The partition's history (empty for explicit layouts).
+    #[serde(default)]
+    pub record: crate::partition::CutRecord,
 }
 
 impl Layout {
@@ -49,7 +52,7 @@ impl Layout {
             p.faces.sort_unstable();
             p.faces.dedup();
         }
-        Layout { mesh, patches }
+        Layout { mesh, patches, record: Default::default() }
     }
 
     /// Every patch of both sides of a partition (U first), strips in the partition's print
@@ -70,7 +73,9 @@ impl Layout {
                 });
             }
         }
-        Layout::new(p.mesh.clone(), patches)
+        let mut layout = Layout::new(p.mesh.clone(), patches);
+        layout.record = p.record.clone();
+        layout
     }
 }
 

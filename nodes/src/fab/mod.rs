@@ -95,6 +95,10 @@ impl FabError {
 /// The parameters of every stage that has run (`None` for those that have not).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FabParams {
+    /// What partitioned the mesh (cut counts, angle variation, extents), carried along for the
+    /// statistics at the end of the chain.
+    #[serde(default)]
+    pub partition: crate::partition::CutRecord,
     pub paths: PathOptions,
     pub offset: Option<OffsetOptions>,
     pub tolerance: Option<ToleranceOptions>,

@@ -353,7 +353,7 @@ pub fn paths(layout: &Layout, opts: &PathOptions) -> Result<PathSet, FabError> {
         .collect::<Result<_, _>>()?;
     Ok(PathSet {
         mesh: layout.mesh.clone(),
-        params: FabParams { paths: *opts, ..Default::default() },
+        params: FabParams { paths: *opts, partition: layout.record.clone(), ..Default::default() },
         pieces,
         screws: Vec::new(),
         tolerance: None,

@@ -2,6 +2,7 @@
 //! parameters (the user-facing vocabulary of the design brief) and calls into the geometry
 //! modules. No geometry is computed here.
 
+mod fab_kinds;
 mod mesh_kinds;
 mod partition_kinds;
 
@@ -13,6 +14,7 @@ pub use mesh_kinds::mesh_to_obj;
 pub fn register(registry: &mut Registry) {
     mesh_kinds::register(registry);
     partition_kinds::register(registry);
+    fab_kinds::register(registry);
 }
 
 /// Wraps a node's output, turning an encoding failure into a node error.

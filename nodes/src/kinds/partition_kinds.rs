@@ -8,8 +8,9 @@ use std::sync::Arc;
 use shellflow_engine::{Data, FnKind, KindSpec, NodeError, ParamSpec, ParamType, Registry, RunContext, Value};
 
 use super::{get, value};
+use crate::geometric::{self, AngleOptions, SizeOptions, Strategy, DEFAULT_BOX_MM, DEFAULT_GAMMA_DEG};
 use crate::mesh::SdqMesh;
-use crate::partition::{self, check_feasibility, Partition, TopoOptions};
+use crate::partition::{self, check_feasibility, CutRecord, Partition, TopoOptions};
 
 impl Data for Partition {
     const TYPE: &'static str = "Partition";
@@ -37,8 +38,84 @@ fn topological_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let mesh: Arc<SdqMesh> = ctx.input::<SdqMesh>(0)?;
     let d_q = ctx.params.i64("d_q") as u32;
     let opts = TopoOptions { d_q, cut_closed_strips: ctx.params.bool("cut_closed_strips") };
-    let p = partition::topological_cut(&mesh, &opts).map_err(|e| NodeError::new(e.to_string()))?;
+    let mut p = partition::topological_cut(&mesh, &opts).map_err(|e| NodeError::new(e.to_string()))?;
+    p.record = CutRecord { d_q, ..CutRecord::default() };
     checked(p, d_q)
+}
+
+fn strategy(ctx: &RunContext<'_>) -> Strategy {
+    match ctx.params.text("strategy") {
+        "Greedy" => Strategy::Greedy,
+        _ => Strategy::Paper,
+    }
+}
+
+fn to_u32(counts: [usize; 2]) -> [u32; 2] {
+    counts.map(|c| c as u32)
+}
+
+fn size_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let input = ctx.input::<Partition>(0)?;
+    let opts = SizeOptions {
+        box_mm: ctx.params.vec3("box_mm"),
+        strategy: strategy(ctx),
+        refine_when_blocked: ctx.params.bool("refine_when_blocked"),
+        ..SizeOptions::default()
+    };
+    let (mut p, report) = geometric::size_cut(&input, &opts).map_err(|e| NodeError::new(e.to_string()))?;
+    let mut record = input.record.clone();
+    record.d_q = record.d_q.max(1) * report.d_q_factor;
+    record.refinements += report.refinements.len() as u32;
+    for (total, cuts) in record.size_cuts.iter_mut().zip(to_u32(report.cuts)) {
+        *total += cuts;
+    }
+    record.largest_extent_mm = Some(report.largest_extent_mm);
+    p.record = record;
+    let d_q = p.record.d_q;
+    checked(p, d_q)
+}
+
+fn angle_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let input = ctx.input::<Partition>(0)?;
+    let opts = AngleOptions {
+        gamma_deg: ctx.params.f64("gamma_deg"),
+        strategy: strategy(ctx),
+        box_mm: Some(ctx.params.vec3("box_mm")),
+        refine_when_blocked: ctx.params.bool("refine_when_blocked"),
+        ..AngleOptions::default()
+    };
+    let (mut p, report) = geometric::angle_cut(&input, &opts).map_err(|e| NodeError::new(e.to_string()))?;
+    let mut record = input.record.clone();
+    record.d_q = record.d_q.max(1) * report.d_q_factor;
+    record.refinements += report.refinements.len() as u32;
+    for (total, cuts) in record.angle_cuts.iter_mut().zip(to_u32(report.cuts)) {
+        *total += cuts;
+    }
+    for (total, cuts) in record.size_cuts.iter_mut().zip(to_u32(report.size_recuts)) {
+        *total += cuts;
+    }
+    record.max_angle_variation_deg = Some(report.max_angle_variation_deg);
+    record.largest_extent_mm = Some(report.largest_extent_mm);
+    p.record = record;
+    let d_q = p.record.d_q;
+    checked(p, d_q)
+}
+
+fn strategy_param() -> ParamSpec {
+    ParamSpec::choice(
+        "strategy",
+        &["Paper", "Greedy"],
+        "Paper",
+        "Paper: the paper's equidistant cuts; Greedy: cuts placed where the pieces stop fitting (fewer pieces)",
+    )
+}
+
+fn refine_param() -> ParamSpec {
+    ParamSpec::bool(
+        "refine_when_blocked",
+        true,
+        "refine the mesh (1→4) when no cut line can meet a bound, instead of failing",
+    )
 }
 
 pub fn register(registry: &mut Registry) {
@@ -62,6 +139,50 @@ pub fn register(registry: &mut Registry) {
                 "also open closed strips (rings) with a rung cut instead of printing them as closed paths",
             )),
             topological_cut,
+        )
+        .with_save(save_partition),
+    );
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<Partition>(
+                "SizeCut",
+                1,
+                "Cut patches until each fits the robot's reachable box along its principal axes.",
+            )
+            .input("partition", "Partition", "the partition to cut further")
+            .param(ParamSpec::vec3(
+                "box_mm",
+                DEFAULT_BOX_MM,
+                "the reachable box (compared sorted with the sorted extents)",
+            ))
+            .param(strategy_param())
+            .param(refine_param()),
+            size_cut,
+        )
+        .with_save(save_partition),
+    );
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<Partition>(
+                "AngleCut",
+                1,
+                "Cut patches until the print direction turns by at most γ along every transversal strip.",
+            )
+            .input("partition", "Partition", "the partition to cut further")
+            .param(ParamSpec::float(
+                "gamma_deg",
+                ParamType::Float { min: 1.0, max: 360.0 },
+                DEFAULT_GAMMA_DEG,
+                "the largest print angle variation γ",
+            ))
+            .param(ParamSpec::vec3(
+                "box_mm",
+                DEFAULT_BOX_MM,
+                "pieces the angle cuts leave larger than this are size-cut again",
+            ))
+            .param(strategy_param())
+            .param(refine_param()),
+            angle_cut,
         )
         .with_save(save_partition),
     );

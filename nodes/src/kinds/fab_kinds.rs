@@ -1,0 +1,284 @@
+//! Kinds of the fabrication stages: `Paths`, `Offset`, `Tolerance`, `Orient`, `Support`, `Ribs`.
+//! Each wraps one function of [`crate::fab`] and outputs that stage's type; the port types
+//! enforce the order of the chain. `save` writes a JSON summary of the pieces (per piece: side,
+//! paths, length, time, support share, extent, checks).
+
+use std::path::Path;
+
+use shellflow_engine::{
+    Data, Default as ParamDefault, FnKind, KindSpec, NodeError, ParamSpec, ParamType, Registry, RunContext, Value,
+};
+
+use super::{get, value};
+use crate::fab::{
+    self, FabricatedPieces, OffsetOptions, OrientOptions, OrientedPieces, PathOptions, PathSet, PieceStage, RibOptions,
+    Shells, SupportOptions, SupportedPieces, ToleranceOptions, UWall,
+};
+use crate::mesh::Family;
+use crate::partition::Partition;
+
+impl Data for PathSet {
+    const TYPE: &'static str = "Paths";
+}
+impl Data for Shells {
+    const TYPE: &'static str = "Shells";
+}
+impl Data for OrientedPieces {
+    const TYPE: &'static str = "OrientedPieces";
+}
+impl Data for SupportedPieces {
+    const TYPE: &'static str = "SupportedPieces";
+}
+impl Data for FabricatedPieces {
+    const TYPE: &'static str = "Pieces";
+}
+
+const SIDES: &[&str] = &["U", "V"];
+
+fn side(ctx: &RunContext<'_>, name: &str) -> Family {
+    if ctx.params.text(name) == "U" {
+        Family::U
+    } else {
+        Family::V
+    }
+}
+
+fn fab_error(e: fab::FabError) -> NodeError {
+    NodeError::new(e.to_string())
+}
+
+fn summary_json(stage: &impl PieceStage) -> Result<Vec<u8>, NodeError> {
+    let summary = fab::summary::fab_summary(stage);
+    let failures: Vec<serde_json::Value> = fab::checks::failures(stage)
+        .into_iter()
+        .map(|(piece, why)| serde_json::json!({"piece": piece, "problem": why}))
+        .collect();
+    let doc = serde_json::json!({"format": "shellflow.pieces/1", "summary": summary, "check_failures": failures});
+    serde_json::to_vec_pretty(&doc).map_err(|e| NodeError::new(e.to_string()))
+}
+
+macro_rules! saver {
+    ($name:ident, $ty:ty) => {
+        fn $name(value: &Value, _path: &Path) -> Result<Vec<u8>, NodeError> {
+            summary_json(get::<$ty>(value)?)
+        }
+    };
+}
+saver!(save_paths, PathSet);
+saver!(save_shells, Shells);
+saver!(save_oriented, OrientedPieces);
+saver!(save_supported, SupportedPieces);
+saver!(save_pieces, FabricatedPieces);
+
+fn opt_positive(name: &'static str, doc: &'static str) -> ParamSpec {
+    ParamSpec { name, ty: ParamType::POSITIVE, default: ParamDefault::Optional, doc }
+}
+
+fn run_paths(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let partition = ctx.input::<Partition>(0)?;
+    let layout = fab::Layout::from_partition(&partition);
+    let opts = PathOptions {
+        layer_height_mm: ctx.params.f64("layer_height_mm"),
+        min_layer_height_mm: ctx.params.opt_f64("min_layer_height_mm"),
+        max_layer_height_mm: ctx.params.opt_f64("max_layer_height_mm"),
+        width_mm: ctx.params.f64("width_mm"),
+        speed_mm_s: ctx.params.f64("speed_mm_s"),
+    };
+    value(fab::paths(&layout, &opts).map_err(fab_error)?)
+}
+
+fn run_offset(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let paths = ctx.input::<PathSet>(0)?;
+    let opts = OffsetOptions {
+        nozzle_mm: ctx.params.f64("nozzle_mm"),
+        thickness_mm: ctx.params.opt_f64("thickness_mm"),
+        offset_mm: ctx.params.opt_f64("offset_mm"),
+        u_wall: if ctx.params.text("u_wall") == "Back" { UWall::Back } else { UWall::Front },
+    };
+    value(fab::offset(&paths, &opts).map_err(fab_error)?)
+}
+
+fn run_tolerance(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let shells = ctx.input::<Shells>(0)?;
+    value(fab::tolerance(&shells, &ToleranceOptions { side: side(ctx, "side") }).map_err(fab_error)?)
+}
+
+fn support_options(ctx: &RunContext<'_>) -> SupportOptions {
+    SupportOptions {
+        speed_mm_s: ctx.params.f64("speed_mm_s"),
+        layer_height_mm: ctx.params.f64("layer_height_mm"),
+        hatch_spacing_mm: ctx.params.f64("hatch_spacing_mm"),
+        clearance_mm: ctx.params.f64("clearance_mm"),
+        ..SupportOptions::default()
+    }
+}
+
+fn run_orient(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let shells = ctx.input::<Shells>(0)?;
+    let opts = OrientOptions {
+        box_mm: ctx.params.vec3("box_mm"),
+        max_tilt_deg: ctx.params.f64("max_tilt_deg"),
+        spin_to_principal_axis: ctx.params.bool("spin_to_principal_axis"),
+        ..OrientOptions::default()
+    };
+    value(fab::orient(&shells, &opts).map_err(fab_error)?)
+}
+
+fn run_support(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let pieces = ctx.input::<OrientedPieces>(0)?;
+    value(fab::support(&pieces, &support_options(ctx)).map_err(fab_error)?)
+}
+
+fn run_ribs(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let pieces = ctx.input::<SupportedPieces>(0)?;
+    let opts = RibOptions {
+        every: ctx.params.i64("every") as u32,
+        interrupted_side: side(ctx, "interrupted_side"),
+        gap_mm: ctx.params.f64("gap_mm"),
+    };
+    value(fab::ribs(&pieces, &opts).map_err(fab_error)?)
+}
+
+pub fn register(registry: &mut Registry) {
+    let paths = PathOptions::default();
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<PathSet>(
+                "Paths",
+                1,
+                "Subdivide every strip into print paths (position, print direction T, layer height, width, flow).",
+            )
+            .input("partition", "Partition", "the partitioned mesh")
+            .param(ParamSpec::float(
+                "layer_height_mm",
+                ParamType::POSITIVE,
+                paths.layer_height_mm,
+                "target layer height",
+            ))
+            .param(opt_positive("min_layer_height_mm", "lowest layer height allowed (default half the target)"))
+            .param(opt_positive("max_layer_height_mm", "highest layer height allowed (default 1.5 × the target)"))
+            .param(ParamSpec::float("width_mm", ParamType::POSITIVE, paths.width_mm, "layer width before Offset"))
+            .param(ParamSpec::float(
+                "speed_mm_s",
+                ParamType::POSITIVE,
+                paths.speed_mm_s,
+                "tool speed on the piece",
+            )),
+            run_paths,
+        )
+        .with_save(save_paths),
+    );
+    let offset = OffsetOptions::default();
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<Shells>(
+                "Offset",
+                1,
+                "Move each side's paths onto its wall: ±(t/2 − 0.5n) along the quad normals.",
+            )
+            .input("paths", "Paths", "the print paths on the mid surface")
+            .param(ParamSpec::float("nozzle_mm", ParamType::POSITIVE, offset.nozzle_mm, "nozzle diameter n"))
+            .param(opt_positive("thickness_mm", "total shell thickness t (default 4n)"))
+            .param(opt_positive("offset_mm", "each wall's distance from the mid surface (default t/2 − 0.5n)"))
+            .param(ParamSpec::choice(
+                "u_wall",
+                &["Front", "Back"],
+                "Front",
+                "which side of the surface the U wall is on",
+            )),
+            run_offset,
+        )
+        .with_save(save_shells),
+    );
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<Shells>(
+                "Tolerance",
+                1,
+                "On one side, remove one strip along every boundary between two patches, for assembly.",
+            )
+            .input("shells", "Shells", "the offset walls")
+            .param(ParamSpec::choice("side", SIDES, "V", "the side that gets the gaps")),
+            run_tolerance,
+        )
+        .with_save(save_shells),
+    );
+    let orient = OrientOptions::default();
+    let support = SupportOptions::default();
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<OrientedPieces>(
+                "Orient",
+                1,
+                "Rotate each piece so 0.5(h + m) points up, first strip at the bottom, onto the build plate; check the box.",
+            )
+            .input("shells", "Shells", "the walls")
+            .param(ParamSpec::vec3("box_mm", orient.box_mm, "the robot's reachable box"))
+            .param(ParamSpec::float(
+                "max_tilt_deg",
+                ParamType::Float { min: 0.0, max: 180.0 },
+                orient.max_tilt_deg,
+                "largest tilt of T from vertical accepted without a warning in the checks",
+            ))
+            .param(ParamSpec::bool(
+                "spin_to_principal_axis",
+                orient.spin_to_principal_axis,
+                "also turn each piece about z so its longest horizontal extent lies along x",
+            )),
+            run_orient,
+        )
+        .with_save(save_oriented),
+    );
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<SupportedPieces>(
+                "Support",
+                1,
+                "Add the sacrificial base: a platform of layered offsets of the first path on a hatched scaffolding.",
+            )
+            .input("pieces", "OrientedPieces", "the oriented pieces")
+            .param(ParamSpec::float("speed_mm_s", ParamType::POSITIVE, support.speed_mm_s, "tool speed on support"))
+            .param(ParamSpec::float(
+                "layer_height_mm",
+                ParamType::POSITIVE,
+                support.layer_height_mm,
+                "support layer height",
+            ))
+            .param(ParamSpec::float(
+                "hatch_spacing_mm",
+                ParamType::POSITIVE,
+                support.hatch_spacing_mm,
+                "spacing of the scaffolding hatch",
+            ))
+            .param(ParamSpec::float(
+                "clearance_mm",
+                ParamType::NON_NEGATIVE,
+                support.clearance_mm,
+                "least height of the piece above the plate",
+            )),
+            run_support,
+        )
+        .with_save(save_supported),
+    );
+    let ribs = RibOptions::default();
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<FabricatedPieces>(
+                "Ribs",
+                1,
+                "Ribs every `every` strips in the hollow between the walls, interrupted on one side where the other's cross; screw points.",
+            )
+            .input("pieces", "SupportedPieces", "the supported pieces")
+            .param(ParamSpec::int("every", ParamType::POSITIVE_INT, ribs.every as i64, "strips between ribs"))
+            .param(ParamSpec::choice(
+                "interrupted_side",
+                SIDES,
+                ribs.interrupted_side.name(),
+                "the side whose ribs stop where the other side's cross",
+            ))
+            .param(ParamSpec::float("gap_mm", ParamType::NON_NEGATIVE, ribs.gap_mm, "tolerance gap at rib crossings")),
+            run_ribs,
+        )
+        .with_save(save_pieces),
+    );
+}
