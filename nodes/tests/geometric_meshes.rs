@@ -33,8 +33,20 @@ fn naive_bounds(topo: &Partition, gamma: f64) -> [[usize; 2]; 3] {
     out
 }
 
-/// One table row per γ for one mesh at one size; checks every result.
-fn run(source: &gs::Source, fit: f64) -> Vec<String> {
+/// Per γ: pieces (U + V) of the paper rule and of greedy, and the three naive bounds.
+#[derive(Clone, Copy, Default)]
+struct Totals {
+    paper: usize,
+    greedy: usize,
+    bound_size: usize,
+    bound_angle: usize,
+    bound_max: usize,
+    greedy_used_paper_size: usize,
+    refined: usize,
+}
+
+/// One table row per γ in `gammas` for one mesh at one size; checks every result.
+fn run(source: &gs::Source, fit: f64, gammas: &[f64], totals: &mut [Totals]) -> Vec<String> {
     let name = source.name();
     let topo = gs::topo(source.mesh(fit));
     let mut rows = Vec::new();
@@ -45,8 +57,9 @@ fn run(source: &gs::Source, fit: f64) -> Vec<String> {
         gs::assert_constraints(&format!("{name} {fit} mm size {strategy:?}"), &topo, &p, r.d_q_factor, BOX_MM, None);
         sized.push((p, r));
     }
-    for gamma in GAMMAS {
+    for (g, &gamma) in gammas.iter().enumerate() {
         let mut cells = Vec::new();
+        let mut pieces = [0usize; 2];
         for (k, strategy) in [Strategy::Paper, Strategy::Greedy].into_iter().enumerate() {
             let (sp, sr) = &sized[k];
             let (p, ar) = shellflow_nodes::geometric::angle_cut(sp, &gs::angle_opts(gamma, BOX_MM, strategy))
@@ -54,8 +67,10 @@ fn run(source: &gs::Source, fit: f64) -> Vec<String> {
             let what = format!("{name} {fit} mm γ {gamma}° {strategy:?}");
             gs::assert_constraints(&what, &topo, &p, sr.d_q_factor * ar.d_q_factor, BOX_MM, Some(gamma));
             let refined = sr.refinements.len() + ar.refinements.len();
+            pieces[k] = ar.pieces[0] + ar.pieces[1];
+            totals[g].refined += (refined > 0) as usize;
             cells.push(format!(
-                "{:>3}+{:<3} {:>2}/{:<2}{}",
+                "{:>3}+{:<3} {:>3}/{:<3}{}",
                 ar.pieces[0],
                 ar.pieces[1],
                 sr.cuts[0] + sr.cuts[1],
@@ -64,6 +79,12 @@ fn run(source: &gs::Source, fit: f64) -> Vec<String> {
             ));
         }
         let [bs, ba, bb] = naive_bounds(&topo, gamma);
+        totals[g].paper += pieces[0];
+        totals[g].greedy += pieces[1];
+        totals[g].bound_size += bs[0] + bs[1];
+        totals[g].bound_angle += ba[0] + ba[1];
+        totals[g].bound_max += bb[0] + bb[1];
+        totals[g].greedy_used_paper_size += sized[1].1.used_paper_rule as usize;
         rows.push(format!(
             "{name:<20} {fit:>5} {gamma:>4} | {:>3}+{:<3} | {:>3}+{:<3} {:>3}+{:<3} {:>3}+{:<3} | {} | {}",
             topo.patch_counts()[0],
@@ -83,18 +104,36 @@ fn run(source: &gs::Source, fit: f64) -> Vec<String> {
 
 fn header() -> String {
     format!(
-        "{:<20} {:>5} {:>4} | {:^7} | {:^7} {:^7} {:^7} | {:^16} | {:^16}\n{:<20} {:>5} {:>4} | {:^7} | {:^7} {:^7} {:^7} | {:^16} | {:^16}",
+        "{:<20} {:>5} {:>4} | {:^7} | {:^7} {:^7} {:^7} | {:^18} | {:^18}\n{:<20} {:>5} {:>4} | {:^7} | {:^7} {:^7} {:^7} | {:^18} | {:^18}",
         "mesh", "fit", "γ", "topo", "⌈e/b⌉", "⌈A/γ⌉", "max", "paper", "greedy",
-        "", "mm", "°", "U+V", "U+V", "U+V", "U+V", "U+V size/angle", "U+V size/angle"
+        "", "mm", "°", "U+V", "U+V", "U+V", "U+V", "U+V  cuts size/angle", "U+V  cuts size/angle"
     )
 }
 
 fn run_all(fit: f64) {
     let mut rows = vec![header()];
-    for source in gs::sources() {
-        rows.extend(run(&source, fit));
+    let mut totals = [Totals::default(); 4];
+    let sources = gs::sources();
+    for source in &sources {
+        rows.extend(run(source, fit, &GAMMAS, &mut totals));
     }
     eprintln!("\n{}\n", rows.join("\n"));
+    eprintln!("totals over {} meshes at {fit} mm (pieces U + V):", sources.len());
+    eprintln!("| γ | naive ⌈e/b⌉ | naive ⌈A/γ⌉ | naive max | paper | greedy | greedy / paper | runs refined (of 2 per mesh) |");
+    eprintln!("|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for (g, t) in GAMMAS.iter().zip(&totals) {
+        eprintln!(
+            "| {g} | {} | {} | {} | {} | {} | {:.2} | {} |",
+            t.bound_size,
+            t.bound_angle,
+            t.bound_max,
+            t.paper,
+            t.greedy,
+            t.greedy as f64 / t.paper as f64,
+            t.refined
+        );
+    }
+    eprintln!("greedy's size stage kept the paper rule's result on {} meshes", totals[0].greedy_used_paper_size);
 }
 
 #[test]
@@ -110,4 +149,21 @@ fn every_mesh_at_1000_mm_meets_every_constraint_for_every_gamma_with_both_strate
 #[test]
 fn every_mesh_at_2000_mm_meets_every_constraint_for_every_gamma_with_both_strategies() {
     run_all(2000.0);
+}
+
+/// The small table of BENCHMARKS.md: every mesh at 1,000 mm, γ = 90°.
+#[test]
+fn the_table_of_pieces_against_the_naive_bounds_at_1000_mm_and_90_degrees() {
+    let mut rows = vec![header()];
+    let mut totals = [Totals::default(); 1];
+    for source in gs::sources() {
+        rows.extend(run(&source, 1000.0, &[90.0], &mut totals));
+    }
+    let t = totals[0];
+    rows.push(format!(
+        "total: naive ⌈e/b⌉ {}, ⌈A/γ⌉ {}, max {}; paper {}, greedy {}",
+        t.bound_size, t.bound_angle, t.bound_max, t.paper, t.greedy
+    ));
+    eprintln!("\n{}\n", rows.join("\n"));
+    assert!(t.greedy <= t.paper, "greedy {} > paper {}", t.greedy, t.paper);
 }

@@ -176,3 +176,106 @@ fn the_rounds_are_bounded() {
     let e = size_cut(&topo, &opts).unwrap_err();
     assert!(matches!(e, GeometricError::NotConverged { rounds: 1, .. }), "{e}");
 }
+
+#[test]
+fn a_crease_sharper_than_gamma_on_a_line_the_other_side_has_cut_fails_without_refining() {
+    // A flat 20 × 4 grid folded by 100° along its middle rung line: the side whose print
+    // direction crosses the fold sees one step of 100° there. Give the other side a cut along
+    // exactly that line (as a size cut across its strips would be).
+    let (nx, ny) = (20u32, 4u32);
+    let mut raw = gs::common::grid(nx, ny);
+    let fold = 100f64.to_radians();
+    for p in &mut raw.positions {
+        let x = (p.x - 10.0) * 50.0;
+        let (y, z) = (p.y * 50.0, 0.0);
+        *p = if x <= 0.0 { glam::DVec3::new(x, y, z) } else { glam::DVec3::new(x * fold.cos(), y, x * fold.sin()) };
+    }
+    let mesh = std::sync::Arc::new(shellflow_nodes::mesh::SdqMesh::build(raw, &Default::default()).unwrap());
+    let fold_edges: Vec<u32> = (0..mesh.num_edges() as u32)
+        .filter(|&e| mesh.edges[e as usize].iter().all(|&v| mesh.positions[v as usize].x.abs() < 1e-9))
+        .collect();
+    assert_eq!(fold_edges.len(), ny as usize);
+    let family = mesh.edge_family[fold_edges[0] as usize];
+    // The side printing across the fold is the one of the fold edges' colour; the other side
+    // cuts them.
+    let mut cuts = [Vec::new(), Vec::new()];
+    cuts[family.other().index()] = fold_edges.clone();
+    let p = shellflow_nodes::partition::Partition::from_cuts(&mesh, cuts).unwrap();
+    let e = angle_cut(&p, &AngleOptions { gamma_deg: 90.0, ..Default::default() }).unwrap_err();
+    eprintln!("{e}");
+    match &e {
+        GeometricError::AngleBlocked { side, refinements, a_max_deg, .. } => {
+            assert_eq!(*side, family);
+            assert_eq!(*refinements, 0, "refining cannot remove a crease");
+            assert!((a_max_deg - 100.0).abs() < 1e-6);
+        }
+        other => panic!("expected AngleBlocked, got {other:?}"),
+    }
+    assert!(e.to_string().contains("single step of 100.0°"), "{e}");
+    // Without the other side's cut, greedy cuts the crease exactly there (2 flat pieces); the
+    // paper's 2 equidistant cuts miss it and need another round.
+    let p = shellflow_nodes::partition::Partition::from_cuts(&mesh, [Vec::new(), Vec::new()]).unwrap();
+    for strategy in [Strategy::Paper, Strategy::Greedy] {
+        let opts = AngleOptions { gamma_deg: 90.0, strategy, box_mm: None, ..Default::default() };
+        let (q, r) = angle_cut(&p, &opts).unwrap();
+        eprintln!("folded bar, {strategy:?}: pieces {:?}, A_max {:?}", r.pieces, r.max_angle_variation_deg);
+        assert!(fold_edges.iter().all(|e| q.side(family).is_cut(*e)), "{strategy:?}");
+        assert!(r.max_angle_variation_deg[family.index()] < 1e-6);
+        if strategy == Strategy::Greedy {
+            assert_eq!(r.pieces[family.index()], 2);
+        }
+    }
+}
+
+#[test]
+fn a_refined_partition_keeps_the_d2_overlap_the_same_length_in_millimetres() {
+    // The ellipsoid's D2 patch at 2,000 mm with a 150 mm box needs more lines than it has.
+    let topo = gs::topo(gs::build_fit(gs::generated("ellipsoid_d2"), 2000.0));
+    assert_eq!(topo.d2_overlaps.len(), 1);
+    let overlap: usize = topo.d2_overlaps[0].shared_edges.len();
+    let (p, r) = size_cut(&topo, &gs::size_opts(150.0, Strategy::Paper)).unwrap();
+    eprintln!("ellipsoid at 2,000 mm, box 150 mm: pieces {:?}, refinements {}", r.pieces, r.refinements.len());
+    assert!(!r.refinements.is_empty());
+    let f = r.d_q_factor as usize;
+    assert_eq!(p.d2_overlaps[0].shared_edges.len(), overlap * f);
+    assert_eq!(p.shared_edges.len(), topo.shared_edges.len() * f);
+    gs::assert_constraints("ellipsoid refined", &topo, &p, r.d_q_factor, 150.0, None);
+    // The new vertices are numbered after the file's.
+    assert!(p
+        .mesh
+        .vertex_source
+        .iter()
+        .enumerate()
+        .all(|(v, &s)| v < topo.mesh.num_vertices() || s as usize >= topo.mesh.source_vertices));
+}
+
+#[test]
+fn the_reports_carry_what_stats_json_needs() {
+    let topo = gs::topo(gs::build_fit(gs::generated("half_cylinder"), 1200.0));
+    let (sized, sr) = size_cut(&topo, &gs::size_opts(500.0, Strategy::Greedy)).unwrap();
+    let (p, ar) = angle_cut(&sized, &gs::angle_opts(90.0, 500.0, Strategy::Greedy)).unwrap();
+    for (k, side) in ar.patches.iter().enumerate() {
+        assert_eq!(side.len(), p.sides[k].patches.len());
+        for (m, patch) in side.iter().zip(&p.sides[k].patches) {
+            assert_eq!(m.faces, patch.faces.len());
+            assert_eq!(m.strips, patch.strips.len());
+            assert!(m.extents_mm[0] >= m.extents_mm[1] && m.extents_mm[1] >= m.extents_mm[2]);
+        }
+        let a = side.iter().map(|m| m.angle_variation_deg).fold(0.0, f64::max);
+        assert_eq!(a, ar.max_angle_variation_deg[k]);
+    }
+    let largest = ar.patches.iter().flatten().map(|m| m.extents_mm[0]).fold(0.0, f64::max);
+    assert_eq!(largest, ar.largest_extent_mm);
+    assert!(largest <= 500.0 * (1.0 + 1e-6));
+    assert_eq!(sr.pieces, sized.patch_counts());
+    assert!(sr.paper_pieces.is_some(), "greedy also reports the paper rule's count");
+    let stats = serde_json::json!({
+        "geometric_cuts": {"size": sr.cuts[0] + sr.cuts[1], "angle": ar.cuts[0] + ar.cuts[1] + ar.size_recuts[0] + ar.size_recuts[1]},
+        "max_angle_variation_deg": {"U": ar.max_angle_variation_deg[0], "V": ar.max_angle_variation_deg[1]},
+        "largest_piece_extent_mm": ar.largest_extent_mm,
+    });
+    eprintln!("{stats}");
+    // Reports serialize.
+    serde_json::to_string(&sr).unwrap();
+    serde_json::to_string(&ar).unwrap();
+}

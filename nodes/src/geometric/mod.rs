@@ -379,13 +379,27 @@ pub(crate) fn run_rounds(
     mut per_patch: impl FnMut(&mut Work, Family, &[u32]) -> Outcome,
 ) -> Result<u32, GeometricError> {
     let mut last_cut_face = (Family::U, 0u32);
+    // Patches that fitted last round and were not cut are unchanged (cuts of one side only
+    // change the patches they are made in): (lowest face, faces) per side.
+    let mut settled: [Vec<(u32, usize)>; 2] = [Vec::new(), Vec::new()];
+    let mut mesh_faces = w.mesh.num_faces();
     for round in 1..=opts.max_rounds {
+        if w.mesh.num_faces() != mesh_faces {
+            settled = [Vec::new(), Vec::new()];
+            mesh_faces = w.mesh.num_faces();
+        }
         let mut cut_any = false;
         let mut blocks: Vec<Block> = Vec::new();
         for side in Family::BOTH {
+            let before = std::mem::take(&mut settled[side.index()]);
             for faces in w.patches(side) {
+                let key = (faces[0], faces.len());
+                if before.binary_search(&key).is_ok() {
+                    settled[side.index()].push(key);
+                    continue;
+                }
                 match per_patch(w, side, &faces) {
-                    Outcome::Fits => {}
+                    Outcome::Fits => settled[side.index()].push(key),
                     Outcome::Cut => {
                         cut_any = true;
                         last_cut_face = (side, faces[0]);
@@ -393,6 +407,7 @@ pub(crate) fn run_rounds(
                     Outcome::Blocked(b) => blocks.push(b),
                 }
             }
+            settled[side.index()].sort_unstable();
         }
         let levels = w.edge_maps.len() as u32;
         if let Some(i) = blocks.iter().position(|b| !b.refine_helps) {

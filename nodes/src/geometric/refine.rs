@@ -61,15 +61,17 @@ impl Work {
         fine.source_vertices = old.source_vertices + (nv - nv_old);
         let map = child_edges(&old, &fine)?;
         let mut cut = [vec![false; fine.num_edges()], vec![false; fine.num_edges()]];
-        for k in 0..2 {
-            for (e, &c) in self.cut[k].iter().enumerate() {
+        for (new, old) in cut.iter_mut().zip(&self.cut) {
+            for (e, &c) in old.iter().enumerate() {
                 if c {
                     for x in map[e] {
-                        cut[k][x as usize] = true;
+                        new[x as usize] = true;
                     }
                 }
             }
-            self.added[k] = self.added[k].iter().flat_map(|&e| map[e as usize]).collect();
+        }
+        for added in self.added.iter_mut() {
+            *added = added.iter().flat_map(|&e| map[e as usize]).collect();
         }
         self.edge_maps.push(map);
         self.reset_mesh(Arc::new(fine), cut);

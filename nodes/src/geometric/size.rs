@@ -378,6 +378,9 @@ fn evaluate(
     result
 }
 
+/// A candidate's score (see [`evaluate`]) and its lines.
+type Scored = ((usize, usize, f64), Vec<Vec<u32>>);
+
 /// The greedy plan (see the module docs): the lines of the best candidate.
 #[allow(clippy::too_many_arguments)]
 fn greedy_plan(
@@ -422,8 +425,8 @@ fn greedy_plan(
         }
     }
     grids.sort_by_key(|&(p, q)| (p * q, p.max(q), p));
-    let mut best: Option<((usize, usize, f64), Vec<Vec<u32>>)> = None;
-    let consider = |w: &mut Work, lines: Vec<Vec<u32>>, best: &mut Option<((usize, usize, f64), Vec<Vec<u32>>)>| {
+    let mut best: Option<Scored> = None;
+    let consider = |w: &mut Work, lines: Vec<Vec<u32>>, best: &mut Option<Scored>| {
         if lines.is_empty() {
             return;
         }

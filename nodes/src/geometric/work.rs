@@ -107,6 +107,7 @@ pub(crate) struct Work {
     edge_mark: Vec<u32>,
     edge_epoch: u32,
     face_tag: Vec<u32>,
+    face_label: Vec<u32>,
 }
 
 /// The two half-edges of face `f` whose edges have `family`'s colour.
@@ -166,6 +167,7 @@ impl Work {
             edge_mark: vec![0; ne],
             edge_epoch: 0,
             face_tag: vec![NONE; nf],
+            face_label: vec![NONE; nf],
         }
     }
 
@@ -184,6 +186,7 @@ impl Work {
         self.edge_mark = vec![0; ne];
         self.edge_epoch = 0;
         self.face_tag = vec![NONE; nf];
+        self.face_label = vec![NONE; nf];
     }
 
     fn bump_face(&mut self) -> u32 {
@@ -240,19 +243,28 @@ impl Work {
         for &f in faces {
             self.face_mark[f as usize] = epoch;
         }
-        let mut sorted = faces.to_vec();
-        sorted.sort_unstable();
-        let mut out = Vec::new();
+        let sorted: std::borrow::Cow<[u32]> = if faces.is_sorted() {
+            faces.into()
+        } else {
+            let mut v = faces.to_vec();
+            v.sort_unstable();
+            v.into()
+        };
+        // Label by flood fill from each lowest unvisited face, then bucket in face order so every
+        // component comes out sorted.
+        let mut sizes: Vec<usize> = Vec::new();
         let mut stack = Vec::new();
         let mesh = self.mesh.clone();
-        for &f0 in &sorted {
+        for &f0 in sorted.iter() {
             if self.face_mark[f0 as usize] != epoch {
                 continue;
             }
-            // Visited faces get any mark other than `epoch`.
+            let label = sizes.len() as u32;
+            // Visited faces get any mark other than `epoch`; their label goes in `face_label`.
             let seen = epoch.wrapping_sub(1);
             self.face_mark[f0 as usize] = seen;
-            let mut comp = vec![f0];
+            self.face_label[f0 as usize] = label;
+            let mut n = 1usize;
             stack.push(f0);
             while let Some(f) = stack.pop() {
                 for k in 0..4 {
@@ -265,13 +277,17 @@ impl Work {
                     let g = mesh.face(t);
                     if self.face_mark[g as usize] == epoch {
                         self.face_mark[g as usize] = seen;
-                        comp.push(g);
+                        self.face_label[g as usize] = label;
+                        n += 1;
                         stack.push(g);
                     }
                 }
             }
-            comp.sort_unstable();
-            out.push(comp);
+            sizes.push(n);
+        }
+        let mut out: Vec<Vec<u32>> = sizes.iter().map(|&n| Vec::with_capacity(n)).collect();
+        for &f in sorted.iter() {
+            out[self.face_label[f as usize] as usize].push(f);
         }
         out
     }
@@ -342,20 +358,20 @@ impl Work {
         let s = side.index();
         let other = 1 - s;
         let mut faces = faces.to_vec();
-        faces.sort_unstable();
+        if !faces.is_sorted() {
+            faces.sort_unstable();
+        }
         let epoch = self.bump_face();
         for &f in &faces {
             self.face_mark[f as usize] = epoch;
         }
         let strips = self.chains_marked(side, &faces, side.other(), epoch);
         let strip_of: Vec<u32> = faces.iter().map(|&f| self.face_tag[f as usize]).collect();
-        let chains = self.chains_marked(side, &faces, side, epoch);
-        let chain_of: Vec<u32> = faces.iter().map(|&f| self.face_tag[f as usize]).collect();
 
-        // Strip adjacency across non-cut side edges inside the set.
-        let local = |f: u32| faces.binary_search(&f).expect("a face of the set");
+        // Strip adjacency across non-cut side edges inside the set (`face_tag` still holds each
+        // face's strip).
         let mut pairs: Vec<(u32, u32, u32)> = Vec::new();
-        for (i, &f) in faces.iter().enumerate() {
+        for &f in &faces {
             for h in half_edges_of(&mesh, f, side) {
                 let e = mesh.edge(h);
                 if self.cut[s][e as usize] {
@@ -366,26 +382,27 @@ impl Work {
                 if self.face_mark[g as usize] != epoch || g < f {
                     continue;
                 }
-                let (a, b) = (strip_of[i], strip_of[local(g)]);
+                let (a, b) = (self.face_tag[f as usize], self.face_tag[g as usize]);
                 pairs.push((a.min(b), a.max(b), e));
             }
         }
-        pairs.sort_unstable();
+        let chains = self.chains_marked(side, &faces, side, epoch);
+        let chain_of: Vec<u32> = faces.iter().map(|&f| self.face_tag[f as usize]).collect();
+        // Distinct neighbours per strip (a strip of a simple stack has at most 2; a third is
+        // enough to know it is not one).
         let n = strips.len();
         let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
         let mut self_adjacent = false;
         let mut distinct = 0usize;
-        let mut last = None;
         for &(a, b, _) in &pairs {
             if a == b {
                 self_adjacent = true;
                 continue;
             }
-            if last != Some((a, b)) {
+            if !nbrs[a as usize].contains(&b) {
                 nbrs[a as usize].push(b);
                 nbrs[b as usize].push(a);
                 distinct += 1;
-                last = Some((a, b));
             }
         }
         let is_path = !self_adjacent && distinct + 1 == n && nbrs.iter().all(|v| v.len() <= 2);
