@@ -232,15 +232,17 @@ fn the_torus_needs_one_seam_per_side_and_prints_as_a_stack_of_rings() {
 }
 
 #[test]
-fn the_genus_one_costa_surface_is_feasible_with_its_handle_cut() {
+fn the_genus_one_costa_surface_stays_one_piece_per_side_with_its_handle_cut() {
     for u in [UChoice::First, UChoice::Second] {
         let Some(mesh) = load("costa_genus1.obj", u) else { return };
         let p = partition("costa_genus1.obj", mesh);
+        // Each side's strips branch twice (where the petals' short strips start) and close two
+        // cycles (the handle): two seams at the branching strips open everything, and the best
+        // choice of them leaves a single stack (a greedy choice left two pieces on one side).
+        assert_eq!(p.patch_counts(), [1, 1]);
         for family in Family::BOTH {
-            // A handle closes a cycle of strips on each side.
-            assert!(seams(&p, family).contains(&SeamReason::Cycle), "{family:?}");
+            assert_eq!(p.side(family).seams.len(), 2, "{family:?}");
         }
-        assert!(p.patch_counts().iter().all(|&n| (1..=3).contains(&n)), "{:?}", p.patch_counts());
     }
 }
 

@@ -18,13 +18,16 @@
 //!    (the paper's cyan overlap): [`D2Overlap`].
 //! 4. **Seams**: while some patch's strips do not form a simple path (a cyclic stack on a tube
 //!    or an annulus, stacks around a handle, a strip adjacent to itself, a strip with three or
-//!    more neighbours), cut whole shared side-edge runs between adjacent strips: per patch, the
-//!    strip pairs are taken from the most expensive to cut to the cheapest (cost = number of
-//!    shared side edges, with an edge the other side has already cut counted as more than all
-//!    others together) and kept, greedily, while they keep every strip at ≤ 2 neighbours and
-//!    close no cycle (a maximum-weight linear forest); every pair not kept, and every
-//!    self-adjacency, is cut. One seam opens a cycle and stays inside one piece; a seam that
-//!    breaks a branch splits the patch. Each round is followed by re-deriving the patches; in
+//!    more neighbours), cut whole shared side-edge runs between adjacent strips. Per patch, on
+//!    the graph of its strips (an edge per adjacent pair, its cost the number of shared side
+//!    edges, an edge the other side has already cut counting as more than all others together):
+//!    every self-adjacency is cut; at each strip with more than two neighbours, every choice of
+//!    two neighbours to keep is tried (when there are at most 4,096 combinations), and each cycle
+//!    left is opened at its cheapest pair; the choice leaving the fewest pieces, then the
+//!    cheapest, wins. With more branching strips than that, a greedy maximum-weight linear
+//!    forest (pairs kept from the most expensive down while they keep degrees ≤ 2 and close no
+//!    cycle) decides instead. One seam opens a cycle and stays inside one piece; a seam that
+//!    breaks a branch may split the patch. Each round is followed by re-deriving the patches; in
 //!    practice one round suffices, and after [`MAX_ROUNDS`] the cut fails with
 //!    [`TopoError::NotConverged`] naming the patch.
 //! 5. **Closed strips** (rings) stacked in a line are printable as closed paths, like a vase,
@@ -232,6 +235,9 @@ fn add_seams(
     }
 }
 
+/// The most combinations of kept edges at branching strips [`choose_seams`] tries exhaustively.
+const MAX_COMBINATIONS: u64 = 4096;
+
 /// The strip pairs of patch `p` to cut so that what is left is a linear forest (see the module
 /// docs), appended to `chosen`. `local` is scratch space of one slot per strip.
 fn choose_seams(an: &Analysis, p: usize, n_edges: usize, local: &mut [u32], chosen: &mut Vec<(u32, u32, SeamReason)>) {
@@ -239,34 +245,170 @@ fn choose_seams(an: &Analysis, p: usize, n_edges: usize, local: &mut [u32], chos
     for (i, &s) in members.iter().enumerate() {
         local[s as usize] = i as u32;
     }
-    let mut pairs: Vec<_> = an.patch_adjacency(p).to_vec();
-    for x in pairs.iter().filter(|x| x.a == x.b) {
+    let adjacency = an.patch_adjacency(p);
+    for x in adjacency.iter().filter(|x| x.a == x.b) {
         chosen.push((x.a, x.b, SeamReason::SelfAdjacent));
     }
-    pairs.retain(|x| x.a != x.b);
-    pairs.sort_by_key(|x| (std::cmp::Reverse(seam_cost(x.count, x.shared, n_edges)), x.a, x.b));
-    let mut parent: Vec<u32> = (0..members.len() as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            parent[x as usize] = parent[parent[x as usize] as usize];
-            x = parent[x as usize];
-        }
-        x
+    // Local edges (a, b, cost), in (a, b) order.
+    let edges: Vec<(u32, u32, u64)> = adjacency
+        .iter()
+        .filter(|x| x.a != x.b)
+        .map(|x| (local[x.a as usize], local[x.b as usize], seam_cost(x.count, x.shared, n_edges)))
+        .collect();
+    let global = |e: usize| {
+        let (a, b, _) = edges[e];
+        let (sa, sb) = (members[a as usize], members[b as usize]);
+        (sa.min(sb), sa.max(sb))
+    };
+    let cuts = best_linear_forest(members.len(), &edges).unwrap_or_else(|| greedy_linear_forest(members.len(), &edges));
+    for (e, reason) in cuts {
+        let (a, b) = global(e);
+        chosen.push((a, b, reason));
     }
-    let mut degree = vec![0u8; members.len()];
-    for x in pairs {
-        let (la, lb) = (local[x.a as usize], local[x.b as usize]);
-        let (ra, rb) = (find(&mut parent, la), find(&mut parent, lb));
+}
+
+/// Union–find with path halving.
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        parent[x as usize] = parent[parent[x as usize] as usize];
+        x = parent[x as usize];
+    }
+    x
+}
+
+/// The edges to cut (by index, with why) so that the graph of `n` nodes and `edges` becomes a
+/// linear forest with as few paths (pieces) as possible, then as cheap a cut as possible: every
+/// way of keeping two edges at each node of degree > 2 is tried, and each cycle left is opened
+/// at its cheapest edge. `None` when there are too many ways.
+fn best_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Option<Vec<(usize, SeamReason)>> {
+    let mut incident: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (e, &(a, b, _)) in edges.iter().enumerate() {
+        incident[a as usize].push(e);
+        incident[b as usize].push(e);
+    }
+    let junctions: Vec<usize> = (0..n).filter(|&v| incident[v].len() > 2).collect();
+    let mut combinations: u64 = 1;
+    for &j in &junctions {
+        let d = incident[j].len() as u64;
+        combinations = combinations.checked_mul(d * (d - 1) / 2)?;
+        if combinations > MAX_COMBINATIONS {
+            return None;
+        }
+    }
+    if combinations.saturating_mul((n + edges.len()) as u64) > 20_000_000 {
+        return None;
+    }
+    // For combination `c`, which edges the junctions drop.
+    let dropped = |mut c: u64, drop: &mut Vec<bool>| {
+        drop.iter_mut().for_each(|d| *d = false);
+        for &j in &junctions {
+            let inc = &incident[j];
+            let d = inc.len() as u64;
+            let options = d * (d - 1) / 2;
+            let mut k = c % options;
+            c /= options;
+            // The k-th pair (x, y), x < y, of the incident edges is kept.
+            let (mut x, mut y) = (0usize, 1usize);
+            while k > 0 {
+                y += 1;
+                if y as u64 == d {
+                    x += 1;
+                    y = x + 1;
+                }
+                k -= 1;
+            }
+            for (i, &e) in inc.iter().enumerate() {
+                if i != x && i != y {
+                    drop[e] = true;
+                }
+            }
+        }
+    };
+    // Components, then cut cost, of the forest left by `drop`; with each cycle's cheapest edge.
+    let evaluate = |drop: &[bool], parent: &mut Vec<u32>, cheapest: &mut Vec<Option<usize>>, cyclic: &mut Vec<bool>| {
+        parent.clear();
+        parent.extend(0..n as u32);
+        cheapest.clear();
+        cheapest.resize(n, None);
+        cyclic.clear();
+        cyclic.resize(n, false);
+        let mut cost = 0u64;
+        let mut components = n;
+        let better = |a: Option<usize>, b: Option<usize>| match (a, b) {
+            (Some(x), Some(y)) => Some(if (edges[y].2, y) < (edges[x].2, x) { y } else { x }),
+            (x, None) => x,
+            (None, y) => y,
+        };
+        for (e, &(a, b, c)) in edges.iter().enumerate() {
+            if drop[e] {
+                cost += c;
+                continue;
+            }
+            let (ra, rb) = (find(parent, a), find(parent, b));
+            if ra == rb {
+                cyclic[ra as usize] = true;
+                cheapest[ra as usize] = better(cheapest[ra as usize], Some(e));
+            } else {
+                let (lo, hi) = (ra.min(rb), ra.max(rb));
+                parent[hi as usize] = lo;
+                cheapest[lo as usize] = better(better(cheapest[lo as usize], cheapest[hi as usize]), Some(e));
+                cyclic[lo as usize] |= cyclic[hi as usize];
+                components -= 1;
+            }
+        }
+        for v in 0..n {
+            if parent[v] == v as u32 && cyclic[v] {
+                cost += edges[cheapest[v].expect("a cycle has an edge")].2;
+            }
+        }
+        (components, cost)
+    };
+    let (mut drop, mut parent, mut cheapest, mut cyclic) =
+        (vec![false; edges.len()], Vec::new(), Vec::new(), Vec::new());
+    let mut best: Option<((usize, u64), u64)> = None;
+    for c in 0..combinations {
+        dropped(c, &mut drop);
+        let key = evaluate(&drop, &mut parent, &mut cheapest, &mut cyclic);
+        if best.is_none_or(|(k, _)| key < k) {
+            best = Some((key, c));
+        }
+    }
+    let (_, c) = best?;
+    dropped(c, &mut drop);
+    evaluate(&drop, &mut parent, &mut cheapest, &mut cyclic);
+    let mut cuts: Vec<(usize, SeamReason)> =
+        (0..edges.len()).filter(|&e| drop[e]).map(|e| (e, SeamReason::Branch)).collect();
+    for v in 0..n {
+        if parent[v] == v as u32 && cyclic[v] {
+            cuts.push((cheapest[v].expect("a cycle has an edge"), SeamReason::Cycle));
+        }
+    }
+    Some(cuts)
+}
+
+/// The fallback of [`best_linear_forest`] for graphs with many branching nodes: edges from the
+/// most expensive to cut to the cheapest are kept while they keep every node at ≤ 2 neighbours
+/// and close no cycle (a maximum-weight linear forest, greedily); the others are cut.
+fn greedy_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Vec<(usize, SeamReason)> {
+    let mut order: Vec<usize> = (0..edges.len()).collect();
+    order.sort_by_key(|&e| (std::cmp::Reverse(edges[e].2), e));
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let mut degree = vec![0u8; n];
+    let mut cuts = Vec::new();
+    for e in order {
+        let (a, b, _) = edges[e];
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
         if ra == rb {
-            chosen.push((x.a, x.b, SeamReason::Cycle));
-        } else if degree[la as usize] >= 2 || degree[lb as usize] >= 2 {
-            chosen.push((x.a, x.b, SeamReason::Branch));
+            cuts.push((e, SeamReason::Cycle));
+        } else if degree[a as usize] >= 2 || degree[b as usize] >= 2 {
+            cuts.push((e, SeamReason::Branch));
         } else {
             parent[ra.max(rb) as usize] = ra.min(rb);
-            degree[la as usize] += 1;
-            degree[lb as usize] += 1;
+            degree[a as usize] += 1;
+            degree[b as usize] += 1;
         }
     }
+    cuts
 }
 
 /// Why patch `p` of `an` is not a simple stack, in words.
@@ -359,4 +501,38 @@ pub(crate) fn d2_overlaps(mesh: &SdqMesh, shared_edges: &[u32], d_q: u32) -> Vec
         out.push(overlap);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cycle 1-2-3-5-4-1 with a pendant 0 on 1, listed so that a greedy choice keeps the
+    /// cycle's edges at 1 first and has to cut the pendant off.
+    const EDGES: [(u32, u32, u64); 6] = [(1, 2, 5), (1, 4, 5), (2, 3, 5), (3, 5, 5), (4, 5, 5), (0, 1, 5)];
+
+    #[test]
+    fn the_best_linear_forest_keeps_one_path_where_a_greedy_one_leaves_two() {
+        let best = best_linear_forest(6, &EDGES).unwrap();
+        assert_eq!(best, [(1, SeamReason::Branch)], "cut 1-4: the path 0-1-2-3-5-4");
+        let greedy = greedy_linear_forest(6, &EDGES);
+        assert_eq!(greedy.len(), 2, "{greedy:?}");
+    }
+
+    #[test]
+    fn a_pure_cycle_is_opened_at_its_cheapest_pair() {
+        let ring = [(0, 1, 4), (1, 2, 2), (2, 3, 4), (0, 3, 4)];
+        assert_eq!(best_linear_forest(4, &ring).unwrap(), [(1, SeamReason::Cycle)]);
+        assert!(best_linear_forest(3, &[(0, 1, 1), (1, 2, 1)]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn too_many_branching_strips_fall_back_to_the_greedy_choice() {
+        // A comb: a spine of 40 nodes, each with a tooth: 38 nodes of degree 3, 3^38 choices.
+        let mut edges: Vec<(u32, u32, u64)> = (0..39).map(|i| (i, i + 1, 10)).collect();
+        edges.extend((0..40).map(|i| (i, 40 + i, 1)));
+        assert!(best_linear_forest(80, &edges).is_none());
+        let cuts = greedy_linear_forest(80, &edges);
+        assert_eq!(cuts.len(), 38, "every inner tooth is cut, the spine kept");
+    }
 }
