@@ -37,6 +37,27 @@ enum Command {
     Watch(WatchArgs),
     /// List every node kind with its ports, parameters, defaults and a line of doc.
     Nodes(NodesArgs),
+    /// Run variants (graph files, a grid of --set values, or branches) and compare them in one
+    /// table, as the paper's Table 1; variants share their cached upstream nodes.
+    Compare(CompareArgs),
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// The graph files; each is a variant (with --set, each is combined with every grid point).
+    #[arg(required = true)]
+    graphs: Vec<PathBuf>,
+    /// NODE.PARAM=V1,V2,… : one variant per value; several --set make a grid.
+    #[arg(long = "set", value_name = "NODE.PARAM=V1,V2,...")]
+    set: Vec<String>,
+    /// Compare these nodes of each graph (branches side by side) instead of its final nodes.
+    #[arg(long = "node", value_name = "ID")]
+    nodes: Vec<String>,
+    /// Print CSV instead of a markdown table.
+    #[arg(long)]
+    csv: bool,
+    #[command(flatten)]
+    exec: ExecArgs,
 }
 
 #[derive(Args)]
@@ -116,6 +137,7 @@ fn main() -> ExitCode {
         Command::Check(args) => check(&registry, args),
         Command::Watch(args) => watch(&registry, args),
         Command::Nodes(args) => nodes(&registry, args),
+        Command::Compare(args) => compare(&registry, args),
     }
 }
 
@@ -178,13 +200,147 @@ fn run(registry: &Registry, args: RunArgs) -> ExitCode {
     }
     let targets = (!args.nodes.is_empty()).then(|| args.nodes.clone());
     let engine = engine_for(&args.graph.graph, &args.exec);
-    let report = engine.run(&graph, &run_options(&args.exec, targets));
+    let finals = final_nodes(&graph, &args.nodes);
+    let (report, outputs) = engine.run_with_outputs(&graph, &run_options(&args.exec, targets), &finals);
     match args.report {
         ReportFormat::Json => println!("{}", report.to_json()),
-        ReportFormat::Text => print!("{}", node_table(&report)),
+        ReportFormat::Text => {
+            print!("{}", node_table(&report));
+            let rows = stats_rows(&graph, &finals, &outputs, &model_name(&args.graph.graph));
+            if !rows.is_empty() {
+                print!("\n{}", shellflow_nodes::stats::markdown_table(&rows));
+            }
+        }
     }
     eprint!("{}", report.errors());
     if report.failed() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// The nodes whose results a run summarizes: those asked for, else the graph's sinks.
+fn final_nodes(graph: &shellflow_engine::Graph, asked: &[String]) -> Vec<usize> {
+    if !asked.is_empty() {
+        return asked.iter().filter_map(|id| graph.index_of(id)).collect();
+    }
+    (0..graph.nodes.len()).filter(|&i| graph.dependants[i].is_empty()).collect()
+}
+
+fn model_name(graph: &Path) -> String {
+    graph.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "model".into())
+}
+
+/// Table 1 rows for the final nodes that are finished chains.
+fn stats_rows(
+    graph: &shellflow_engine::Graph,
+    finals: &[usize],
+    outputs: &[Option<shellflow_engine::Value>],
+    label: &str,
+) -> Vec<(String, shellflow_nodes::stats::Stats)> {
+    let several = finals.len() > 1;
+    finals
+        .iter()
+        .zip(outputs)
+        .filter_map(|(&i, value)| {
+            let row_label = if several { format!("{label} / {}", graph.nodes[i].id) } else { label.to_string() };
+            value.as_ref().and_then(|v| shellflow_nodes::stats::of_value(v, label)).map(|s| (row_label, s))
+        })
+        .collect()
+}
+
+/// Splits `V1,V2,…` at top-level commas (not inside parentheses, brackets or quotes).
+fn split_values(text: &str) -> Vec<String> {
+    let (mut depth, mut quoted, mut start, mut out) = (0i32, false, 0usize, Vec::new());
+    for (i, c) in text.char_indices() {
+        match c {
+            '"' => quoted = !quoted,
+            '(' | '[' if !quoted => depth += 1,
+            ')' | ']' if !quoted => depth -= 1,
+            ',' if !quoted && depth == 0 => {
+                out.push(text[start..i].trim().to_string());
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    out.push(text[start..].trim().to_string());
+    out.into_iter().filter(|v| !v.is_empty()).collect()
+}
+
+fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
+    // The grid of overrides: every combination of the --set lists.
+    let mut grid: Vec<Vec<Override>> = vec![Vec::new()];
+    for set in &args.set {
+        let Some((target, values)) = set.split_once('=') else {
+            eprintln!("error: --set `{set}` is not NODE.PARAM=V1,V2,...");
+            return ExitCode::from(2);
+        };
+        let mut next = Vec::new();
+        for combination in &grid {
+            for value in split_values(values) {
+                match Override::parse(&format!("{target}={value}")) {
+                    Ok(o) => {
+                        let mut c = combination.clone();
+                        c.push(o);
+                        next.push(c);
+                    }
+                    Err(err) => {
+                        eprintln!("error: --set {err}");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
+        }
+        grid = next;
+    }
+    let engine = engine_for(&args.graphs[0], &args.exec);
+    let options = run_options(&args.exec, None);
+    let mut rows = Vec::new();
+    let mut failed = false;
+    for graph_path in &args.graphs {
+        for overrides in &grid {
+            let mut label = model_name(graph_path);
+            for o in overrides {
+                label.push_str(&format!(" {}.{}={}", o.node, o.param, o.value));
+            }
+            let graph = match load_file(graph_path, registry, overrides) {
+                Ok(graph) => graph,
+                Err(diagnostics) => {
+                    print_diagnostics(&diagnostics);
+                    return ExitCode::from(2);
+                }
+            };
+            for id in &args.nodes {
+                if graph.index_of(id).is_none() {
+                    eprintln!("error: --node {id}: {} has no node \"{id}\"", graph_path.display());
+                    return ExitCode::from(2);
+                }
+            }
+            let finals = final_nodes(&graph, &args.nodes);
+            let (report, outputs) = engine.run_with_outputs(&graph, &options, &finals);
+            eprintln!(
+                "{label}: ran {} nodes, {} from the cache ({:.0} ms)",
+                report.with_status(Status::Ran).len(),
+                report.with_status(Status::Cached).len(),
+                report.total_ms
+            );
+            eprint!("{}", report.errors());
+            failed |= report.failed();
+            let found = stats_rows(&graph, &finals, &outputs, &label);
+            if found.is_empty() && !report.failed() {
+                eprintln!("{label}: no finished piece chain (a Ribs or RobotExport node) to compare");
+            }
+            rows.extend(found);
+        }
+    }
+    if args.csv {
+        print!("{}", shellflow_nodes::stats::csv_table(&rows));
+    } else {
+        print!("{}", shellflow_nodes::stats::markdown_table(&rows));
+    }
+    if failed {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

@@ -82,6 +82,17 @@ impl Engine {
 
     /// Evaluates `graph`. Never panics because of a node; every problem is in the report.
     pub fn run(&self, graph: &Graph, options: &RunOptions) -> RunReport {
+        self.run_with_outputs(graph, options, &[]).0
+    }
+
+    /// Evaluates `graph` and returns the values of the nodes at `wanted` (indices into
+    /// `graph.nodes`; `None` for those that failed, were blocked or skipped).
+    pub fn run_with_outputs(
+        &self,
+        graph: &Graph,
+        options: &RunOptions,
+        wanted: &[usize],
+    ) -> (RunReport, Vec<Option<Value>>) {
         crate::panic_capture::install();
         let started = Instant::now();
         let n = graph.nodes.len();
@@ -183,6 +194,13 @@ impl Engine {
         if let Some(bar) = progress {
             bar.finish_and_clear();
         }
+        let outputs: Vec<Option<Value>> = wanted
+            .iter()
+            .map(|&i| match status.get(i).copied().flatten() {
+                Some(Status::Ran) | Some(Status::Cached) => value_of(&shared, i).ok(),
+                _ => None,
+            })
+            .collect();
         self.cache.evict();
 
         let nodes = (0..n)
@@ -202,12 +220,13 @@ impl Engine {
                 })
             })
             .collect();
-        RunReport {
+        let report = RunReport {
             graph: graph.path.display().to_string(),
             nodes,
             total_ms: started.elapsed().as_secs_f64() * 1e3,
             threads,
-        }
+        };
+        (report, outputs)
     }
 }
 

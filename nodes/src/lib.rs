@@ -6,6 +6,7 @@
 //! [`registry`] lists every kind a graph may use.
 
 pub mod debug;
+pub mod export;
 pub mod fab;
 pub mod generate;
 pub mod geometric;
@@ -13,6 +14,7 @@ pub mod kinds;
 pub mod mesh;
 pub mod partition;
 pub mod render;
+pub mod stats;
 
 use shellflow_engine::Registry;
 

@@ -1,0 +1,139 @@
+//! The run statistics of the paper's Table 1 (`stats.json`, contract `shellflow.stats/1`), and
+//! the tables `shellflow run` and `shellflow compare` print.
+//!
+//! Everything here is read off the last stage's output ([`FabricatedPieces`]): the mesh it was
+//! made from, the partition record the cut stages left in its parameters, and the pieces'
+//! totals. Nothing is recomputed; nothing is written (the export stage and the command line do
+//! that).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+use shellflow_engine::Value;
+
+use crate::fab::{summary::fab_summary, FabricatedPieces};
+
+pub const STATS_FORMAT: &str = "shellflow.stats/1";
+
+/// Pieces per side.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PerSide<T> {
+    #[serde(rename = "U")]
+    pub u: T,
+    #[serde(rename = "V")]
+    pub v: T,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GeometricCuts {
+    pub size: u32,
+    pub angle: u32,
+}
+
+/// One row of Table 1.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stats {
+    pub format: String,
+    pub model: String,
+    /// Bounding box of the input mesh, mm.
+    pub dimensions_mm: [f64; 3],
+    /// Singular vertices by valence ("2", "6", "8" always present).
+    pub singularities: BTreeMap<String, u32>,
+    pub geometric_cuts: GeometricCuts,
+    pub pieces: PerSide<u32>,
+    pub print_time_h: f64,
+    pub support_share_pct: f64,
+    /// A_max per side after the angle cut (`null` when no angle cut ran).
+    pub max_angle_variation_deg: Option<PerSide<f64>>,
+    pub largest_piece_extent_mm: f64,
+    /// Global refinements the cut stages made to meet a bound.
+    pub refinements: u32,
+}
+
+/// The statistics of a finished chain.
+pub fn stats(pieces: &FabricatedPieces, model: &str) -> Stats {
+    let mesh = &pieces.mesh;
+    let (lo, hi) = mesh.bbox();
+    let mut singularities: BTreeMap<String, u32> = ["2", "6", "8"].iter().map(|k| (k.to_string(), 0)).collect();
+    for s in &mesh.singularities {
+        *singularities.entry(s.valence.to_string()).or_default() += 1;
+    }
+    let record = &pieces.params.partition;
+    let summary = fab_summary(pieces);
+    Stats {
+        format: STATS_FORMAT.to_string(),
+        model: model.to_string(),
+        dimensions_mm: (hi - lo).to_array(),
+        singularities,
+        geometric_cuts: GeometricCuts { size: record.size_cuts.iter().sum(), angle: record.angle_cuts.iter().sum() },
+        pieces: PerSide { u: summary.pieces[0], v: summary.pieces[1] },
+        print_time_h: summary.print_time_h,
+        support_share_pct: summary.support_share_pct,
+        max_angle_variation_deg: record.max_angle_variation_deg.map(|[u, v]| PerSide { u, v }),
+        largest_piece_extent_mm: summary.largest_piece_extent_mm,
+        refinements: record.refinements,
+    }
+}
+
+/// The statistics of a node output, when it is a finished chain.
+pub fn of_value(value: &Value, model: &str) -> Option<Stats> {
+    value.get::<FabricatedPieces>().map(|p| stats(p, model))
+}
+
+const COLUMNS: [&str; 11] = [
+    "variant",
+    "dimensions (cm)",
+    "#sings",
+    "#geometric cuts (size+angle)",
+    "# pieces U",
+    "# pieces V",
+    "print time (h)",
+    "% support",
+    "A_max U/V (°)",
+    "largest piece (mm)",
+    "refinements",
+];
+
+fn cells(label: &str, s: &Stats) -> [String; 11] {
+    let [x, y, z] = s.dimensions_mm;
+    let sings: u32 = s.singularities.values().sum();
+    [
+        label.to_string(),
+        format!("{:.0} x {:.0} x {:.0}", x / 10.0, y / 10.0, z / 10.0),
+        sings.to_string(),
+        format!(
+            "{} ({}+{})",
+            s.geometric_cuts.size + s.geometric_cuts.angle,
+            s.geometric_cuts.size,
+            s.geometric_cuts.angle
+        ),
+        s.pieces.u.to_string(),
+        s.pieces.v.to_string(),
+        format!("{:.2}", s.print_time_h),
+        format!("{:.0}%", s.support_share_pct),
+        s.max_angle_variation_deg.map(|a| format!("{:.0}/{:.0}", a.u, a.v)).unwrap_or_else(|| "-".into()),
+        format!("{:.0}", s.largest_piece_extent_mm),
+        s.refinements.to_string(),
+    ]
+}
+
+/// A markdown table with a row per (label, stats).
+pub fn markdown_table(rows: &[(String, Stats)]) -> String {
+    let mut out = format!("| {} |\n|{}\n", COLUMNS.join(" | "), "---|".repeat(COLUMNS.len()));
+    for (label, s) in rows {
+        let _ = writeln!(out, "| {} |", cells(label, s).join(" | "));
+    }
+    out
+}
+
+/// The same as CSV (RFC 4180 quoting where needed).
+pub fn csv_table(rows: &[(String, Stats)]) -> String {
+    let quote =
+        |c: &str| if c.contains([',', '"', '\n']) { format!("\"{}\"", c.replace('"', "\"\"")) } else { c.to_string() };
+    let mut out = COLUMNS.iter().map(|c| quote(c)).collect::<Vec<_>>().join(",") + "\n";
+    for (label, s) in rows {
+        out += &(cells(label, s).iter().map(|c| quote(c)).collect::<Vec<_>>().join(",") + "\n");
+    }
+    out
+}
