@@ -33,12 +33,13 @@ fn main() {
         std::fs::write(&path, mesh_to_obj(&mesh)).expect("write obj");
         let megabytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0) as f64 / 1e6;
         let mut floor = None;
-        for step in ["tobj", "import", "import+topo"] {
+        for step in ["tobj", "import", "import+topo", "topo alone"] {
             let mut runs: Vec<(f64, f64)> = (0..REPEATS).map(|_| measure(step, &path)).collect();
             runs.sort_by(|a, b| a.0.total_cmp(&b.0));
             let (seconds, _) = runs[REPEATS / 2];
             let peak = runs.iter().map(|r| r.1).fold(0.0, f64::max);
             let floor_s = *floor.get_or_insert(seconds);
+            // "topo alone" is timed without the import; its ratio is still to the tobj floor.
             println!(
                 "| enneper D6 ({label}) | {} | {megabytes:.0} | {step} | {seconds:.3} | {:.2} | {peak:.0} |",
                 mesh.faces.len(),
@@ -58,6 +59,14 @@ fn measure(step: &str, path: &Path) -> (f64, f64) {
 }
 
 fn child(step: &str, path: &Path) {
+    if step == "topo alone" {
+        let bytes = std::fs::read(path).expect("read obj");
+        let mesh = mesh::import(&bytes, MeshFormat::Obj, &ImportOptions::default()).expect("import");
+        let clock = Instant::now();
+        topological_cut(mesh);
+        println!("{} {}", clock.elapsed().as_secs_f64(), peak_mib());
+        return;
+    }
     let clock = Instant::now();
     let bytes = std::fs::read(path).expect("read obj");
     match step {
