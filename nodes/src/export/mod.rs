@@ -1,0 +1,279 @@
+//! Robot export (issue 6): turns the final fabrication stage, [`FabricatedPieces`], into the
+//! files a fabricator takes to the robot and to a viewer, as bytes with relative paths.
+//!
+//! [`export()`] writes, per piece (named [`piece_name`]: side and patch, e.g. `U00`, `V02`), in
+//! a folder of that name:
+//!
+//! | file | format | module |
+//! |---|---|---|
+//! | `U00/U00_part01.script`, … | URScript for a UR robot (UR10 by default): poses in metres and axis-angle radians, `movep` with non-overlapping blends, flow on an analog output, split into self-contained parts | [`urscript`] |
+//! | `U00/U00_printpoints.json` | compas_slicer `out_printpoints.json` layout (flat `"0".."N"`), readable by `PrintPoint.from_data` | [`printpoints`] |
+//! | `U00/U00.obj` | OBJ (mm, print frame): objects `wall` (the offset wall quads), `support` and `ribs` (bead ribbons) | [`obj`] |
+//! | `U00/U00.glb` | binary glTF 2.0 (metres, Y up, print frame): the wall as triangles, every path a `LINE_STRIP` with `COLOR_0` and `_LAYER_HEIGHT` | [`glb`] |
+//!
+//! and for the whole run `assembly.md` and `assembly.json` (the paper's alternating assembly
+//! order and the screw points, [`assembly`]), `assembly.glb` (every wall back in model
+//! coordinates, screws as points) and `manifest.json` (pieces, files, robot settings, totals).
+//! [`ExportOptions::formats`] selects what is written (default: everything).
+//!
+//! Units follow `robot-export-conventions.md`: URScript in m, rad, m/s; print points and OBJ in
+//! millimetres like the pieces (print frame: build plate at z = 0); glTF in metres, Y up.
+//!
+//! This module produces bytes only: writing them (atomically) is the engine's job, and so is the
+//! node wrapper and `stats.json`. It does not change the pieces: every number comes from the
+//! fabrication stages (positions, T, h, w, speed, flow, segment types).
+
+use std::path::PathBuf;
+
+use crate::fab::{FabricatedPieces, Piece};
+
+pub mod assembly;
+pub mod frames;
+pub mod glb;
+pub mod obj;
+pub mod printpoints;
+pub mod urscript;
+
+pub use assembly::{assembly_order, AssemblyOrder, AssemblyStep};
+pub use frames::ToolAxis;
+pub use urscript::{RobotOptions, ScriptPart};
+
+/// One file of an export: a path relative to the export folder and its content.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExportFile {
+    pub path: PathBuf,
+    pub bytes: Vec<u8>,
+}
+
+/// What can be exported.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+pub enum Format {
+    /// `<piece>/<piece>_partNN.script`.
+    #[serde(rename = "urscript")]
+    UrScript,
+    /// `<piece>/<piece>_printpoints.json`.
+    #[serde(rename = "printpoints")]
+    PrintPoints,
+    /// `<piece>/<piece>.obj`.
+    #[serde(rename = "obj")]
+    Obj,
+    /// `<piece>/<piece>.glb` and `assembly.glb`.
+    #[serde(rename = "gltf")]
+    Gltf,
+    /// `assembly.md`, `assembly.json`.
+    #[serde(rename = "assembly")]
+    Assembly,
+}
+
+impl Format {
+    pub const ALL: [Format; 5] = [Format::UrScript, Format::PrintPoints, Format::Obj, Format::Gltf, Format::Assembly];
+
+    /// The name used in graphs and in `manifest.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::UrScript => "urscript",
+            Format::PrintPoints => "printpoints",
+            Format::Obj => "obj",
+            Format::Gltf => "gltf",
+            Format::Assembly => "assembly",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Format> {
+        Format::ALL.into_iter().find(|f| f.name() == name)
+    }
+}
+
+/// Parameters of [`export()`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ExportOptions {
+    /// What to write (default all of [`Format::ALL`]). `manifest.json` is always written.
+    pub formats: Vec<Format>,
+    /// The robot, tool, build plate and program settings (URScript; also the tool frames and
+    /// blend radii written into the print points).
+    pub robot: RobotOptions,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions { formats: Format::ALL.to_vec(), robot: RobotOptions::default() }
+    }
+}
+
+impl ExportOptions {
+    /// Only `formats`, everything else default.
+    pub fn only(formats: &[Format]) -> ExportOptions {
+        ExportOptions { formats: formats.to_vec(), ..Default::default() }
+    }
+
+    pub fn wants(&self, f: Format) -> bool {
+        self.formats.contains(&f)
+    }
+
+    pub fn validate(&self) -> Result<(), ExportError> {
+        self.robot.validate()
+    }
+}
+
+/// Why an export failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ExportError {
+    #[error("export: parameter `{parameter}` must be {expected}, got {found}")]
+    InvalidParameter { parameter: &'static str, expected: String, found: String },
+    #[error(
+        "piece {piece}: {what} is {distance_m:.3} m from the robot base, beyond the reach of {reach_m} m \
+         (move the build plate: `robot.plate_origin_m`)"
+    )]
+    OutOfReach { piece: String, what: String, distance_m: f64, reach_m: f64 },
+    #[error(
+        "piece {piece}: point {point} has flow {flow_mm3_s:.2} mm³/s, above the analog output's full scale of \
+         {full_scale_mm3_s} mm³/s (raise `robot.flow_full_scale_mm3_s`)"
+    )]
+    FlowAboveFullScale { piece: String, point: usize, flow_mm3_s: f64, full_scale_mm3_s: f64 },
+    #[error("piece {piece}: point {point} has a non-finite or invalid {field}")]
+    InvalidPoint { piece: String, point: usize, field: &'static str },
+    #[error("piece {piece} has no print points")]
+    EmptyPiece { piece: String },
+    #[error("two pieces are both named {name}")]
+    DuplicateName { name: String },
+}
+
+impl ExportError {
+    pub(crate) fn invalid(parameter: &'static str, expected: impl Into<String>, found: impl std::fmt::Debug) -> Self {
+        ExportError::InvalidParameter { parameter, expected: expected.into(), found: format!("{found:?}") }
+    }
+}
+
+/// A piece's name in file names and programs: its side and patch, `U00`, `V12`.
+pub fn piece_name(piece: &Piece) -> String {
+    format!("{}{:02}", piece.side.name(), piece.patch)
+}
+
+/// Every file of the export (module docs), in a fixed order: per piece (in `pieces` order)
+/// script parts, print points, OBJ, GLB; then the assembly files and `manifest.json`.
+pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Vec<ExportFile>, ExportError> {
+    use rayon::prelude::*;
+    opts.validate()?;
+    let names: Vec<String> = pieces.pieces.iter().map(piece_name).collect();
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(ExportError::DuplicateName { name: n.clone() });
+        }
+    }
+    for (p, name) in pieces.pieces.iter().zip(&names) {
+        if p.points().next().is_none() {
+            return Err(ExportError::EmptyPiece { piece: name.clone() });
+        }
+    }
+    let per_piece: Vec<Result<(Vec<ExportFile>, manifest::PieceEntry), ExportError>> = pieces
+        .pieces
+        .par_iter()
+        .zip(names.par_iter())
+        .map(|(piece, name)| {
+            let dir = PathBuf::from(name);
+            let mut files = Vec::new();
+            let robot = urscript::robot_program(piece, name, &opts.robot)?;
+            if opts.wants(Format::UrScript) {
+                for part in &robot.parts {
+                    files.push(ExportFile { path: dir.join(&part.file_name), bytes: part.text.clone().into_bytes() });
+                }
+            }
+            if opts.wants(Format::PrintPoints) {
+                let bytes = printpoints::printpoints_json(piece, name, &robot);
+                files.push(ExportFile { path: dir.join(format!("{name}_printpoints.json")), bytes });
+            }
+            if opts.wants(Format::Obj) {
+                files.push(ExportFile { path: dir.join(format!("{name}.obj")), bytes: obj::piece_obj(piece, name) });
+            }
+            if opts.wants(Format::Gltf) {
+                files.push(ExportFile { path: dir.join(format!("{name}.glb")), bytes: glb::piece_glb(piece, name) });
+            }
+            let entry = manifest::piece_entry(piece, name, &robot, &files);
+            Ok((files, entry))
+        })
+        .collect();
+    let mut files = Vec::new();
+    let mut entries = Vec::new();
+    for r in per_piece {
+        let (f, e) = r?;
+        files.extend(f);
+        entries.push(e);
+    }
+    if opts.wants(Format::Assembly) {
+        let order = assembly_order(pieces);
+        files.push(ExportFile { path: "assembly.json".into(), bytes: assembly::assembly_json(pieces, &order, &names) });
+        files.push(ExportFile {
+            path: "assembly.md".into(),
+            bytes: assembly::assembly_markdown(pieces, &order, &names),
+        });
+    }
+    if opts.wants(Format::Gltf) {
+        files.push(ExportFile { path: "assembly.glb".into(), bytes: glb::assembly_glb(pieces, &names) });
+    }
+    let manifest = manifest::manifest_json(pieces, opts, &entries, &files);
+    files.push(ExportFile { path: "manifest.json".into(), bytes: manifest });
+    Ok(files)
+}
+
+mod manifest {
+    //! `manifest.json`: what the export contains (format `shellflow.export/1`).
+
+    use super::urscript::RobotProgram;
+    use super::{ExportFile, ExportOptions};
+    use crate::fab::{FabricatedPieces, Piece};
+
+    #[derive(serde::Serialize)]
+    pub struct PieceEntry {
+        pub name: String,
+        pub side: &'static str,
+        pub patch: u32,
+        pub files: Vec<String>,
+        pub points: usize,
+        pub moves: usize,
+        pub parts: usize,
+        /// Σ length / speed of the print moves (approach and retract not included).
+        pub print_time_s: f64,
+        pub piece_volume_mm3: f64,
+        pub support_volume_mm3: f64,
+        pub max_flow_fraction: f64,
+        pub farthest_from_base_m: f64,
+    }
+
+    pub fn piece_entry(piece: &Piece, name: &str, robot: &RobotProgram, files: &[ExportFile]) -> PieceEntry {
+        PieceEntry {
+            name: name.to_string(),
+            side: piece.side.name(),
+            patch: piece.patch,
+            files: files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect(),
+            points: piece.points().count(),
+            moves: robot.moves,
+            parts: robot.parts.len(),
+            print_time_s: robot.print_time_s,
+            piece_volume_mm3: piece.summary.piece().volume_mm3,
+            support_volume_mm3: piece.summary.support().volume_mm3,
+            max_flow_fraction: robot.max_flow_fraction,
+            farthest_from_base_m: robot.farthest_m,
+        }
+    }
+
+    pub fn manifest_json(
+        stage: &FabricatedPieces,
+        opts: &ExportOptions,
+        entries: &[PieceEntry],
+        files: &[ExportFile],
+    ) -> Vec<u8> {
+        let doc = serde_json::json!({
+            "format": "shellflow.export/1",
+            "units": {"urscript": "m, rad, m/s", "printpoints": "mm, mm/s", "obj": "mm", "gltf": "m, Y up"},
+            "formats": opts.formats.iter().map(|f| f.name()).collect::<Vec<_>>(),
+            "robot": opts.robot,
+            "pieces": entries,
+            "screws": stage.screws.len(),
+            "files": files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect::<Vec<_>>(),
+        });
+        let mut s = serde_json::to_string_pretty(&doc).expect("a manifest serializes");
+        s.push('\n');
+        s.into_bytes()
+    }
+}

@@ -1,0 +1,521 @@
+//! URScript for a Universal Robots arm (UR10 by default): one piece's print sequence as one or
+//! more self-contained programs.
+//!
+//! **Poses.** Every print point becomes a pose `p[x, y, z, rx, ry, rz]` of the tool centre
+//! point in the robot's base frame: the point (mm, print frame) divided by 1000 and placed by the
+//! build plate's frame in the base ([`RobotOptions::plate_origin_m`],
+//! [`RobotOptions::plate_rotation`]); the rotation is the tool frame of [`super::frames`] (tool z
+//! = −T by default, x carried along the sequence) as a rotation vector continuous with the
+//! previous one. Positions are written with 7 decimals (0.1 µm), rotation vectors with 8.
+//! Points closer than 1e-4 mm to the previous one are skipped (a move of zero length carries
+//! no material and only asks for a stop).
+//!
+//! **Program.** Each part is `def <piece>_partNN(): … end` followed by a call of it (the layout
+//! of ur_fabrication_control): `set_tcp(p[0, 0, L, 0, 0, 0])` with the tool length L, the flow
+//! output set to 0, a `movej` to the approach pose (the part's start pose lifted by
+//! [`RobotOptions::approach_mm`] along T), a `movel` down along T to the start pose, the print
+//! moves, the flow output set to 0, and a `movel` up along T to the retract pose. The first part
+//! starts at the piece's first point; every later part starts at the previous part's last pose.
+//!
+//! **Moves.** Every move is `movep(pose, a, v, r)`: constant tool speed through blends, `v` the
+//! speed of the point the move ends at (15 mm/s on the piece and 23 mm/s on support, from the
+//! pieces), `a` [`RobotOptions::acceleration_m_s2`]. The blend radius at a waypoint is
+//! `min(max_blend, 0.3·|move in|, 0.3·|move out|)` (so neighbouring blend zones never overlap:
+//! 0.3 + 0.3 < 1), rounded down to the µm, and 0 where the speed or the extrusion (on/off)
+//! changes, at the last move of a part, and before the first.
+//!
+//! **Flow.** The extruder's rate is `set_standard_analog_out(n, f)` with `f = Q/Q_max ∈ [0, 1]`,
+//! `Q` the point's volume flow (`h·w·v`, mm³/s) and `Q_max` [`RobotOptions::flow_full_scale_mm3_s`]
+//! (what the extruder does at 10 V / 20 mA). It is written before a move whenever the move's
+//! `f` differs from the last value sent by more than [`RobotOptions::flow_threshold`], and
+//! always when extrusion switches on or off (`f = 0` on moves that do not extrude). The
+//! output is set when the interpreter reaches the line: inside a blend that is up to one blend
+//! radius early (not checked on a controller; unverified).
+//!
+//! **Parts.** A piece of more than [`RobotOptions::max_moves_per_part`] moves is split; a part
+//! ends, where it can, at the end of a path (before a move that does not extrude) within the
+//! last fifth of the limit, else at the limit. Parts are `<piece>_part01.script`, … .
+//!
+//! **Reach.** Every pose written, and the tool flange behind it (L back along the tool axis),
+//! must lie within [`RobotOptions::reach_m`] of the base origin (UR10: 1.3 m), else
+//! [`ExportError::OutOfReach`]. This module checks no joint limits, singularities or
+//! collisions (the controller or a simulator has to).
+
+use glam::{DMat3, DVec3};
+
+use super::frames::{self, ToolAxis};
+use super::ExportError;
+use crate::fab::{Piece, PrintPoint};
+
+/// Robot, tool, build plate and program settings. Lengths in the unit their name says.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct RobotOptions {
+    /// The robot model, for the programs' header (default "UR10").
+    pub robot: String,
+    /// Tool z = −T (default) or +T.
+    pub tool_axis: ToolAxis,
+    /// Distance from the tool flange to the nozzle tip along the tool axis (default 150 mm):
+    /// `set_tcp(p[0, 0, L, 0, 0, 0])`. Measure it on the real tool.
+    pub tool_length_mm: f64,
+    /// Where the build plate's origin (the print frame's origin) is in the robot's base frame
+    /// (default `[0, −0.65, 0]` m: in front of a table-mounted robot).
+    pub plate_origin_m: [f64; 3],
+    /// The build plate frame's rotation in the base frame as a rotation vector in radians
+    /// (default none; `[π, 0, 0]` for an overhead robot looking down on the plate).
+    pub plate_rotation: [f64; 3],
+    /// Largest distance of a pose (and its flange) from the base origin (default 1.3 m, UR10).
+    pub reach_m: f64,
+    /// Approach and retract distance along T (default 20 mm).
+    pub approach_mm: f64,
+    /// Tool speed of the approach (after the `movej`) and retract moves (default 50 mm/s).
+    pub travel_speed_mm_s: f64,
+    /// Joint speed and acceleration of the `movej` to the approach pose (default 0.5 rad/s,
+    /// 1.0 rad/s²).
+    pub joint_speed_rad_s: f64,
+    pub joint_acceleration_rad_s2: f64,
+    /// Tool acceleration of every linear and process move (default 0.5 m/s²).
+    pub acceleration_m_s2: f64,
+    /// Largest blend radius (default 1 mm).
+    pub max_blend_mm: f64,
+    /// The flow at full analog output (default 200 mm³/s, above 3 mm · 2.5 mm · 23 mm/s).
+    pub flow_full_scale_mm3_s: f64,
+    /// Least change of the analog value (fraction of full scale) that is sent (default 0.002).
+    pub flow_threshold: f64,
+    /// The standard analog output driving the extruder (0 or 1, default 0).
+    pub analog_output: u8,
+    /// Most moves in one program part (default 2000).
+    pub max_moves_per_part: usize,
+}
+
+impl Default for RobotOptions {
+    fn default() -> Self {
+        RobotOptions {
+            robot: "UR10".into(),
+            tool_axis: ToolAxis::AgainstT,
+            tool_length_mm: 150.0,
+            plate_origin_m: [0.0, -0.65, 0.0],
+            plate_rotation: [0.0; 3],
+            reach_m: 1.3,
+            approach_mm: 20.0,
+            travel_speed_mm_s: 50.0,
+            joint_speed_rad_s: 0.5,
+            joint_acceleration_rad_s2: 1.0,
+            acceleration_m_s2: 0.5,
+            max_blend_mm: 1.0,
+            flow_full_scale_mm3_s: 200.0,
+            flow_threshold: 0.002,
+            analog_output: 0,
+            max_moves_per_part: 2000,
+        }
+    }
+}
+
+/// The fraction of a move's length a blend may take at each end.
+pub const BLEND_FRACTION: f64 = 0.3;
+
+/// Moves shorter than this (mm) are skipped.
+pub const MIN_MOVE_MM: f64 = 1e-4;
+
+impl RobotOptions {
+    pub fn validate(&self) -> Result<(), ExportError> {
+        let positive = |parameter: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ExportError::invalid(parameter, "a finite number > 0", v))
+            }
+        };
+        let finite = |parameter: &'static str, v: &[f64]| {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(ExportError::invalid(parameter, "finite numbers", v))
+            }
+        };
+        if !(self.tool_length_mm.is_finite() && self.tool_length_mm >= 0.0) {
+            return Err(ExportError::invalid("robot.tool_length_mm", "a finite number ≥ 0", self.tool_length_mm));
+        }
+        finite("robot.plate_origin_m", &self.plate_origin_m)?;
+        finite("robot.plate_rotation", &self.plate_rotation)?;
+        positive("robot.reach_m", self.reach_m)?;
+        positive("robot.approach_mm", self.approach_mm)?;
+        positive("robot.travel_speed_mm_s", self.travel_speed_mm_s)?;
+        positive("robot.joint_speed_rad_s", self.joint_speed_rad_s)?;
+        positive("robot.joint_acceleration_rad_s2", self.joint_acceleration_rad_s2)?;
+        positive("robot.acceleration_m_s2", self.acceleration_m_s2)?;
+        positive("robot.flow_full_scale_mm3_s", self.flow_full_scale_mm3_s)?;
+        if !(self.max_blend_mm.is_finite() && self.max_blend_mm >= 0.0) {
+            return Err(ExportError::invalid("robot.max_blend_mm", "a finite number ≥ 0", self.max_blend_mm));
+        }
+        if !(self.flow_threshold.is_finite() && (0.0..0.5).contains(&self.flow_threshold)) {
+            return Err(ExportError::invalid("robot.flow_threshold", "a number in [0, 0.5)", self.flow_threshold));
+        }
+        if self.analog_output > 1 {
+            return Err(ExportError::invalid("robot.analog_output", "0 or 1", self.analog_output));
+        }
+        if self.max_moves_per_part < 10 {
+            return Err(ExportError::invalid("robot.max_moves_per_part", "at least 10", self.max_moves_per_part));
+        }
+        Ok(())
+    }
+
+    /// The build plate frame in the base frame: print frame (mm) → base frame (m).
+    pub fn plate_rotation_matrix(&self) -> DMat3 {
+        frames::matrix_of(DVec3::from_array(self.plate_rotation))
+    }
+
+    /// A point of the print frame (mm) in the base frame (m).
+    pub fn to_base(&self, p_mm: DVec3) -> DVec3 {
+        self.plate_rotation_matrix() * (p_mm / 1000.0) + DVec3::from_array(self.plate_origin_m)
+    }
+}
+
+/// One program file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScriptPart {
+    /// `<piece>_partNN.script`.
+    pub file_name: String,
+    pub text: String,
+    /// The part's print moves are `first_move .. first_move + moves` of the piece's moves.
+    pub first_move: usize,
+    pub moves: usize,
+}
+
+/// A piece's program, and what the print points JSON shares with it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotProgram {
+    pub parts: Vec<ScriptPart>,
+    /// Print moves in all parts (approach and retract moves not counted).
+    pub moves: usize,
+    /// Σ length / speed of the print moves.
+    pub print_time_s: f64,
+    pub max_flow_fraction: f64,
+    /// The largest distance from the base origin of any pose or flange written.
+    pub farthest_m: f64,
+    /// Per print point (in `Piece::points` order): its tool frame in the print frame.
+    pub tool_frames: Vec<DMat3>,
+    /// Per print point: the blend radius at it in mm (0 for skipped points).
+    pub blend_mm: Vec<f64>,
+    /// [`RobotOptions::flow_full_scale_mm3_s`].
+    pub flow_full_scale_mm3_s: f64,
+}
+
+impl RobotProgram {
+    /// The analog value of a point's move before rounding: `Q / Q_max`, 0 if it does not
+    /// extrude.
+    pub fn flow_fraction(&self, p: &PrintPoint) -> f64 {
+        if p.segment.extrudes() {
+            p.flow / self.flow_full_scale_mm3_s
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A waypoint of the program: a kept print point.
+struct Waypoint {
+    point: usize,
+    pos: DVec3,
+    rv: DVec3,
+    /// The move ending here.
+    length_m: f64,
+    speed_m_s: f64,
+    extrudes: bool,
+    flow_fraction: f64,
+    blend_m: f64,
+}
+
+fn check_point(piece: &str, i: usize, p: &PrintPoint) -> Result<(), ExportError> {
+    let bad = |field| Err(ExportError::InvalidPoint { piece: piece.to_string(), point: i, field });
+    if !p.position.is_finite() {
+        return bad("position");
+    }
+    if !(p.t.is_finite() && (p.t.length() - 1.0).abs() < 1e-6) {
+        return bad("print direction T (not unit)");
+    }
+    if !(p.speed.is_finite() && p.speed > 0.0) {
+        return bad("speed");
+    }
+    if !(p.flow.is_finite() && p.flow >= 0.0) {
+        return bad("flow");
+    }
+    if !(p.h.is_finite() && p.w.is_finite()) {
+        return bad("layer height or width");
+    }
+    Ok(())
+}
+
+fn fmt6(v: [f64; 6]) -> String {
+    format!(
+        "p[{:.7},{:.7},{:.7},{:.8},{:.8},{:.8}]",
+        clean(v[0]),
+        clean(v[1]),
+        clean(v[2]),
+        clean(v[3]),
+        clean(v[4]),
+        clean(v[5])
+    )
+}
+
+/// No "-0.0000000" in the output.
+fn clean(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x
+    }
+}
+
+fn pose(pos: DVec3, rv: DVec3) -> String {
+    fmt6([pos.x, pos.y, pos.z, rv.x, rv.y, rv.z])
+}
+
+/// A position as written (7 decimals in metres), so that lengths and blend radii are computed
+/// from what the controller reads.
+fn round_position(p: DVec3) -> DVec3 {
+    (p * 1e7).round() / 1e7
+}
+
+/// The value written for a flow fraction (5 decimals), as the controller will read it.
+fn analog_value(f: f64) -> f64 {
+    (f.clamp(0.0, 1.0) * 1e5).round() / 1e5
+}
+
+/// Where parts end: indices into the moves (a part is `bounds[k] .. bounds[k + 1]`).
+fn split_parts(extrudes: &[bool], max: usize) -> Vec<usize> {
+    let n = extrudes.len();
+    let mut bounds = vec![0];
+    let mut start = 0;
+    while n - start > max {
+        let limit = start + max;
+        let earliest = start + (max * 4).div_ceil(5);
+        // End before a move that does not extrude (a path's end), as late as possible.
+        let end = (earliest..=limit).rev().find(|&e| e < n && !extrudes[e] && e > start).unwrap_or(limit);
+        bounds.push(end);
+        start = end;
+    }
+    bounds.push(n);
+    bounds
+}
+
+/// The program of one piece (module docs).
+pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<RobotProgram, ExportError> {
+    let points: Vec<&PrintPoint> = piece.points().collect();
+    if points.is_empty() {
+        return Err(ExportError::EmptyPiece { piece: name.to_string() });
+    }
+    for (i, p) in points.iter().enumerate() {
+        check_point(name, i, p)?;
+        if p.segment.extrudes() && p.flow > opts.flow_full_scale_mm3_s * (1.0 + 1e-9) {
+            return Err(ExportError::FlowAboveFullScale {
+                piece: name.to_string(),
+                point: i,
+                flow_mm3_s: p.flow,
+                full_scale_mm3_s: opts.flow_full_scale_mm3_s,
+            });
+        }
+    }
+    // Tool frames in the print frame, x carried along the whole sequence.
+    let n = points.len();
+    let tangent: Vec<DVec3> = (0..n)
+        .map(|i| {
+            let p = points[i].position;
+            let ahead = points[i + 1..].iter().map(|q| q.position - p).find(|d| d.length() > MIN_MOVE_MM);
+            ahead
+                .or_else(|| points[..i].iter().rev().map(|q| p - q.position).find(|d| d.length() > MIN_MOVE_MM))
+                .unwrap_or(DVec3::ZERO)
+        })
+        .collect();
+    let z: Vec<DVec3> = points.iter().map(|p| opts.tool_axis.z(p.t.normalize())).collect();
+    let tool_frames = frames::tool_frames(&z, &tangent, None);
+    let plate = opts.plate_rotation_matrix();
+    let base_frames: Vec<DMat3> = tool_frames.iter().map(|f| plate * *f).collect();
+
+    // Waypoints: the points that move.
+    let mut kept: Vec<usize> = vec![0];
+    for i in 1..n {
+        let last = *kept.last().expect("the first point is kept");
+        if points[i].position.distance(points[last].position) >= MIN_MOVE_MM {
+            kept.push(i);
+        }
+    }
+    let kept_frames: Vec<DMat3> = kept.iter().map(|&i| base_frames[i]).collect();
+    let rvs = frames::continuous_rotation_vectors(&kept_frames);
+    let mut wps: Vec<Waypoint> = Vec::with_capacity(kept.len());
+    for (k, &i) in kept.iter().enumerate() {
+        let p = points[i];
+        let pos = round_position(opts.to_base(p.position));
+        let length_m = if k == 0 { 0.0 } else { pos.distance(wps[k - 1].pos) };
+        let extrudes = p.segment.extrudes();
+        wps.push(Waypoint {
+            point: i,
+            pos,
+            rv: rvs[k],
+            length_m,
+            speed_m_s: p.speed / 1000.0,
+            extrudes,
+            flow_fraction: if extrudes { p.flow / opts.flow_full_scale_mm3_s } else { 0.0 },
+            blend_m: 0.0,
+        });
+    }
+    // Moves are waypoints 1..; split them into parts.
+    let move_extrudes: Vec<bool> = wps[1..].iter().map(|w| w.extrudes).collect();
+    let bounds = split_parts(&move_extrudes, opts.max_moves_per_part);
+    let part_last: Vec<usize> = bounds[1..].iter().map(|&b| b).collect(); // waypoint index of a part's last move
+                                                                          // Blend radii.
+    let max_r = opts.max_blend_mm / 1000.0;
+    for k in 1..wps.len() {
+        let is_part_end = part_last.contains(&k) || k + 1 == wps.len();
+        if is_part_end {
+            continue;
+        }
+        let (a, b) = (&wps[k], &wps[k + 1]);
+        let same_speed = (a.speed_m_s - b.speed_m_s).abs() <= 1e-9 * a.speed_m_s.max(b.speed_m_s);
+        if !same_speed || a.extrudes != b.extrudes {
+            continue;
+        }
+        let r = max_r.min(BLEND_FRACTION * a.length_m).min(BLEND_FRACTION * b.length_m);
+        wps[k].blend_m = (r * 1e6).floor() / 1e6;
+    }
+
+    // Checks of reach: every waypoint, approach and retract pose, and their flanges.
+    let lift = |k: usize| -> DVec3 {
+        let t = plate * points[wps[k].point].t.normalize();
+        wps[k].pos + t * (opts.approach_mm / 1000.0)
+    };
+    let tcp = opts.tool_length_mm / 1000.0;
+    let mut farthest = 0.0f64;
+    let mut reach = |what: &dyn Fn() -> String, pos: DVec3, k: usize| -> Result<(), ExportError> {
+        let flange = pos - kept_frames[k].z_axis * tcp;
+        let d = pos.length().max(flange.length());
+        farthest = farthest.max(d);
+        if d > opts.reach_m {
+            return Err(ExportError::OutOfReach {
+                piece: name.to_string(),
+                what: what(),
+                distance_m: d,
+                reach_m: opts.reach_m,
+            });
+        }
+        Ok(())
+    };
+    for (k, w) in wps.iter().enumerate() {
+        reach(&|| format!("point {} (pose or flange)", w.point), w.pos, k)?;
+    }
+    for &k in bounds[..bounds.len() - 1].iter().chain(&part_last) {
+        reach(&|| format!("the approach/retract pose at point {}", wps[k].point), lift(k), k)?;
+    }
+
+    // Text.
+    let n_parts = bounds.len() - 1;
+    let total_moves = wps.len() - 1;
+    let mut parts = Vec::with_capacity(n_parts);
+    let mut print_time = 0.0;
+    let mut max_f = 0.0f64;
+    let ao = opts.analog_output;
+    for part in 0..n_parts {
+        let (m0, m1) = (bounds[part], bounds[part + 1]);
+        // Moves m0..m1 end at waypoints m0+1 ..= m1 and start from waypoint m0.
+        let start = m0;
+        let func = format!("{name}_part{:02}", part + 1);
+        let time: f64 = wps[m0 + 1..=m1].iter().map(|w| w.length_m / w.speed_m_s).sum();
+        print_time += time;
+        let mut s = String::with_capacity(96 * (m1 - m0) + 1024);
+        use std::fmt::Write as _;
+        let _ = writeln!(
+            s,
+            "# shellflow robot export: piece {name}, part {} of {n_parts}, moves {}-{} of {total_moves}",
+            part + 1,
+            m0 + 1,
+            m1
+        );
+        let _ = writeln!(
+            s,
+            "# robot {}; units m, rad, m/s; tool z = {}; TCP {} mm along the tool z axis",
+            opts.robot,
+            match opts.tool_axis {
+                ToolAxis::AgainstT => "-T",
+                ToolAxis::AlongT => "+T",
+            },
+            opts.tool_length_mm
+        );
+        let _ = writeln!(
+            s,
+            "# build plate origin in the base frame {:?} m, rotation vector {:?} rad",
+            opts.plate_origin_m, opts.plate_rotation
+        );
+        let _ = writeln!(
+            s,
+            "# flow on standard analog output {ao}: f = Q / {} mm^3/s; print time {:.1} s",
+            opts.flow_full_scale_mm3_s, time
+        );
+        let _ = writeln!(s, "def {func}():");
+        let _ = writeln!(s, "  set_tcp(p[0,0,{:.7},0,0,0])", tcp);
+        let _ = writeln!(s, "  set_standard_analog_out({ao}, 0.00000)");
+        let a = opts.acceleration_m_s2;
+        let travel = opts.travel_speed_mm_s / 1000.0;
+        let _ = writeln!(s, "  # approach along T");
+        let _ = writeln!(
+            s,
+            "  movej({}, a={:.5}, v={:.5})",
+            pose(lift(start), wps[start].rv),
+            opts.joint_acceleration_rad_s2,
+            opts.joint_speed_rad_s
+        );
+        let _ = writeln!(s, "  movel({}, a={a:.5}, v={travel:.5}, r=0)", pose(wps[start].pos, wps[start].rv));
+        let mut sent = 0.0f64;
+        let mut on = false;
+        for w in &wps[m0 + 1..=m1] {
+            let f = analog_value(w.flow_fraction);
+            max_f = max_f.max(w.flow_fraction);
+            if w.extrudes != on || (f - sent).abs() > opts.flow_threshold {
+                let _ = writeln!(s, "  set_standard_analog_out({ao}, {f:.5})");
+                sent = f;
+                on = w.extrudes;
+            }
+            let _ = writeln!(
+                s,
+                "  movep({}, a={a:.5}, v={:.5}, r={:.6})",
+                pose(w.pos, w.rv),
+                w.speed_m_s,
+                clean(w.blend_m)
+            );
+        }
+        let _ = writeln!(s, "  set_standard_analog_out({ao}, 0.00000)");
+        let _ = writeln!(s, "  # retract along T");
+        let _ = writeln!(s, "  movel({}, a={a:.5}, v={travel:.5}, r=0)", pose(lift(m1), wps[m1].rv));
+        let _ = writeln!(s, "end");
+        let _ = writeln!(s, "{func}()");
+        parts.push(ScriptPart { file_name: format!("{func}.script"), text: s, first_move: m0, moves: m1 - m0 });
+    }
+    let mut blend_mm = vec![0.0; n];
+    for w in &wps {
+        blend_mm[w.point] = w.blend_m * 1000.0;
+    }
+    Ok(RobotProgram {
+        parts,
+        moves: total_moves,
+        print_time_s: print_time,
+        max_flow_fraction: max_f,
+        farthest_m: farthest,
+        tool_frames,
+        blend_mm,
+        flow_full_scale_mm3_s: opts.flow_full_scale_mm3_s,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parts_end_before_a_travel_move_in_the_last_fifth_else_at_the_limit() {
+        let mut e = vec![true; 250];
+        e[90] = false;
+        e[150] = false;
+        assert_eq!(split_parts(&e, 100), vec![0, 90, 150, 250]);
+        assert_eq!(split_parts(&[true; 250], 100), vec![0, 100, 200, 250]);
+        assert_eq!(split_parts(&[true; 100], 100), vec![0, 100]);
+    }
+}
