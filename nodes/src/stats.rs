@@ -78,6 +78,9 @@ pub fn stats(pieces: &FabricatedPieces, model: &str) -> Stats {
 
 /// The statistics of a node output, when it is a finished chain.
 pub fn of_value(value: &Value, model: &str) -> Option<Stats> {
+    if let Some(bundle) = value.get::<crate::kinds::ExportBundle>() {
+        return Some(Stats { model: model.to_string(), ..bundle.stats.clone() });
+    }
     value.get::<FabricatedPieces>().map(|p| stats(p, model))
 }
 

@@ -2,12 +2,14 @@
 //! parameters (the user-facing vocabulary of the design brief) and calls into the geometry
 //! modules. No geometry is computed here.
 
+mod export_kinds;
 mod fab_kinds;
 mod mesh_kinds;
 mod partition_kinds;
 
 use shellflow_engine::{Data, NodeError, Registry, Value};
 
+pub use export_kinds::ExportBundle;
 pub use mesh_kinds::mesh_to_obj;
 
 /// Registers every geometry kind.
@@ -15,6 +17,7 @@ pub fn register(registry: &mut Registry) {
     mesh_kinds::register(registry);
     partition_kinds::register(registry);
     fab_kinds::register(registry);
+    export_kinds::register(registry);
 }
 
 /// Wraps a node's output, turning an encoding failure into a node error.
