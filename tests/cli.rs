@@ -203,3 +203,91 @@ fn the_shipped_graphs_check() {
         }
     }
 }
+
+const PIPELINE: &str = r#"Graph(
+    version: 1,
+    nodes: {
+        "surface": Enneper(order: 2, size_mm: 300.0, resolution: 6),
+        "topo":    TopologicalCut(mesh: "surface", save: "out/topo.partition.json"),
+        "size":    SizeCut(partition: "topo"),
+        "angle":   AngleCut(partition: "size", gamma_deg: 90.0),
+        "paths":   Paths(partition: "angle"),
+        "offset":  Offset(paths: "paths"),
+        "gaps":    Tolerance(shells: "offset", side: V),
+        "orient":  Orient(shells: "gaps"),
+        "support": Support(pieces: "orient"),
+        "ribs":    Ribs(pieces: "support", every: 4),
+        "robot":   RobotExport(pieces: "ribs", dir: "out/export", formats: "urscript,printpoints", model: "enneper"),
+    },
+)
+"#;
+
+#[test]
+fn the_whole_pipeline_writes_stats_json_with_the_table_1_columns() {
+    let dir = workspace(PIPELINE);
+    let out = shellflow(dir.path(), &["run", "g.ron"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("| variant | dimensions (cm) | #sings |"), "{}", stdout(&out));
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/export/stats.json")).unwrap()).unwrap();
+    assert_eq!(stats["format"], "shellflow.stats/1");
+    assert_eq!(stats["model"], "enneper");
+    assert_eq!(stats["singularities"]["6"], 1);
+    assert_eq!(stats["pieces"]["U"], 3);
+    assert_eq!(stats["pieces"]["V"], 3);
+    for key in [
+        "dimensions_mm",
+        "geometric_cuts",
+        "print_time_h",
+        "support_share_pct",
+        "max_angle_variation_deg",
+        "largest_piece_extent_mm",
+    ] {
+        assert!(!stats[key].is_null(), "{key} missing in {stats}");
+    }
+    let partition: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/topo.partition.json")).unwrap()).unwrap();
+    assert_eq!(partition["format"], "shellflow.partition/1");
+    assert!(dir.path().join("out/export/U00").is_dir(), "one folder per piece");
+}
+
+#[test]
+fn compare_sweeps_a_late_parameter_reusing_the_cached_upstream() {
+    let dir = workspace(PIPELINE);
+    let out = shellflow(dir.path(), &["compare", "g.ron", "--set", "angle.gamma_deg=45,60,90", "--csv"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let csv = stdout(&out);
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 4, "a header and one row per variant:\n{csv}");
+    assert!(rows[1].starts_with("g angle.gamma_deg=45,") && rows[3].starts_with("g angle.gamma_deg=90,"), "{csv}");
+    let err = stderr(&out);
+    // The first variant runs everything; the others reuse surface, topo and size from the cache.
+    let reused: Vec<&str> = err.lines().filter(|l| l.contains("from the cache")).collect();
+    assert_eq!(reused.len(), 3, "{err}");
+    assert!(reused[1].contains("ran ") && !reused[1].contains(", 0 from the cache"), "{err}");
+    let pieces_at = |row: &str| row.split(',').nth(4).unwrap().parse::<u32>().unwrap();
+    assert!(pieces_at(rows[1]) >= pieces_at(rows[3]), "a smaller γ never gives fewer pieces here:\n{csv}");
+}
+
+#[test]
+fn compare_takes_several_graph_files_and_branches_by_node_id() {
+    let dir = workspace(PIPELINE);
+    let two_branches = PIPELINE.replace(
+        r#""robot":"#,
+        r#""angle2":  AngleCut(partition: "size", gamma_deg: 45.0),
+        "paths2":  Paths(partition: "angle2"),
+        "offset2": Offset(paths: "paths2"),
+        "orient2": Orient(shells: "offset2"),
+        "support2": Support(pieces: "orient2"),
+        "ribs2":   Ribs(pieces: "support2"),
+        "robot":"#,
+    );
+    std::fs::write(dir.path().join("h.ron"), &two_branches).unwrap();
+    let out = shellflow(dir.path(), &["compare", "h.ron", "--node", "ribs", "--node", "ribs2"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = stdout(&out);
+    assert!(table.contains("| h / ribs |") && table.contains("| h / ribs2 |"), "{table}");
+    let files = shellflow(dir.path(), &["compare", "g.ron", "h.ron", "--node", "ribs"]);
+    assert!(files.status.success(), "{}", stderr(&files));
+    assert_eq!(stdout(&files).lines().filter(|l| l.starts_with("| g") || l.starts_with("| h")).count(), 2);
+}
