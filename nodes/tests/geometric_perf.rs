@@ -28,7 +28,7 @@ fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
 fn size_and_angle_cut_timings_on_10k_100k_1m_quads() {
     let max_r: u32 = std::env::var("SHELLFLOW_PERF_MAX_R").ok().and_then(|s| s.parse().ok()).unwrap_or(408);
     eprintln!(
-        "| quads | topo cut s | size paper s | size greedy s | pieces paper / greedy | angle paper s | angle greedy s | pieces paper / greedy |"
+        "| quads | build + topo cut s | size paper s | size greedy s | pieces paper / greedy | angle paper s | angle greedy s | pieces paper / greedy |"
     );
     eprintln!("|---:|---:|---:|---:|---|---:|---:|---|");
     for r in [41u32, 129, 408].into_iter().filter(|&r| r <= max_r) {

@@ -534,7 +534,9 @@ fn check_rounds(stage: &'static str, max_rounds: u32) -> Result<(), GeometricErr
 
 /// Adds size cuts to `p` until every patch's PCA extents fit the box (see the module docs).
 /// The result keeps every patch a simple stack and adds no edge cut on both sides. When the
-/// mesh had to be refined, the returned partition is on the refined mesh.
+/// mesh had to be refined, the returned partition is on the refined mesh. The result's
+/// `record` is the input's with this stage added (its `d_q` scaled by
+/// [`SizeReport::d_q_factor`], its size cuts, refinements and largest extent).
 ///
 /// With [`Strategy::Greedy`] the paper's rule is run on the same input as well, and its result
 /// is returned instead when it has fewer pieces in total (the report says so): the two sides
@@ -596,8 +598,16 @@ fn size_cut_with(p: &Partition, opts: &SizeOptions) -> Result<(Partition, SizeRe
     let rounds = run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
         size::size_patch(w, side, faces, &bounds, strategy)
     })?;
-    let out = finish(&w, p)?;
+    let mut out = finish(&w, p)?;
     let patches = measure_all(&mut w, &out);
+    let record = &mut out.record;
+    *record = p.record.clone();
+    record.d_q *= 1 << refinements.len();
+    record.refinements += refinements.len() as u32;
+    for (total, n) in record.size_cuts.iter_mut().zip(w.lines) {
+        *total += n as u32;
+    }
+    record.largest_extent_mm = Some(largest_extent(&patches));
     let report = SizeReport {
         box_mm: opts.box_mm,
         strategy,
@@ -617,7 +627,9 @@ fn size_cut_with(p: &Partition, opts: &SizeOptions) -> Result<(Partition, SizeRe
 }
 
 /// Adds angle cuts to `p` until no patch's A_max exceeds γ (see the module docs), then, when
-/// `opts.box_mm` is given, size cuts for pieces that no longer fit the box.
+/// `opts.box_mm` is given, size cuts for pieces that no longer fit the box. The result's
+/// `record` is the input's with this stage added (angle cuts, size re-cuts, refinements, A_max
+/// per side, largest extent).
 pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, AngleReport), GeometricError> {
     const STAGE: &str = "angle cut";
     let gamma = opts.gamma_deg;
@@ -644,20 +656,44 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
         max_rounds: opts.max_rounds,
     };
     let strategy = opts.strategy;
-    let mut rounds = run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
-        angle::angle_patch(w, side, faces, gamma, strategy)
-    })?;
-    let angle_lines = w.lines;
-    w.reserve_crease_deg = gamma;
-    if let Some(b) = opts.box_mm {
+    // Angle rounds, then size rounds for the box. Size cuts never increase an angle variation,
+    // but a refinement they need may (a finer chain follows the surface's turn more closely),
+    // so the angle rounds run again after one; refinements are bounded, so this ends.
+    let mut rounds = 0;
+    let mut angle_lines = [0usize; 2];
+    loop {
+        let before = w.lines;
+        rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
+            angle::angle_patch(w, side, faces, gamma, strategy)
+        })?;
+        for k in 0..2 {
+            angle_lines[k] += w.lines[k] - before[k];
+        }
+        let Some(b) = opts.box_mm else { break };
+        let refined = refinements.len();
         let bounds = pca::sorted_box(b);
+        w.reserve_crease_deg = gamma;
         rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
             size::size_patch(w, side, faces, &bounds, strategy)
         })?;
+        w.reserve_crease_deg = f64::INFINITY;
+        if refinements.len() == refined {
+            break;
+        }
     }
-    let out = finish(&w, p)?;
+    let mut out = finish(&w, p)?;
     let patches = measure_all(&mut w, &out);
     let max_angle = [0, 1].map(|k| patches[k].iter().map(|m| m.angle_variation_deg).fold(0.0, f64::max));
+    let record = &mut out.record;
+    *record = p.record.clone();
+    record.d_q *= 1 << refinements.len();
+    record.refinements += refinements.len() as u32;
+    for k in 0..2 {
+        record.angle_cuts[k] += angle_lines[k] as u32;
+        record.size_cuts[k] += (w.lines[k] - angle_lines[k]) as u32;
+    }
+    record.max_angle_variation_deg = Some(max_angle);
+    record.largest_extent_mm = Some(largest_extent(&patches));
     let report = AngleReport {
         gamma_deg: gamma,
         strategy,
