@@ -24,7 +24,7 @@ fn all_files(stage: &FabricatedPieces) -> Vec<ExportFile> {
 }
 
 fn file<'a>(files: &'a [ExportFile], path: &str) -> &'a ExportFile {
-    files.iter().find(|f| f.path == PathBuf::from(path)).unwrap_or_else(|| panic!("no {path}"))
+    files.iter().find(|f| f.path == std::path::Path::new(path)).unwrap_or_else(|| panic!("no {path}"))
 }
 
 #[test]
@@ -72,7 +72,7 @@ fn the_folder_has_a_folder_per_piece_with_scripts_print_points_obj_and_glb_and_t
     let only = export(stage, &ExportOptions::only(&[Format::Gltf])).unwrap();
     assert!(only
         .iter()
-        .all(|f| f.path.extension().is_some_and(|e| e == "glb") || f.path == PathBuf::from("manifest.json")));
+        .all(|f| f.path.extension().is_some_and(|e| e == "glb") || f.path == std::path::Path::new("manifest.json")));
     // The same pieces give the same bytes.
     assert_eq!(files, all_files(stage));
 }
@@ -264,7 +264,7 @@ fn the_assembly_alternates_sides_and_each_new_piece_attaches_to_what_is_placed()
             assert_ne!(w[0].side, w[1].side, "one piece of each side per step");
         }
         for s in &order.steps {
-            assert_eq!(s.step, (s.position + 1) / 2);
+            assert_eq!(s.step, s.position.div_ceil(2));
             if s.position > 1 {
                 assert!(s.overlap_with_placed_mm2 > 0.0, "piece {} is attached to nothing placed", s.piece);
             }
@@ -313,5 +313,20 @@ fn print_point_frames_follow_the_tool_axis_option() {
         let v3 =
             |x: &serde_json::Value| DVec3::new(x[0].as_f64().unwrap(), x[1].as_f64().unwrap(), x[2].as_f64().unwrap());
         assert!((v3(&f["xaxis"]).cross(v3(&f["yaxis"])) - p.t.normalize()).length() < 1e-9);
+    }
+}
+
+#[test]
+fn options_read_from_json_with_defaults_for_what_is_left_out() {
+    let o: ExportOptions =
+        serde_json::from_str(r#"{"formats": ["urscript", "printpoints"], "robot": {"tool_length_mm": 180.0}}"#)
+            .unwrap();
+    assert_eq!(o.formats, [Format::UrScript, Format::PrintPoints]);
+    assert_eq!(o.robot.tool_length_mm, 180.0);
+    assert_eq!(o.robot.max_moves_per_part, 2000);
+    assert_eq!(serde_json::from_str::<ExportOptions>("{}").unwrap(), ExportOptions::default());
+    assert_eq!(ExportOptions::default().formats, Format::ALL);
+    for f in Format::ALL {
+        assert_eq!(Format::from_name(f.name()), Some(f));
     }
 }

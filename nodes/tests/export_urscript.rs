@@ -351,7 +351,7 @@ fn programs_split_at_the_move_limit_into_self_contained_parts_that_start_where_t
                 parsed.parts.iter().map(|p| moves(p).iter().filter(|m| m.0 == MoveKind::P).count()).sum();
             let points = piece.points().count();
             assert!(
-                total + 1 <= points && total + 1 >= points - points / 100,
+                total < points && total + 1 >= points - points / 100,
                 "{}: {total} moves for {points} points",
                 parsed.name
             );

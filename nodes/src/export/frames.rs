@@ -194,7 +194,7 @@ mod tests {
         }
         // Principal vectors would flip: check that the case is really at θ = π.
         let principal: Vec<DVec3> = frames.iter().map(rotation_vector).collect();
-        assert!(principal.windows(2).any(|w| (w[1] - w[0]).abs().max_element() > 6.0));
+        assert!(principal.windows(2).any(|w| (w[1] - w[0]).length() > 6.0));
     }
 
     #[test]
@@ -208,7 +208,9 @@ mod tests {
             assert!((m.determinant() - 1.0).abs() < 1e-12);
             assert!(m.x_axis.dot(m.z_axis).abs() < 1e-12);
         }
-        // y stays the same where the tilt is about y (x projected keeps its direction in xz).
-        assert!(f[1].x_axis.y.abs() < 1e-12);
+        // z[1] tilts about world y, which is x itself: x stays; z[2] tilts about x as well.
+        assert!((f[1].x_axis - DVec3::Y).length() < 1e-12);
+        let want = (DVec3::Y - z[2] * DVec3::Y.dot(z[2])).normalize();
+        assert!((f[2].x_axis - want).length() < 1e-12);
     }
 }

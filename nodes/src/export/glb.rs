@@ -66,7 +66,7 @@ struct Builder {
 
 impl Builder {
     fn view(&mut self, bytes: &[u8], target: u32) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -173,7 +173,7 @@ impl Builder {
             "materials": self.materials,
         });
         let mut bin = self.bin;
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         if !bin.is_empty() {
@@ -182,7 +182,7 @@ impl Builder {
             doc["buffers"] = json!([{"byteLength": bin.len()}]);
         }
         let mut text = serde_json::to_vec(&doc).expect("a glTF document serializes");
-        while text.len() % 4 != 0 {
+        while !text.len().is_multiple_of(4) {
             text.push(b' ');
         }
         let total = 12 + 8 + text.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };

@@ -362,8 +362,9 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
     // Moves are waypoints 1..; split them into parts.
     let move_extrudes: Vec<bool> = wps[1..].iter().map(|w| w.extrudes).collect();
     let bounds = split_parts(&move_extrudes, opts.max_moves_per_part);
-    let part_last: Vec<usize> = bounds[1..].iter().map(|&b| b).collect(); // waypoint index of a part's last move
-                                                                          // Blend radii.
+    // The waypoint of each part's last move.
+    let part_last: Vec<usize> = bounds[1..].to_vec();
+    // Blend radii.
     let max_r = opts.max_blend_mm / 1000.0;
     for k in 1..wps.len() {
         let is_part_end = part_last.contains(&k) || k + 1 == wps.len();
@@ -513,8 +514,9 @@ mod tests {
     fn parts_end_before_a_travel_move_in_the_last_fifth_else_at_the_limit() {
         let mut e = vec![true; 250];
         e[90] = false;
-        e[150] = false;
-        assert_eq!(split_parts(&e, 100), vec![0, 90, 150, 250]);
+        e[150] = false; // too early for the second part (90 + 80 = 170 at least)
+        e[185] = false;
+        assert_eq!(split_parts(&e, 100), vec![0, 90, 185, 250]);
         assert_eq!(split_parts(&[true; 250], 100), vec![0, 100, 200, 250]);
         assert_eq!(split_parts(&[true; 100], 100), vec![0, 100]);
     }
