@@ -29,7 +29,7 @@ impl Source {
     pub fn name(&self) -> String {
         match self {
             Source::File(p) => p.file_stem().unwrap().to_string_lossy().into_owned(),
-            Source::Generated(n) => n.to_string(),
+            Source::Generated(n) => format!("{n} (gen)"),
         }
     }
 
