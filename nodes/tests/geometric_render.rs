@@ -1,7 +1,8 @@
 //! Pictures of geometric partitions for looking at them: per case and strategy, one contact
 //! sheet per side (iso, top, front, side views) with faces coloured by patch, the side's strip
 //! edges thin, topological cuts thick red, geometric cuts thick black, shared (D2) edges cyan.
-//! Written to `$SHELLFLOW_RENDER_DIR/geometric` (default `/tmp/shellflow-renders/geometric`).
+//! Written to `$SHELLFLOW_RENDER_DIR/geometric`, by default to `shellflow-renders/geometric` in the
+//! system's temporary folder.
 
 mod geometric_support;
 
@@ -39,6 +40,7 @@ fn save(name: &str, topo: &Partition, p: &Partition) {
             scene.add_line(p.mesh.positions[a as usize], p.mesh.positions[b as usize], [0, 0, 0, 255], 3.5);
         }
         let png = render_sheet(&scene, &[View::Iso, View::Top, View::Front, View::Side], 2, 640, 480).unwrap();
+        assert!(png.starts_with(b"\x89PNG") && png.len() > 10_000, "{name}: not a real picture");
         let path = out_dir().join(format!("{name}_{}.png", side.name()));
         std::fs::write(&path, png).unwrap();
         eprintln!("wrote {}", path.display());
