@@ -164,21 +164,16 @@ pub(crate) fn equidistant_boundaries(w: &Work, view: &View, chain: usize, cuts: 
         return Vec::new();
     }
     let ch = &view.chains[chain];
-    let t = if ch.faces.len() >= 2 { targets(w, &ChainNoWrap(ch).open(), cuts + 1, false) } else { vec![0; cuts] };
+    let t = if ch.faces.len() >= 2 { targets(w, &as_open(ch), cuts + 1, false) } else { vec![0; cuts] };
     boundaries_at(view, chain, &t)
 }
 
-/// A closed chain treated as open (the stack of a feasible patch never closes, but its chains'
-/// positions are counted the same way).
-struct ChainNoWrap<'a>(&'a Chain);
-
-impl ChainNoWrap<'_> {
-    fn open(&self) -> Chain {
-        let ch = self.0;
-        let mut edges = ch.edges.clone();
-        edges.truncate(ch.faces.len().saturating_sub(1));
-        Chain { faces: ch.faces.clone(), edges, closed: false }
-    }
+/// A chain counted as open: a closed chain's closing edge dropped (the stack of a feasible
+/// patch never closes, so its chains' positions are counted from one end).
+fn as_open(ch: &Chain) -> Chain {
+    let mut edges = ch.edges.clone();
+    edges.truncate(ch.faces.len().saturating_sub(1));
+    Chain { faces: ch.faces.clone(), edges, closed: false }
 }
 
 /// Per target edge of strip `s`, its rung lines in order of distance from the target, free on
@@ -472,7 +467,7 @@ fn greedy_plan(
             lines.extend(lines_at(w, side, view, s_f, &t, 1).into_iter().map(|mut c| c.swap_remove(0)));
         }
         if q > 1 {
-            let ch = ChainNoWrap(&view.chains[s_g]).open();
+            let ch = as_open(&view.chains[s_g]);
             let t = targets(w, &ch, q, true);
             lines.extend(boundaries_at(view, s_g, &t).into_iter().map(|b| view.boundaries[b].clone()));
         }
