@@ -666,8 +666,8 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
         rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
             angle::angle_patch(w, side, faces, gamma, strategy)
         })?;
-        for k in 0..2 {
-            angle_lines[k] += w.lines[k] - before[k];
+        for (k, total) in angle_lines.iter_mut().enumerate() {
+            *total += w.lines[k] - before[k];
         }
         let Some(b) = opts.box_mm else { break };
         let refined = refinements.len();
@@ -688,9 +688,9 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
     *record = p.record.clone();
     record.d_q *= 1 << refinements.len();
     record.refinements += refinements.len() as u32;
-    for k in 0..2 {
-        record.angle_cuts[k] += angle_lines[k] as u32;
-        record.size_cuts[k] += (w.lines[k] - angle_lines[k]) as u32;
+    for (k, &angle) in angle_lines.iter().enumerate() {
+        record.angle_cuts[k] += angle as u32;
+        record.size_cuts[k] += (w.lines[k] - angle) as u32;
     }
     record.max_angle_variation_deg = Some(max_angle);
     record.largest_extent_mm = Some(largest_extent(&patches));
