@@ -50,10 +50,6 @@ fn strategy(ctx: &RunContext<'_>) -> Strategy {
     }
 }
 
-fn to_u32(counts: [usize; 2]) -> [u32; 2] {
-    counts.map(|c| c as u32)
-}
-
 fn size_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let input = ctx.input::<Partition>(0)?;
     let opts = SizeOptions {
@@ -62,15 +58,8 @@ fn size_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         refine_when_blocked: ctx.params.bool("refine_when_blocked"),
         ..SizeOptions::default()
     };
-    let (mut p, report) = geometric::size_cut(&input, &opts).map_err(|e| NodeError::new(e.to_string()))?;
-    let mut record = input.record.clone();
-    record.d_q = record.d_q.max(1) * report.d_q_factor;
-    record.refinements += report.refinements.len() as u32;
-    for (total, cuts) in record.size_cuts.iter_mut().zip(to_u32(report.cuts)) {
-        *total += cuts;
-    }
-    record.largest_extent_mm = Some(report.largest_extent_mm);
-    p.record = record;
+    // The library adds this stage to the partition's record (cuts, refinements, d_q, extents).
+    let (p, _report) = geometric::size_cut(&input, &opts).map_err(|e| NodeError::new(e.to_string()))?;
     let d_q = p.record.d_q;
     checked(p, d_q)
 }
@@ -84,19 +73,7 @@ fn angle_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         refine_when_blocked: ctx.params.bool("refine_when_blocked"),
         ..AngleOptions::default()
     };
-    let (mut p, report) = geometric::angle_cut(&input, &opts).map_err(|e| NodeError::new(e.to_string()))?;
-    let mut record = input.record.clone();
-    record.d_q = record.d_q.max(1) * report.d_q_factor;
-    record.refinements += report.refinements.len() as u32;
-    for (total, cuts) in record.angle_cuts.iter_mut().zip(to_u32(report.cuts)) {
-        *total += cuts;
-    }
-    for (total, cuts) in record.size_cuts.iter_mut().zip(to_u32(report.size_recuts)) {
-        *total += cuts;
-    }
-    record.max_angle_variation_deg = Some(report.max_angle_variation_deg);
-    record.largest_extent_mm = Some(report.largest_extent_mm);
-    p.record = record;
+    let (p, _report) = geometric::angle_cut(&input, &opts).map_err(|e| NodeError::new(e.to_string()))?;
     let d_q = p.record.d_q;
     checked(p, d_q)
 }
