@@ -1,6 +1,6 @@
 //! Pictures of the robot export as a viewer would show it: the OBJ and GLB files of the Enneper
 //! D6 pieces (γ = 120°) are read back from their bytes (not from the pieces) and drawn with the
-//! PNG renderer into `/tmp/shellflow-renders/export/` (or `$SHELLFLOW_RENDER_DIR/export`):
+//! PNG renderer into `shellflow-renders/export/` in the system temp folder (or `$SHELLFLOW_RENDER_DIR/export`):
 //!
 //! - `enneper_<piece>_obj.png`: the OBJ's wall (side colour), support ribbons (grey) and rib
 //!   ribbons (red), print frame;

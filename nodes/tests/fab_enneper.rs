@@ -1,6 +1,6 @@
 //! The Enneper D6 surface (`enneper_d6.obj` fitted to 300 mm, γ = 120°: no geometric cut) through
 //! every fabrication stage: 3 + 3 pieces, a summary per piece to set beside the paper's Table 1,
-//! and pictures of paths, walls, support and ribs in `/tmp/shellflow-renders/fab/`.
+//! and pictures of paths, walls, support and ribs in `shellflow-renders/fab/` in the system temp folder.
 
 mod fab_util;
 

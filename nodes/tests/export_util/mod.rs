@@ -32,7 +32,7 @@ pub fn tube() -> &'static FabricatedPieces {
 }
 
 /// Where export specs put files to look at: `$SHELLFLOW_RENDER_DIR/export` or
-/// `/tmp/shellflow-renders/export`.
+/// `shellflow-renders/export` in the system temp folder.
 pub fn render_dir() -> PathBuf {
     let base = std::env::var_os("SHELLFLOW_RENDER_DIR")
         .map(PathBuf::from)

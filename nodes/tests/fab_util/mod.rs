@@ -129,7 +129,7 @@ pub fn generated() -> Vec<(&'static str, SdqMesh)> {
     ]
 }
 
-/// Where pictures go: `/tmp/shellflow-renders/fab` or `$SHELLFLOW_RENDER_DIR/fab`.
+/// Where pictures go: `shellflow-renders/fab` in the system temp folder or `$SHELLFLOW_RENDER_DIR/fab`.
 pub fn render_dir() -> PathBuf {
     let base = std::env::var_os("SHELLFLOW_RENDER_DIR")
         .map(PathBuf::from)
