@@ -5,7 +5,9 @@
 //! Exit status: 0 when everything ran, 1 when a node failed, 2 when the graph (or the command
 //! line) has errors.
 
-use std::io::IsTerminal;
+mod viewer;
+
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -40,6 +42,39 @@ enum Command {
     /// Run variants (graph files, a grid of --set values, or branches) and compare them in one
     /// table, as the paper's Table 1; variants share their cached upstream nodes.
     Compare(CompareArgs),
+    /// Run a graph once, then serve a 3-D viewer of its outputs on http://127.0.0.1:PORT/.
+    View(ViewArgs),
+    /// Run a graph (cached) and render one node's output (a Mesh, a Partition or pieces) to PNG.
+    Snapshot(SnapshotArgs),
+}
+
+#[derive(Args)]
+struct ViewArgs {
+    #[command(flatten)]
+    graph: GraphArgs,
+    #[command(flatten)]
+    exec: ExecArgs,
+    /// The loopback port to serve on (0: any free port; the address is printed).
+    #[arg(long, default_value_t = 7878)]
+    port: u16,
+}
+
+#[derive(Args)]
+struct SnapshotArgs {
+    #[command(flatten)]
+    graph: GraphArgs,
+    /// The node whose output to render.
+    node: String,
+    /// The PNG file to write.
+    out: PathBuf,
+    #[command(flatten)]
+    exec: ExecArgs,
+    /// Width of each of the four views, in pixels.
+    #[arg(long, default_value_t = 800)]
+    tile_width: u32,
+    /// Height of each of the four views, in pixels.
+    #[arg(long, default_value_t = 600)]
+    tile_height: u32,
 }
 
 #[derive(Args)]
@@ -120,6 +155,12 @@ struct WatchArgs {
     /// How long a burst of file events must be quiet before rerunning, in milliseconds.
     #[arg(long, default_value_t = 50)]
     debounce_ms: u64,
+    /// Also serve the 3-D viewer, updated after every rerun.
+    #[arg(long)]
+    view: bool,
+    /// The viewer's loopback port (with --view; 0: any free port).
+    #[arg(long, default_value_t = 7878)]
+    port: u16,
 }
 
 #[derive(Args)]
@@ -138,6 +179,8 @@ fn main() -> ExitCode {
         Command::Watch(args) => watch(&registry, args),
         Command::Nodes(args) => nodes(&registry, args),
         Command::Compare(args) => compare(&registry, args),
+        Command::View(args) => view(&registry, args),
+        Command::Snapshot(args) => snapshot(&registry, args),
     }
 }
 
@@ -352,14 +395,7 @@ fn node_table(report: &RunReport) -> String {
     let kind_width = report.nodes.iter().map(|n| n.kind.len()).max().unwrap_or(4).max(4);
     let mut out = format!("{:width$}  {:kind_width$}  {:8}  {:>9}\n", "node", "kind", "status", "ms");
     for n in &report.nodes {
-        let status = match n.status {
-            Status::Ran => "ran",
-            Status::Cached => "cached",
-            Status::Failed if n.from_cache => "failed*",
-            Status::Failed => "failed",
-            Status::Blocked => "blocked",
-            Status::Skipped => "skipped",
-        };
+        let status = if n.status == Status::Failed && n.from_cache { "failed*" } else { status_name(n.status) };
         out.push_str(&format!("{:width$}  {:kind_width$}  {:8}  {:>9.1}\n", n.id, n.kind, status, n.ms));
         for path in &n.wrote {
             out.push_str(&format!("{:width$}  wrote {}\n", "", path.display()));
@@ -370,6 +406,16 @@ fn node_table(report: &RunReport) -> String {
         out.push_str("(* the error was cached: it is shown again until an input or parameter changes)\n");
     }
     out
+}
+
+fn status_name(status: Status) -> &'static str {
+    match status {
+        Status::Ran => "ran",
+        Status::Cached => "cached",
+        Status::Failed => "failed",
+        Status::Blocked => "blocked",
+        Status::Skipped => "skipped",
+    }
 }
 
 fn check(registry: &Registry, args: CheckArgs) -> ExitCode {
@@ -405,13 +451,245 @@ fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let shared = if args.view {
+        let shared = viewer::Shared::new(out_dir(&args.graph.graph));
+        match viewer::serve(args.port, shared.clone()) {
+            Ok(addr) => announce(addr),
+            Err(err) => {
+                eprintln!("error: {err}");
+                return ExitCode::from(2);
+            }
+        }
+        Some(shared)
+    } else {
+        None
+    };
     eprintln!("watching {} (Ctrl-C to stop)", args.graph.graph.display());
-    print_watch_event(watch.evaluate());
+    let label = model_name(&args.graph.graph);
+    let mut last = serde_json::json!({"nodes": [], "stats": []});
+    let event = watch.evaluate();
+    if let Some(shared) = &shared {
+        publish_watch_state(shared, &watch, &event, &label, &mut last);
+    }
+    print_watch_event(event);
     loop {
         if let Some(event) = watch.next(Duration::from_secs(3600)) {
+            if let Some(shared) = &shared {
+                publish_watch_state(shared, &watch, &event, &label, &mut last);
+            }
             print_watch_event(event);
         }
     }
+}
+
+/// The graph's output folder, the one the viewer serves: `out/` beside the graph file.
+fn out_dir(graph: &Path) -> PathBuf {
+    match graph.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.join("out"),
+        _ => PathBuf::from("out"),
+    }
+}
+
+fn announce(addr: std::net::SocketAddr) {
+    println!("viewer at http://{addr}/");
+    let _ = std::io::stdout().flush();
+}
+
+/// The folders the graph's RobotExport nodes write into, relative to `out_dir(graph)` and
+/// `/`-separated (those outside it are left out: the viewer serves only that folder).
+fn export_dirs(graph: &shellflow_engine::Graph) -> Vec<String> {
+    let out = graph.base_dir.join("out");
+    graph
+        .nodes
+        .iter()
+        .filter(|n| n.kind.spec().name == "RobotExport")
+        .filter_map(|n| n.params.opt_text("dir"))
+        .filter_map(|dir| {
+            let rel = graph.base_dir.join(dir).strip_prefix(&out).ok()?.to_path_buf();
+            let parts: Option<Vec<String>> = rel
+                .components()
+                .map(|c| match c {
+                    std::path::Component::Normal(s) => Some(s.to_string_lossy().to_string()),
+                    std::path::Component::CurDir => Some(String::new()),
+                    _ => None,
+                })
+                .collect();
+            Some(parts?.into_iter().filter(|p| !p.is_empty()).collect::<Vec<_>>().join("/"))
+        })
+        .collect()
+}
+
+/// The viewer's state for a run: each node's status and error, the stats rows and the export
+/// folders.
+fn state_json(
+    graph: &shellflow_engine::Graph,
+    report: &RunReport,
+    rows: &[(String, shellflow_nodes::stats::Stats)],
+) -> serde_json::Value {
+    serde_json::json!({
+        "export_dirs": export_dirs(graph),
+        "graph": report.graph,
+        "nodes": report.nodes.iter().map(|n| serde_json::json!({
+            "id": n.id, "kind": n.kind, "status": status_name(n.status), "error": n.error,
+            "from_cache": n.from_cache, "ms": n.ms,
+        })).collect::<Vec<_>>(),
+        "stats": rows.iter().map(|(label, stats)| serde_json::json!({"label": label, "stats": stats})).collect::<Vec<_>>(),
+        "load_error": null,
+    })
+}
+
+fn publish_watch_state(
+    shared: &viewer::Shared,
+    watch: &Watch<'_>,
+    event: &WatchEvent,
+    label: &str,
+    last: &mut serde_json::Value,
+) {
+    match event {
+        WatchEvent::Ran(report) => {
+            let Some(graph) = watch.graph() else { return };
+            // Everything is cached now: this only fetches the final values for the stats.
+            let finals = final_nodes(graph, &[]);
+            let options = RunOptions { progress: false, ..RunOptions::default() };
+            let (_, outputs) = watch.engine().run_with_outputs(graph, &options, &finals);
+            *last = state_json(graph, report, &stats_rows(graph, &finals, &outputs, label));
+        }
+        WatchEvent::LoadFailed(diagnostics) => {
+            last["load_error"] = format!("the graph does not load; showing the last good run:\n{diagnostics}").into();
+        }
+        WatchEvent::Unchanged => return,
+        WatchEvent::WatchError(message) => last["load_error"] = format!("watch error: {message}").into(),
+    }
+    shared.publish(last.clone());
+}
+
+fn view(registry: &Registry, args: ViewArgs) -> ExitCode {
+    let overrides = match overrides(&args.graph) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let graph = match load_file(&args.graph.graph, registry, &overrides) {
+        Ok(graph) => graph,
+        Err(diagnostics) => {
+            print_diagnostics(&diagnostics);
+            return ExitCode::from(2);
+        }
+    };
+    let engine = engine_for(&args.graph.graph, &args.exec);
+    let finals = final_nodes(&graph, &[]);
+    let mut options = run_options(&args.exec, None);
+    options.progress = std::io::stderr().is_terminal();
+    let (report, outputs) = engine.run_with_outputs(&graph, &options, &finals);
+    eprintln!("{}", report.summary());
+    eprint!("{}", report.errors());
+    let rows = stats_rows(&graph, &finals, &outputs, &model_name(&args.graph.graph));
+    let shared = viewer::Shared::new(out_dir(&args.graph.graph));
+    shared.publish(state_json(&graph, &report, &rows));
+    match viewer::serve(args.port, shared) {
+        Ok(addr) => announce(addr),
+        Err(err) => {
+            eprintln!("error: {err}");
+            return ExitCode::from(2);
+        }
+    }
+    eprintln!("serving the viewer (Ctrl-C to stop)");
+    loop {
+        std::thread::park();
+    }
+}
+
+fn snapshot(registry: &Registry, args: SnapshotArgs) -> ExitCode {
+    use shellflow_nodes::fab::view::{assembly_scene, ViewOptions};
+    use shellflow_nodes::fab::PieceStage;
+    use shellflow_nodes::mesh::{Family, SdqMesh};
+    use shellflow_nodes::partition::{side_scene, Partition};
+    use shellflow_nodes::render::{render_sheet, Scene, View};
+
+    let overrides = match overrides(&args.graph) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let graph = match load_file(&args.graph.graph, registry, &overrides) {
+        Ok(graph) => graph,
+        Err(diagnostics) => {
+            print_diagnostics(&diagnostics);
+            return ExitCode::from(2);
+        }
+    };
+    let Some(index) = graph.index_of(&args.node) else {
+        eprintln!("error: the graph has no node \"{}\"", args.node);
+        return ExitCode::from(2);
+    };
+    let engine = engine_for(&args.graph.graph, &args.exec);
+    let mut options = run_options(&args.exec, Some(vec![args.node.clone()]));
+    options.progress = std::io::stderr().is_terminal();
+    let (report, outputs) = engine.run_with_outputs(&graph, &options, &[index]);
+    eprint!("{}", report.errors());
+    let Some(value) = outputs.into_iter().next().flatten() else {
+        eprintln!("error: node \"{}\" has no output to render", args.node);
+        return ExitCode::from(1);
+    };
+    fn pieces(stage: &impl PieceStage) -> Scene {
+        let opts = ViewOptions { path_stride: 3, ..ViewOptions::default() };
+        assembly_scene(stage, &Family::BOTH, &opts)
+    }
+    let scene = if let Some(mesh) = value.get::<SdqMesh>() {
+        let mut scene = Scene::new();
+        scene.add_faces(&mesh.positions, &mesh.faces, |_| [0xB8, 0xC4, 0xD0, 255]);
+        scene.add_strips(mesh, Family::U, 0.8);
+        scene.add_singularities(mesh, 4.0);
+        scene
+    } else if let Some(p) = value.get::<Partition>() {
+        // Both sides side by side: V shifted along +x by the mesh's width and a margin.
+        let mut scene = side_scene(p, Family::U);
+        let other = side_scene(p, Family::V);
+        let (lo, hi) = scene.bbox().unwrap_or_default();
+        let shift = glam::DVec3::X * ((hi.x - lo.x) * 1.15).max(1.0);
+        scene.triangles.extend(other.triangles.into_iter().map(|mut t| {
+            t.p = t.p.map(|q| q + shift);
+            t
+        }));
+        scene.lines.extend(other.lines.into_iter().map(|mut l| {
+            l.a += shift;
+            l.b += shift;
+            l
+        }));
+        scene.points.extend(other.points.into_iter().map(|mut q| {
+            q.p += shift;
+            q
+        }));
+        scene
+    } else if let Some(s) = value.get::<shellflow_nodes::fab::FabricatedPieces>() {
+        pieces(s)
+    } else if let Some(s) = value.get::<shellflow_nodes::fab::SupportedPieces>() {
+        pieces(s)
+    } else if let Some(s) = value.get::<shellflow_nodes::fab::OrientedPieces>() {
+        pieces(s)
+    } else if let Some(s) = value.get::<shellflow_nodes::fab::Shells>() {
+        pieces(s)
+    } else if let Some(s) = value.get::<shellflow_nodes::fab::PathSet>() {
+        pieces(s)
+    } else {
+        eprintln!(
+            "error: node \"{}\" outputs {}; snapshot renders a Mesh, a Partition or pieces (Paths … Pieces)",
+            args.node,
+            value.type_name()
+        );
+        return ExitCode::from(2);
+    };
+    let png = match render_sheet(&scene, &View::ALL, 2, args.tile_width, args.tile_height) {
+        Ok(png) => png,
+        Err(err) => {
+            eprintln!("error: cannot render: {err}");
+            return ExitCode::from(1);
+        }
+    };
+    if let Err(err) = std::fs::write(&args.out, png) {
+        eprintln!("error: cannot write `{}`: {err}", args.out.display());
+        return ExitCode::from(1);
+    }
+    eprintln!("wrote {}", args.out.display());
+    ExitCode::SUCCESS
 }
 
 fn print_watch_event(event: WatchEvent) {

@@ -1,0 +1,231 @@
+//! `shellflow view`, `shellflow watch --view` and `shellflow snapshot`, end to end: the server
+//! started as a child process on a free loopback port, asked over plain HTTP (a tiny client on
+//! `TcpStream`, so that traversal attempts reach the server unnormalized), and a snapshot PNG
+//! decoded.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The default graph, smaller: every stage, a RobotExport writing `.glb` files under `out/`.
+const GRAPH: &str = r#"Graph(
+    version: 1,
+    nodes: {
+        "surface": Enneper(order: 2, size_mm: 300.0, resolution: 6),
+        "topo":    TopologicalCut(mesh: "surface", d_q: 3),
+        "size":    SizeCut(partition: "topo", box_mm: (500.0, 500.0, 500.0)),
+        "angle":   AngleCut(partition: "size", gamma_deg: 90.0),
+        "paths":   Paths(partition: "angle", layer_height_mm: 2.0),
+        "offset":  Offset(paths: "paths", nozzle_mm: 2.5, thickness_mm: 10.0),
+        "gaps":    Tolerance(shells: "offset", side: V),
+        "orient":  Orient(shells: "gaps"),
+        "support": Support(pieces: "orient"),
+        "ribs":    Ribs(pieces: "support", every: 4),
+        "robot":   RobotExport(pieces: "ribs", dir: "out/model/export", model: "enneper"),
+    },
+)
+"#;
+
+/// Kills the server when the test ends, pass or fail.
+struct Server {
+    child: Child,
+    addr: String,
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn start(dir: &Path, args: &[&str]) -> Server {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shellflow"))
+        .current_dir(dir)
+        .args(args)
+        .args(["--port", "0", "--no-cache"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start shellflow");
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let addr = loop {
+        let line = lines.next().expect("shellflow printed the viewer address").unwrap();
+        if let Some(rest) = line.strip_prefix("viewer at http://") {
+            break rest.trim_end_matches('/').to_string();
+        }
+    };
+    // Keep reading stdout so the child never blocks on a full pipe.
+    std::thread::spawn(move || for _ in lines {});
+    Server { child, addr }
+}
+
+/// GET `path` exactly as given; (status, body).
+fn get(addr: &str, path: &str) -> (u16, Vec<u8>) {
+    let mut stream = TcpStream::connect(addr).expect("connect");
+    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    write!(stream, "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n").unwrap();
+    let mut raw = Vec::new();
+    stream.read_to_end(&mut raw).unwrap();
+    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("a response head");
+    let head = String::from_utf8_lossy(&raw[..split]).to_string();
+    let status = head.split(' ').nth(1).and_then(|s| s.parse().ok()).expect("a status");
+    let mut body = raw[split + 4..].to_vec();
+    if head.to_ascii_lowercase().contains("transfer-encoding: chunked") {
+        body = dechunk(&body);
+    }
+    (status, body)
+}
+
+fn dechunk(mut data: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    while let Some(end) = data.windows(2).position(|w| w == b"\r\n") {
+        let size = usize::from_str_radix(String::from_utf8_lossy(&data[..end]).trim(), 16).unwrap_or(0);
+        if size == 0 {
+            break;
+        }
+        out.extend_from_slice(&data[end + 2..end + 2 + size]);
+        data = &data[end + 2 + size + 2..];
+    }
+    out
+}
+
+fn state(addr: &str) -> serde_json::Value {
+    let (status, body) = get(addr, "/api/state");
+    assert_eq!(status, 200);
+    serde_json::from_slice(&body).expect("state is JSON")
+}
+
+fn workspace() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("g.ron"), GRAPH).unwrap();
+    // A file beside the graph (outside out/) that must not be served.
+    std::fs::write(dir.path().join("secret.txt"), "not for the browser").unwrap();
+    dir
+}
+
+#[test]
+fn view_serves_the_page_the_state_and_output_files_only() {
+    let dir = workspace();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let addr = &server.addr;
+
+    let (status, page) = get(addr, "/");
+    assert_eq!(status, 200);
+    assert!(String::from_utf8_lossy(&page).contains("/app.js"));
+    for asset in
+        ["/app.js", "/vendor/three.module.min.js", "/vendor/controls/OrbitControls.js", "/vendor/loaders/GLTFLoader.js"]
+    {
+        assert_eq!(get(addr, asset).0, 200, "{asset}");
+    }
+
+    let state = state(addr);
+    let nodes = state["nodes"].as_array().unwrap();
+    assert_eq!(nodes.len(), 11);
+    assert!(nodes.iter().all(|n| n["status"] == "ran"), "{state}");
+    assert_eq!(state["stats"].as_array().unwrap().len(), 1, "{state}");
+    let glb: Vec<&str> = state["glb"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    assert!(glb.contains(&"model/export/assembly.glb"), "{glb:?}");
+    assert_eq!(glb.len(), 7, "6 pieces and the assembly: {glb:?}");
+
+    let (status, bytes) = get(addr, &format!("/files/{}", glb[0]));
+    assert_eq!(status, 200);
+    assert_eq!(&bytes[..4], b"glTF");
+
+    for bad in [
+        "/files/../Cargo.toml",
+        "/files/../g.ron",
+        "/files/../secret.txt",
+        "/files/%2e%2e/secret.txt",
+        "/files/model/../../secret.txt",
+        "/files//etc/passwd",
+        "/files/model/..%2f..%2fsecret.txt",
+    ] {
+        let (status, body) = get(addr, bad);
+        assert!(status == 403 || status == 404, "{bad} answered {status}");
+        assert!(!String::from_utf8_lossy(&body).contains("not for the browser"), "{bad}");
+    }
+    assert_eq!(get(addr, "/files/model/export/nothing.glb").0, 404);
+}
+
+#[cfg(unix)]
+#[test]
+fn view_refuses_a_symlink_out_of_the_output_folder() {
+    let dir = workspace();
+    std::fs::create_dir_all(dir.path().join("out")).unwrap();
+    std::os::unix::fs::symlink(dir.path().join("secret.txt"), dir.path().join("out/link.txt")).unwrap();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    assert_eq!(get(&server.addr, "/files/link.txt").0, 403);
+}
+
+#[test]
+fn watch_view_pushes_changed_and_a_new_state_after_an_edit() {
+    let dir = workspace();
+    let server = start(dir.path(), &["watch", "g.ron", "--view"]);
+    let addr = server.addr.clone();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while state(&addr)["generation"].as_u64().unwrap_or(0) < 1 {
+        assert!(Instant::now() < deadline, "no first state");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let first = state(&addr);
+
+    // Listen to the event stream, then edit the graph.
+    let mut events = TcpStream::connect(&addr).unwrap();
+    events.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
+    write!(events, "GET /api/events HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+    let mut seen = String::new();
+    let mut buf = [0u8; 1024];
+    while !seen.contains(": hello") {
+        let n = events.read(&mut buf).unwrap();
+        assert!(n > 0, "the event stream closed");
+        seen.push_str(&String::from_utf8_lossy(&buf[..n]));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    std::fs::write(dir.path().join("g.ron"), GRAPH.replace("every: 4", "every: 3")).unwrap();
+    while !seen.contains("data: changed") {
+        let n = events.read(&mut buf).unwrap();
+        assert!(n > 0, "the event stream closed");
+        seen.push_str(&String::from_utf8_lossy(&buf[..n]));
+    }
+    let second = state(&addr);
+    assert!(second["generation"].as_u64() > first["generation"].as_u64());
+    let status = |s: &serde_json::Value, id: &str| {
+        s["nodes"].as_array().unwrap().iter().find(|n| n["id"] == id).unwrap()["status"].clone()
+    };
+    assert_eq!(status(&second, "ribs"), "ran");
+    assert_eq!(status(&second, "surface"), "cached");
+}
+
+#[test]
+fn snapshot_renders_a_mesh_a_partition_and_pieces_to_png() {
+    let dir = workspace();
+    for node in ["surface", "angle", "ribs"] {
+        let out = dir.path().join(format!("{node}.png"));
+        let status = Command::new(env!("CARGO_BIN_EXE_shellflow"))
+            .current_dir(dir.path())
+            .args(["snapshot", "g.ron", node])
+            .arg(&out)
+            .args(["--tile-width", "200", "--tile-height", "150"])
+            .status()
+            .unwrap();
+        assert!(status.success(), "{node}");
+        let png = std::fs::read(&out).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{node}");
+        let mut reader = png::Decoder::new(std::io::Cursor::new(png)).read_info().expect("a PNG header");
+        let mut pixels = vec![0; reader.output_buffer_size()];
+        let frame = reader.next_frame(&mut pixels).expect("PNG data decodes");
+        assert_eq!((frame.width, frame.height), (400, 300), "{node}: 2×2 tiles");
+        let background = &pixels[..4];
+        assert!(pixels.chunks(4).any(|p| p != background), "{node}: something was drawn");
+    }
+    let refused = Command::new(env!("CARGO_BIN_EXE_shellflow"))
+        .current_dir(dir.path())
+        .args(["snapshot", "g.ron", "robot", "robot.png"])
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("outputs Export"));
+}
