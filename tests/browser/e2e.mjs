@@ -1,0 +1,85 @@
+// End-to-end test of the viewer in headless Chromium: starts `shellflow watch GRAPH --view` on a
+// copy of graphs/default.ron in a temporary folder, opens the page, waits for
+// window.shellflowState.loaded, checks the piece count, edits the graph and sees the state
+// update without a reload, and saves a screenshot to target/viewer-e2e.png.
+//
+// Needs Debian's chromium (/usr/bin/chromium, or $CHROMIUM) and `npm ci` here (playwright-core);
+// the binary is $SHELLFLOW_BIN, else target/debug/shellflow. Run: `node tests/browser/e2e.mjs`.
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import { mkdtempSync, readFileSync, writeFileSync, rmSync, mkdirSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, dirname, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { createInterface } from 'node:readline';
+import assert from 'node:assert/strict';
+
+const repo = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
+const bin = process.env.SHELLFLOW_BIN || join(repo, 'target', 'debug', 'shellflow');
+const dir = mkdtempSync(join(tmpdir(), 'shellflow-e2e-'));
+const graphPath = join(dir, 'g.ron');
+const graph = readFileSync(join(repo, 'graphs', 'default.ron'), 'utf8').replace('resolution: 8', 'resolution: 6');
+writeFileSync(graphPath, graph);
+
+const server = spawn(bin, ['watch', 'g.ron', '--view', '--port', '0', '--no-cache'], { cwd: dir, stdio: ['ignore', 'pipe', 'inherit'] });
+const address = await new Promise((ok, fail) => {
+  const timer = setTimeout(() => fail(new Error('no viewer address in 120 s')), 120000);
+  createInterface({ input: server.stdout }).on('line', line => {
+    const m = line.match(/^viewer at (http:\/\/\S+)/);
+    if (m) { clearTimeout(timer); ok(m[1]); }
+  });
+  server.on('exit', code => fail(new Error('shellflow exited with ' + code)));
+});
+
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+    '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
+});
+let code = 0;
+try {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  page.on('pageerror', err => console.error('page error:', err.message));
+  // The first state comes once the first run is done; the page loads it from /api/state.
+  await page.goto(address);
+  await page.waitForFunction(() => window.shellflowState && window.shellflowState.loaded && window.shellflowState.generation >= 1,
+    null, { timeout: 120000 });
+  const first = await page.evaluate(() => window.shellflowState);
+  console.log('first state:', JSON.stringify(first));
+  assert.equal(first.pieces, 6, 'six pieces (3 U + 3 V)');
+  assert.deepEqual(first.errors, []);
+  assert.match(await page.textContent('#nodes'), /ribs/);
+
+  // Edit the graph: the page must update without a reload (the marker survives).
+  await page.evaluate(() => { window.__sameDocument = true; });
+  await new Promise(r => setTimeout(r, 300));
+  writeFileSync(graphPath, graph.replace('every: 4', 'every: 3'));
+  await page.waitForFunction(g => window.shellflowState.generation > g && window.shellflowState.loaded, first.generation,
+    { timeout: 120000 });
+  const second = await page.evaluate(() => ({ state: window.shellflowState, same: window.__sameDocument === true }));
+  console.log('after the edit:', JSON.stringify(second.state));
+  assert.ok(second.same, 'updated without a reload');
+  assert.equal(second.state.pieces, 6);
+  assert.match(await page.textContent('#nodes'), /ran/);
+
+  // A broken edit shows its error and keeps the last good run.
+  writeFileSync(graphPath, graph.replace('every: 4', 'every: "four"'));
+  await page.waitForFunction(g => window.shellflowState.generation > g && window.shellflowState.errors.length > 0,
+    second.state.generation, { timeout: 120000 });
+  console.log('after a broken edit:', JSON.stringify(await page.evaluate(() => window.shellflowState.errors)).slice(0, 200));
+
+  writeFileSync(graphPath, graph);
+  await page.waitForFunction(() => window.shellflowState.errors.length === 0, null, { timeout: 120000 });
+  await page.waitForTimeout(500);
+  mkdirSync(join(repo, 'target'), { recursive: true });
+  await page.screenshot({ path: join(repo, 'target', 'viewer-e2e.png') });
+  console.log('ok: screenshot in target/viewer-e2e.png');
+} catch (err) {
+  console.error(err);
+  code = 1;
+} finally {
+  await browser.close();
+  server.kill();
+  rmSync(dir, { recursive: true, force: true });
+}
+process.exit(code);
