@@ -57,7 +57,10 @@ function frame() {
   if (box.isEmpty()) return;
   const c = box.getCenter(new THREE.Vector3()), r = box.getSize(new THREE.Vector3()).length() / 2 || 1;
   controls.target.copy(c);
-  camera.position.set(c.x + r * 1.1, c.y + r * 1.6, c.z + r * 1.1);
+  // Far enough for the bounding sphere to fit the narrower of the two fields of view.
+  const fov = Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI / 180;
+  const dir = new THREE.Vector3(1.1, 1.6, 1.1).normalize();
+  camera.position.copy(c).addScaledVector(dir, 1.1 * r / Math.sin(fov / 2));
   camera.near = r / 100; camera.far = r * 100; camera.updateProjectionMatrix();
   framed = true;
 }
@@ -136,7 +139,8 @@ function refresh() {
   return refreshing;
 }
 
-select.addEventListener('change', () => loadModels(window.shellflowState.generation));
+// A piece is in its print frame, the assembly in mesh coordinates: frame again on a new choice.
+select.addEventListener('change', () => { framed = false; loadModels(window.shellflowState.generation); });
 const events = new EventSource('/api/events');
 events.onmessage = e => { if (e.data === 'changed') refresh(); };
 refresh();
