@@ -191,6 +191,15 @@ fn overrides(args: &GraphArgs) -> Result<Vec<Override>, ExitCode> {
     })
 }
 
+/// Loads and checks the graph with its `--set` overrides, printing problems (exit status 2).
+fn load_graph(registry: &Registry, args: &GraphArgs) -> Result<shellflow_engine::Graph, ExitCode> {
+    let overrides = overrides(args)?;
+    load_file(&args.graph, registry, &overrides).map_err(|diagnostics| {
+        print_diagnostics(&diagnostics);
+        ExitCode::from(2)
+    })
+}
+
 fn print_diagnostics(diagnostics: &Diagnostics) {
     eprintln!("{diagnostics}");
     let n = diagnostics.len();
@@ -224,16 +233,9 @@ fn run_options(exec: &ExecArgs, targets: Option<Vec<String>>) -> RunOptions {
 }
 
 fn run(registry: &Registry, args: RunArgs) -> ExitCode {
-    let overrides = match overrides(&args.graph) {
-        Ok(o) => o,
-        Err(code) => return code,
-    };
-    let graph = match load_file(&args.graph.graph, registry, &overrides) {
+    let graph = match load_graph(registry, &args.graph) {
         Ok(graph) => graph,
-        Err(diagnostics) => {
-            print_diagnostics(&diagnostics);
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     for id in &args.nodes {
         if graph.index_of(id).is_none() {
@@ -419,19 +421,12 @@ fn status_name(status: Status) -> &'static str {
 }
 
 fn check(registry: &Registry, args: CheckArgs) -> ExitCode {
-    let overrides = match overrides(&args.graph) {
-        Ok(o) => o,
-        Err(code) => return code,
-    };
-    match load_file(&args.graph.graph, registry, &overrides) {
+    match load_graph(registry, &args.graph) {
         Ok(graph) => {
             println!("{}: ok ({} nodes)", args.graph.graph.display(), graph.nodes.len());
             ExitCode::SUCCESS
         }
-        Err(diagnostics) => {
-            print_diagnostics(&diagnostics);
-            ExitCode::from(2)
-        }
+        Err(code) => code,
     }
 }
 
@@ -564,16 +559,9 @@ fn publish_watch_state(
 }
 
 fn view(registry: &Registry, args: ViewArgs) -> ExitCode {
-    let overrides = match overrides(&args.graph) {
-        Ok(o) => o,
-        Err(code) => return code,
-    };
-    let graph = match load_file(&args.graph.graph, registry, &overrides) {
+    let graph = match load_graph(registry, &args.graph) {
         Ok(graph) => graph,
-        Err(diagnostics) => {
-            print_diagnostics(&diagnostics);
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let engine = engine_for(&args.graph.graph, &args.exec);
     let finals = final_nodes(&graph, &[]);
@@ -605,16 +593,9 @@ fn snapshot(registry: &Registry, args: SnapshotArgs) -> ExitCode {
     use shellflow_nodes::partition::{side_scene, Partition};
     use shellflow_nodes::render::{render_sheet, Scene, View};
 
-    let overrides = match overrides(&args.graph) {
-        Ok(o) => o,
-        Err(code) => return code,
-    };
-    let graph = match load_file(&args.graph.graph, registry, &overrides) {
+    let graph = match load_graph(registry, &args.graph) {
         Ok(graph) => graph,
-        Err(diagnostics) => {
-            print_diagnostics(&diagnostics);
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let Some(index) = graph.index_of(&args.node) else {
         eprintln!("error: the graph has no node \"{}\"", args.node);
