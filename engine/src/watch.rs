@@ -189,7 +189,7 @@ impl<'r> Watch<'r> {
                 continue;
             }
             let current = match &self.last_good {
-                Some(graph) if self.fingerprint.is_some() => Some(fingerprint_with(&self.graph_path, graph)),
+                Some(graph) if self.fingerprint.is_some() => Some(fingerprint(&self.graph_path, graph)),
                 _ => None,
             };
             if current.is_some() && current == self.fingerprint {
@@ -226,10 +226,6 @@ fn canonical_parent(path: &Path) -> Option<PathBuf> {
 
 /// Hash of the graph text and of every file the graph reads.
 fn fingerprint(graph_path: &Path, graph: &Graph) -> Hash {
-    fingerprint_with(graph_path, graph)
-}
-
-fn fingerprint_with(graph_path: &Path, graph: &Graph) -> Hash {
     let mut hasher = blake3::Hasher::new();
     match std::fs::read(graph_path) {
         Ok(text) => hasher.update(blake3::hash(&text).as_bytes()),

@@ -236,37 +236,17 @@ fn fans<L: Layout + Sync>(
     if !vertex_he.contains(&BAD) {
         return Ok((vertex_he, valence));
     }
-    for v in 0..n_v as u32 {
-        let list = out.of(v);
-        let deg = list.len() as u32;
-        let mut boundary = list.iter().filter(|e| twins[e[0] as usize] == NO_TWIN);
-        let start = match boundary.next() {
-            Some(e) => e[0],
-            None => list[0][0],
-        };
-        let several_boundaries = boundary.next().is_some();
-        let mut count = 1u32;
-        let mut h = start;
-        loop {
-            let n = twins[l.prev(h) as usize];
-            if n == NO_TWIN || n == start || count > deg {
-                break;
-            }
-            h = n;
-            count += 1;
-        }
-        if several_boundaries || count != deg {
-            return Err(err(
-                Location::Vertex(src[v as usize]),
-                MeshErrorKind::NonManifoldVertex {
-                    vertex: src[v as usize],
-                    faces: deg,
-                    fans: count_fans(l, list, twins),
-                },
-            ));
-        }
-    }
-    Ok((vertex_he, valence))
+    // Report the first vertex whose faces do not form one fan.
+    let v = vertex_he.iter().position(|&h| h == BAD).expect("a BAD entry exists") as u32;
+    let list = out.of(v);
+    Err(err(
+        Location::Vertex(src[v as usize]),
+        MeshErrorKind::NonManifoldVertex {
+            vertex: src[v as usize],
+            faces: list.len() as u32,
+            fans: count_fans(l, list, twins),
+        },
+    ))
 }
 
 fn count_fans<L: Layout>(l: &L, list: &[[u32; 2]], twins: &[u32]) -> u32 {
