@@ -309,7 +309,8 @@ impl DiskCache {
                         key: key.to_hex(),
                         type_name: value.type_name().to_string(),
                         ok: true,
-                        output: Some(Hash::of_bytes(&bytes).to_hex()),
+                        // The value's identity is the hash of exactly these bytes.
+                        output: Some(value.hash().to_hex()),
                         len: bytes.len() as u64,
                         error: None,
                     },
@@ -326,7 +327,7 @@ impl DiskCache {
                     len: 0,
                     error: Some(err.message.clone()),
                 },
-                Vec::new(),
+                std::borrow::Cow::Borrowed(&[][..]),
             ),
         };
         let Ok(header_bytes) = serde_json::to_vec(&header) else { return };

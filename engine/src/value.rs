@@ -149,10 +149,10 @@ impl Value {
     }
 
     /// The canonical encoding (kept from creation, or recomputed).
-    pub fn encode(&self) -> Result<Vec<u8>, String> {
+    pub fn encode(&self) -> Result<std::borrow::Cow<'_, [u8]>, String> {
         match &self.encoded {
-            Some(bytes) => Ok(bytes.as_ref().clone()),
-            None => (self.ty.encode)(self.inner.as_ref()),
+            Some(bytes) => Ok(std::borrow::Cow::Borrowed(bytes.as_slice())),
+            None => (self.ty.encode)(self.inner.as_ref()).map(std::borrow::Cow::Owned),
         }
     }
 }
