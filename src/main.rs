@@ -524,13 +524,29 @@ fn state_json(
     serde_json::json!({
         "export_dirs": export_dirs(graph),
         "graph": report.graph,
-        "nodes": report.nodes.iter().map(|n| serde_json::json!({
-            "id": n.id, "kind": n.kind, "status": status_name(n.status), "error": n.error,
-            "from_cache": n.from_cache, "ms": n.ms,
-        })).collect::<Vec<_>>(),
+        "nodes": report.nodes.iter().map(|n| {
+            let output = graph.index_of(&n.id).map(|i| graph.nodes[i].kind.spec().output.name).unwrap_or("");
+            serde_json::json!({
+                "id": n.id, "kind": n.kind, "status": status_name(n.status), "error": n.error,
+                "from_cache": n.from_cache, "ms": n.ms,
+                "output": output, "viewable": shellflow_nodes::viewdata::is_viewable(output),
+            })
+        }).collect::<Vec<_>>(),
         "stats": rows.iter().map(|(label, stats)| serde_json::json!({"label": label, "stats": stats})).collect::<Vec<_>>(),
+        "table": {
+            "columns": shellflow_nodes::stats::COLUMNS,
+            "rows": rows.iter().map(|(label, stats)| shellflow_nodes::stats::cells(label, stats)).collect::<Vec<_>>(),
+        },
         "load_error": null,
     })
+}
+
+/// The run's outputs by node id (nodes without an output left out).
+fn node_outputs(
+    graph: &shellflow_engine::Graph,
+    outputs: Vec<Option<shellflow_engine::Value>>,
+) -> Vec<(String, shellflow_engine::Value)> {
+    graph.nodes.iter().zip(outputs).filter_map(|(node, value)| Some((node.id.clone(), value?))).collect()
 }
 
 fn publish_watch_state(
@@ -543,11 +559,14 @@ fn publish_watch_state(
     match event {
         WatchEvent::Ran(report) => {
             let Some(graph) = watch.graph() else { return };
-            // Everything is cached now: this only fetches the final values for the stats.
+            // Everything is cached now: this only fetches the values, for the stats and the scenes.
             let finals = final_nodes(graph, &[]);
+            let every: Vec<usize> = (0..graph.nodes.len()).collect();
             let options = RunOptions { progress: false, ..RunOptions::default() };
-            let (_, outputs) = watch.engine().run_with_outputs(graph, &options, &finals);
-            *last = state_json(graph, report, &stats_rows(graph, &finals, &outputs, label));
+            let (_, outputs) = watch.engine().run_with_outputs(graph, &options, &every);
+            let final_outputs: Vec<_> = finals.iter().map(|&i| outputs[i].clone()).collect();
+            *last = state_json(graph, report, &stats_rows(graph, &finals, &final_outputs, label));
+            shared.publish_outputs(node_outputs(graph, outputs));
         }
         WatchEvent::LoadFailed(diagnostics) => {
             last["load_error"] = format!("the graph does not load; showing the last good run:\n{diagnostics}").into();
@@ -565,13 +584,16 @@ fn view(registry: &Registry, args: ViewArgs) -> ExitCode {
     };
     let engine = engine_for(&args.graph.graph, &args.exec);
     let finals = final_nodes(&graph, &[]);
+    let every: Vec<usize> = (0..graph.nodes.len()).collect();
     let mut options = run_options(&args.exec, None);
     options.progress = std::io::stderr().is_terminal();
-    let (report, outputs) = engine.run_with_outputs(&graph, &options, &finals);
+    let (report, outputs) = engine.run_with_outputs(&graph, &options, &every);
     eprintln!("{}", report.summary());
     eprint!("{}", report.errors());
-    let rows = stats_rows(&graph, &finals, &outputs, &model_name(&args.graph.graph));
+    let final_outputs: Vec<_> = finals.iter().map(|&i| outputs[i].clone()).collect();
+    let rows = stats_rows(&graph, &finals, &final_outputs, &model_name(&args.graph.graph));
     let shared = viewer::Shared::new(out_dir(&args.graph.graph));
+    shared.publish_outputs(node_outputs(&graph, outputs));
     shared.publish(state_json(&graph, &report, &rows));
     match viewer::serve(args.port, shared) {
         Ok(addr) => announce(addr),

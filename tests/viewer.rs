@@ -115,9 +115,14 @@ fn view_serves_the_page_the_state_and_output_files_only() {
     let (status, page) = get(addr, "/");
     assert_eq!(status, 200);
     assert!(String::from_utf8_lossy(&page).contains("/app.js"));
-    for asset in
-        ["/app.js", "/vendor/three.module.min.js", "/vendor/controls/OrbitControls.js", "/vendor/loaders/GLTFLoader.js"]
-    {
+    for asset in [
+        "/app.js",
+        "/vendor/three.module.min.js",
+        "/vendor/controls/OrbitControls.js",
+        "/vendor/lines/LineSegments2.js",
+        "/vendor/lines/LineMaterial.js",
+        "/vendor/lines/LineSegmentsGeometry.js",
+    ] {
         assert_eq!(get(addr, asset).0, 200, "{asset}");
     }
 
@@ -150,6 +155,79 @@ fn view_serves_the_page_the_state_and_output_files_only() {
     assert_eq!(get(addr, "/files/model/export/nothing.glb").0, 404);
 }
 
+fn scene(addr: &str, node: &str) -> serde_json::Value {
+    let (status, body) = get(addr, &format!("/api/scene?node={node}"));
+    assert_eq!(status, 200, "{node}: {}", String::from_utf8_lossy(&body));
+    serde_json::from_slice(&body).expect("a scene is JSON")
+}
+
+#[test]
+fn view_serves_each_nodes_output_as_a_scene_of_its_layers() {
+    let dir = workspace();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let addr = &server.addr;
+    let state = state(addr);
+    let viewable: Vec<&str> = state["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|n| n["viewable"] == true)
+        .map(|n| n["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(viewable, ["surface", "topo", "size", "angle", "paths", "offset", "gaps", "orient", "support", "ribs"]);
+    let table = &state["table"];
+    assert_eq!(table["columns"][4], "# pieces U");
+    assert_eq!(table["rows"][0][4], "3", "{table}");
+
+    let mesh = scene(addr, "surface");
+    assert_eq!(mesh["format"], "shellflow.scene/1");
+    assert_eq!(mesh["data_type"], "Mesh");
+    let quads = mesh["mesh"]["quads"].as_array().unwrap().len() / 4;
+    assert!(quads > 100, "{quads} quads");
+    assert!(mesh["mesh"]["edges_u"].as_array().unwrap().len() > 0);
+    assert!(mesh["mesh"]["edges_v"].as_array().unwrap().len() > 0);
+    assert!(mesh["partition"].is_null());
+
+    let partition = scene(addr, "angle");
+    let sides = partition["partition"]["sides"].as_array().unwrap();
+    assert_eq!(sides.iter().map(|s| s["patches"].as_u64().unwrap()).collect::<Vec<_>>(), [3, 3]);
+    for side in sides {
+        assert_eq!(side["face_patch"].as_array().unwrap().len(), quads);
+        assert!(!side["cut"].as_array().unwrap().is_empty(), "{}", side["family"]);
+    }
+
+    let pieces = scene(addr, "ribs");
+    assert_eq!(pieces["data_type"], "Pieces");
+    let list = pieces["pieces"].as_array().unwrap();
+    let names: Vec<&str> = list.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["U00", "U01", "U02", "V00", "V01", "V02"]);
+    for p in list {
+        assert_eq!(p["on_plate"], true);
+        assert!(p["wall"]["quads"].as_array().unwrap().len() > 0);
+        assert!(p["paths"].as_array().unwrap().iter().any(|path| path["kind"] == "platform"), "support");
+        assert_eq!(p["failures"].as_array().unwrap().len(), 0, "{}", p["failures"]);
+    }
+    let segment_names = pieces["ranges"]["segment_names"].as_array().unwrap();
+    let rib = segment_names.iter().position(|n| n == "rib").unwrap() as u64;
+    assert!(
+        list.iter().flat_map(|p| p["paths"].as_array().unwrap()).any(|path| path["segment"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|s| s.as_u64() == Some(rib))),
+        "rib moves"
+    );
+    assert!(pieces["screws"].as_array().unwrap().len() >= 3);
+
+    let (status, body) = get(addr, "/api/scene?node=robot");
+    assert_eq!(status, 415);
+    assert!(String::from_utf8_lossy(&body).contains("outputs Export"));
+    assert_eq!(get(addr, "/api/scene?node=nothing").0, 404);
+    assert_eq!(get(addr, "/api/scene").0, 400);
+    // Node ids are query values: escapes are decoded.
+    assert_eq!(get(addr, "/api/scene?node=%72ibs").0, 200);
+}
+
 #[cfg(unix)]
 #[test]
 fn view_refuses_a_symlink_out_of_the_output_folder() {
@@ -171,6 +249,7 @@ fn watch_view_pushes_changed_and_a_new_state_after_an_edit() {
         std::thread::sleep(Duration::from_millis(100));
     }
     let first = state(&addr);
+    let first_scene = scene(&addr, "ribs");
 
     // Listen to the event stream, then edit the graph.
     let mut events = TcpStream::connect(&addr).unwrap();
@@ -192,6 +271,19 @@ fn watch_view_pushes_changed_and_a_new_state_after_an_edit() {
     }
     let second = state(&addr);
     assert!(second["generation"].as_u64() > first["generation"].as_u64());
+    // The scenes follow: ribs every 3 strips instead of 4 give more rib moves.
+    let ribs = |scene: &serde_json::Value| -> usize {
+        let rib = scene["ranges"]["segment_names"].as_array().unwrap().iter().position(|n| n == "rib").unwrap() as u64;
+        scene["pieces"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|p| p["paths"].as_array().unwrap())
+            .flat_map(|path| path["segment"].as_array().unwrap())
+            .filter(|s| s.as_u64() == Some(rib))
+            .count()
+    };
+    assert!(ribs(&scene(&addr, "ribs")) > ribs(&first_scene), "more rib moves after `every: 3`");
     let status = |s: &serde_json::Value, id: &str| {
         s["nodes"].as_array().unwrap().iter().find(|n| n["id"] == id).unwrap()["status"].clone()
     };

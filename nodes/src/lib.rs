@@ -15,6 +15,7 @@ pub mod mesh;
 pub mod partition;
 pub mod render;
 pub mod stats;
+pub mod viewdata;
 
 use shellflow_engine::Registry;
 

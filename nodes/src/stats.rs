@@ -84,7 +84,8 @@ pub fn of_value(value: &Value, model: &str) -> Option<Stats> {
     value.get::<FabricatedPieces>().map(|p| stats(p, model))
 }
 
-const COLUMNS: [&str; 11] = [
+/// The columns of the paper's Table 1 as `shellflow` prints them (the first is the variant).
+pub const COLUMNS: [&str; 11] = [
     "variant",
     "dimensions (cm)",
     "#sings",
@@ -98,7 +99,8 @@ const COLUMNS: [&str; 11] = [
     "refinements",
 ];
 
-fn cells(label: &str, s: &Stats) -> [String; 11] {
+/// One row of the table: `label`, then `s` formatted as in [`COLUMNS`].
+pub fn cells(label: &str, s: &Stats) -> [String; 11] {
     let [x, y, z] = s.dimensions_mm;
     let sings: u32 = s.singularities.values().sum();
     [

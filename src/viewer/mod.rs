@@ -10,17 +10,23 @@
 //! - `/api/state`: JSON of the last run (node statuses and errors, the stats rows, the `.glb`
 //!   files below the state's `export_dirs`, the RobotExport folders relative to the output
 //!   folder) with a `generation` counter;
+//! - `/api/scene?node=ID`: that node's output of the last run as the page's layered scene
+//!   (`shellflow.scene/1`, built by `shellflow_nodes::viewdata` on the first request and kept
+//!   while the output is unchanged); 404 for an unknown node or one without output, 415 for an
+//!   output the page cannot draw;
 //! - `/api/events`: server-sent events, one `changed` message after every new state.
 //!
-//! The command that owns the engine (a single run, or the watch loop) publishes each new state to
-//! [`Shared`]; the SSE handlers wait on its condition variable.
+//! The command that owns the engine (a single run, or the watch loop) publishes each new state
+//! and the run's outputs to [`Shared`]; the SSE handlers wait on its condition variable.
 
+use std::collections::HashMap;
 use std::io::Write;
 use std::net::SocketAddr;
 use std::path::{Component, Path, PathBuf};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
 
+use shellflow_engine::{Hash, Value};
 use tiny_http::{Header, Request, Response, Server};
 
 /// The state shown by the page, shared by the runner and the server.
@@ -28,6 +34,15 @@ pub struct Shared {
     state: Mutex<(u64, serde_json::Value)>,
     changed: Condvar,
     out_dir: PathBuf,
+    outputs: Mutex<Outputs>,
+}
+
+/// The outputs of the last run by node id, and the scenes built from them so far (by output
+/// hash, so an output a rerun did not change keeps its scene).
+#[derive(Default)]
+struct Outputs {
+    values: HashMap<String, Value>,
+    scenes: HashMap<Hash, Arc<Vec<u8>>>,
 }
 
 impl Shared {
@@ -36,7 +51,36 @@ impl Shared {
             state: Mutex::new((0, serde_json::json!({"generation": 0, "nodes": [], "stats": [], "glb": []}))),
             changed: Condvar::new(),
             out_dir,
+            outputs: Mutex::new(Outputs::default()),
         })
+    }
+
+    /// Replaces the outputs the scenes are built from (call before [`Shared::publish`], so the
+    /// page asking after the event sees them).
+    pub fn publish_outputs(&self, values: impl IntoIterator<Item = (String, Value)>) {
+        let mut guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
+        guard.values = values.into_iter().collect();
+        let live: std::collections::HashSet<Hash> = guard.values.values().map(Value::hash).collect();
+        guard.scenes.retain(|hash, _| live.contains(hash));
+    }
+
+    /// The scene JSON of `node`'s output, or the status to refuse with.
+    pub fn scene(&self, node: &str) -> Result<Arc<Vec<u8>>, (u16, String)> {
+        let value = {
+            let guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
+            let value = guard.values.get(node).cloned().ok_or((404, format!("node \"{node}\" has no output")))?;
+            if let Some(scene) = guard.scenes.get(&value.hash()) {
+                return Ok(scene.clone());
+            }
+            value
+        };
+        // Built outside the lock: a large scene must not hold up the other requests.
+        let scene = shellflow_nodes::viewdata::scene_of(&value)
+            .ok_or((415, format!("node \"{node}\" outputs {}, which the viewer does not draw", value.type_name())))?;
+        let bytes = Arc::new(serde_json::to_vec(&scene).map_err(|e| (500, format!("cannot encode the scene: {e}")))?);
+        let mut guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
+        guard.scenes.insert(value.hash(), bytes.clone());
+        Ok(bytes)
     }
 
     /// Replaces the state (adding `generation` and the current `.glb` list) and wakes the event
@@ -112,8 +156,9 @@ const INDEX_HTML: &str = include_str!("assets/index.html");
 const APP_JS: &str = include_str!("assets/app.js");
 const THREE: &str = include_str!("assets/vendor/three.module.min.js");
 const ORBIT: &str = include_str!("assets/vendor/controls/OrbitControls.js");
-const GLTF: &str = include_str!("assets/vendor/loaders/GLTFLoader.js");
-const BGU: &str = include_str!("assets/vendor/utils/BufferGeometryUtils.js");
+const LINE_SEGMENTS: &str = include_str!("assets/vendor/lines/LineSegments2.js");
+const LINE_MATERIAL: &str = include_str!("assets/vendor/lines/LineMaterial.js");
+const LINE_GEOMETRY: &str = include_str!("assets/vendor/lines/LineSegmentsGeometry.js");
 
 fn header(name: &str, value: &str) -> Header {
     Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("valid header")
@@ -135,10 +180,24 @@ fn handle(request: Request, shared: &Shared) {
         "/app.js" => text(200, APP_JS, js),
         "/vendor/three.module.min.js" => text(200, THREE, js),
         "/vendor/controls/OrbitControls.js" => text(200, ORBIT, js),
-        "/vendor/loaders/GLTFLoader.js" => text(200, GLTF, js),
-        "/vendor/utils/BufferGeometryUtils.js" => text(200, BGU, js),
+        "/vendor/lines/LineSegments2.js" => text(200, LINE_SEGMENTS, js),
+        "/vendor/lines/LineMaterial.js" => text(200, LINE_MATERIAL, js),
+        "/vendor/lines/LineSegmentsGeometry.js" => text(200, LINE_GEOMETRY, js),
         "/api/state" => text(200, &shared.snapshot().1, "application/json"),
         "/api/events" => return events(request, shared),
+        "/api/scene" => {
+            let query = url.split_once('?').map(|(_, q)| q.split('#').next().unwrap_or("")).unwrap_or("");
+            let node = form_urlencoded::parse(query.as_bytes()).find(|(k, _)| k == "node").map(|(_, v)| v.into_owned());
+            match node {
+                None => text(400, "which node? /api/scene?node=ID\n", "text/plain"),
+                Some(node) => match shared.scene(&node) {
+                    Ok(bytes) => Response::from_data(bytes.to_vec())
+                        .with_header(header("Content-Type", "application/json"))
+                        .with_header(header("Cache-Control", "no-store")),
+                    Err((status, message)) => text(status, &(message + "\n"), "text/plain; charset=utf-8"),
+                },
+            }
+        }
         _ => match path.strip_prefix("/files/") {
             Some(rel) => match resolve(&shared.out_dir, rel) {
                 Ok(file) => match std::fs::read(&file) {

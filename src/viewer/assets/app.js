@@ -1,146 +1,631 @@
-// The shellflow viewer: loads the .glb files listed by /api/state with three.js, shows the stats
-// and node statuses, and refreshes on every "changed" server-sent event (no page reload).
-// Exposes window.shellflowState = {pieces, loaded, errors, generation} for tests.
+// The shellflow viewer page: draws the scenes /api/scene serves (shellflow.scene/1, built by
+// shellflow_nodes::viewdata) with three.js, in one pane or two side by side with one shared
+// camera; shows the Table 1 row, the pieces, each node's status and the exported files; and
+// refreshes on every "changed" server-sent event, without a reload.
+//
+// The view is in the URL (?left=ribs&right=…&piece=U00&color=flow&side=V&on=mesh&off=walls), so
+// a view can be bookmarked, shared and screenshotted again. Layers the user has not touched follow
+// the data type (a mesh shows its U/V edges, a partition its patches and cuts, pieces their walls,
+// paths, support, ribs and screws).
+//
+// Exposes window.shellflowState for tests: {loaded, generation, errors, pieces, compare,
+// panes: [{node, dataType, pieces, drawn: {layer: primitives drawn}}]}.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { LineSegments2 } from 'three/addons/lines/LineSegments2.js';
+import { LineSegmentsGeometry } from 'three/addons/lines/LineSegmentsGeometry.js';
+import { LineMaterial } from 'three/addons/lines/LineMaterial.js';
 
-window.shellflowState = { pieces: 0, loaded: false, errors: [], generation: 0 };
+const LAYERS = ['mesh', 'edgesU', 'edgesV', 'singularities', 'patches', 'cuts', 'walls', 'paths', 'travel',
+  'support', 'ribs', 'screws', 'plate'];
+const DEFAULT_LAYERS = {
+  Mesh: ['mesh', 'edgesU', 'edgesV', 'singularities'],
+  Partition: ['patches', 'cuts', 'singularities'],
+  // All pieces put back on the mesh: the support would stand off the surface in every direction.
+  pieces: ['walls', 'paths', 'ribs', 'screws'],
+  piece: ['walls', 'paths', 'support', 'ribs', 'screws', 'plate'],
+};
+// The colours of fab::view (the PNG renderer) for what the palette does not carry.
+const SHARED_CUT = '#00b4d8', SUPPORT = '#707070', SCAFFOLD = '#9a8a6a', TRAVEL = '#b0b0b0', SCREW = '#101010';
+// fab::view::ramp, blue → green → yellow → red.
+const RAMP = [[0.16, 0.25, 0.75], [0.10, 0.60, 0.80], [0.20, 0.70, 0.30], [0.95, 0.80, 0.15], [0.85, 0.15, 0.10]];
 
-const container = document.getElementById('view');
-// Without WebGL the page still loads the models and shows the panel; the error is reported.
-let renderer = null, webglError = null;
-try {
-  renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(window.devicePixelRatio);
-  container.appendChild(renderer.domElement);
-} catch (err) {
-  webglError = 'WebGL is not available: ' + (err && err.message || err);
-  container.textContent = webglError;
+const $ = id => document.getElementById(id);
+const ui = {
+  left: $('node-left'), right: $('node-right'), compare: $('compare'), piece: $('piece'), color: $('color'),
+  side: $('patch-side'), boxes: [...document.querySelectorAll('#layers input[data-layer]')],
+};
+
+window.shellflowState = { loaded: false, generation: 0, errors: [], pieces: 0, compare: false, panes: [] };
+
+// ---- the view's settings, from and to the URL -----------------------------------------------
+
+const query = new URLSearchParams(location.search);
+const touched = new Map(); // layer → on/off, for the layers the user (or the URL) set
+for (const [key, on] of [['on', true], ['off', false]]) {
+  for (const name of (query.get(key) || '').split(',')) if (LAYERS.includes(name)) touched.set(name, on);
 }
-const scene = new THREE.Scene();
-scene.background = new THREE.Color(0xfafaf8);
-scene.add(new THREE.HemisphereLight(0xffffff, 0x888888, 2.0));
-const sun = new THREE.DirectionalLight(0xffffff, 1.5);
-sun.position.set(1, -1, 2);
-scene.add(sun);
-const camera = new THREE.PerspectiveCamera(40, 1, 0.1, 100000);
-// glTF is y-up (the exporter maps the mesh's z to y, in metres).
-const controls = new OrbitControls(camera, renderer ? renderer.domElement : container);
-const loader = new GLTFLoader();
-const select = document.getElementById('piece');
-let root = new THREE.Group();
-scene.add(root);
-let files = [];
-let framed = false;
+if (query.get('color')) ui.color.value = query.get('color');
+if (query.get('side')) ui.side.value = query.get('side');
+ui.compare.checked = query.has('right');
+let wanted = { left: query.get('left'), right: query.get('right'), piece: query.get('piece') || '__all__' };
+
+function saveUrl() {
+  const q = new URLSearchParams();
+  if (ui.left.value) q.set('left', ui.left.value);
+  if (ui.compare.checked && ui.right.value) q.set('right', ui.right.value);
+  if (ui.piece.value && ui.piece.value !== '__all__') q.set('piece', ui.piece.value);
+  if (ui.color.value !== 'height') q.set('color', ui.color.value);
+  if (ui.side.value !== 'U') q.set('side', ui.side.value);
+  const on = [...touched].filter(([, v]) => v).map(([k]) => k), off = [...touched].filter(([, v]) => !v).map(([k]) => k);
+  if (on.length) q.set('on', on.join(','));
+  if (off.length) q.set('off', off.join(','));
+  history.replaceState(null, '', q.toString() ? '?' + q : location.pathname);
+}
+
+function layerOn(pane, name) {
+  if (touched.has(name)) return touched.get(name);
+  const type = pane.scene ? pane.scene.data_type : 'Mesh';
+  const defaults = DEFAULT_LAYERS[type] || (ui.piece.value === '__all__' ? DEFAULT_LAYERS.pieces : DEFAULT_LAYERS.piece);
+  return defaults.includes(name);
+}
+
+// ---- three.js: one renderer per pane, one camera for both ---------------------------------
+
+const camera = new THREE.PerspectiveCamera(35, 1, 1, 100000);
+camera.up.set(0, 0, 1); // shellflow's frames are z up (the build plate is z = 0)
+const lineMaterials = new Set(); // fat-line materials need the pane's size in pixels
+let webglError = null;
+
+class Pane {
+  constructor(element) {
+    this.element = element;
+    this.caption = element.querySelector('.caption');
+    this.message = element.querySelector('.message');
+    this.node = null;
+    this.scene = null; // the shellflow.scene/1 JSON
+    this.world = new THREE.Scene();
+    this.world.background = new THREE.Color(0xfafaf8);
+    const hemi = new THREE.HemisphereLight(0xffffff, 0x8a8a80, 2.2);
+    hemi.position.set(0, 0, 1);
+    const sun = new THREE.DirectionalLight(0xffffff, 1.3);
+    sun.position.set(1, -1.5, 2);
+    this.world.add(hemi, sun);
+    this.root = new THREE.Group();
+    this.world.add(this.root);
+    this.objects = {}; // layer → [Object3D]
+    this.counts = {}; // layer → primitives
+    this.renderer = null;
+    try {
+      this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+      this.renderer.setPixelRatio(window.devicePixelRatio);
+      element.appendChild(this.renderer.domElement);
+    } catch (err) {
+      webglError = 'WebGL is not available: ' + (err && err.message || err);
+      this.message.textContent = webglError;
+    }
+    this.controls = new OrbitControls(camera, this.renderer ? this.renderer.domElement : element);
+  }
+  get visible() { return !this.element.hidden; }
+}
+
+const panes = [new Pane($('pane-left')), new Pane($('pane-right'))];
+// Both controls move the one camera; keep their targets equal so neither jumps.
+for (const [a, b] of [[0, 1], [1, 0]]) {
+  panes[a].controls.addEventListener('change', () => panes[b].controls.target.copy(panes[a].controls.target));
+}
 
 function resize() {
-  const w = container.clientWidth || 800, h = container.clientHeight || 600;
-  if (renderer) renderer.setSize(w, h);
-  camera.aspect = w / h;
+  for (const pane of panes) {
+    if (!pane.visible || !pane.renderer) continue;
+    pane.renderer.setSize(pane.element.clientWidth || 400, pane.element.clientHeight || 400);
+  }
+  const el = panes[0].element;
+  camera.aspect = (el.clientWidth || 400) / (el.clientHeight || 400);
   camera.updateProjectionMatrix();
+  for (const m of lineMaterials) m.resolution.set(el.clientWidth || 400, el.clientHeight || 400);
 }
 window.addEventListener('resize', resize);
-resize();
 (function animate() {
   requestAnimationFrame(animate);
-  controls.update();
-  if (renderer) renderer.render(scene, camera);
+  for (const pane of panes) if (pane.visible && pane.renderer) pane.renderer.render(pane.world, camera);
 })();
+
+// ---- colours --------------------------------------------------------------------------------
+
+const colorCache = new Map();
+function linear(hex) {
+  let c = colorCache.get(hex);
+  if (!c) { c = new THREE.Color(hex); colorCache.set(hex, c); }
+  return c;
+}
+const RAMP_LUT = Array.from({ length: 256 }, (_, i) => {
+  const f = i / 255 * (RAMP.length - 1), k = Math.min(Math.floor(f), RAMP.length - 2), t = f - k;
+  const [r, g, b] = [0, 1, 2].map(j => RAMP[k][j] * (1 - t) + RAMP[k + 1][j] * t);
+  return new THREE.Color().setRGB(r, g, b, THREE.SRGBColorSpace);
+});
+function ramp(x) { return RAMP_LUT[Math.round(Math.min(1, Math.max(0, Number.isFinite(x) ? x : 0)) * 255)]; }
+function rampCss(x) { return '#' + ramp(x).getHexString(); }
+function familyColor(scene, side) { return side === 'V' ? scene.palette.v : scene.palette.u; }
+function lighten(hex, t) { return '#' + new THREE.Color(hex).lerp(new THREE.Color(0xffffff), t).getHexString(); }
+function patchColor(scene, i) { return scene.palette.patches[i % scene.palette.patches.length]; }
+function singularityColor(scene, valence) {
+  const found = scene.palette.singularities.find(([k]) => k === String(valence));
+  return (found || scene.palette.singularities[3])[1];
+}
+
+// ---- geometry builders ------------------------------------------------------------------------
+
+// Quads as a triangle soup with a colour per face (flat shading shows the facets).
+function quadSurface(positions, quads, faceColor, material) {
+  const nq = quads.length / 4, pos = new Float32Array(nq * 18), col = new Float32Array(nq * 18);
+  for (let q = 0; q < nq; q++) {
+    const c = linear(faceColor(q)), v = quads.subarray ? quads.subarray(q * 4, q * 4 + 4) : quads.slice(q * 4, q * 4 + 4);
+    [v[0], v[1], v[2], v[0], v[2], v[3]].forEach((vi, k) => {
+      const o = (q * 6 + k) * 3;
+      pos[o] = positions[vi * 3]; pos[o + 1] = positions[vi * 3 + 1]; pos[o + 2] = positions[vi * 3 + 2];
+      col[o] = c.r; col[o + 1] = c.g; col[o + 2] = c.b;
+    });
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  g.computeVertexNormals();
+  return [new THREE.Mesh(g, material), nq];
+}
+
+function surfaceMaterial(opts = {}) {
+  return new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide, polygonOffset: true,
+    polygonOffsetFactor: 1, polygonOffsetUnits: 1, ...opts });
+}
+
+// Segments (flat xyz pairs) as screen-space lines `width` pixels wide, one colour or per-vertex.
+function fatLines(segments, colors, hex, width) {
+  if (!segments.length) return [null, 0];
+  const g = new LineSegmentsGeometry();
+  g.setPositions(segments);
+  if (colors) g.setColors(colors);
+  const m = new LineMaterial({ color: colors ? 0xffffff : linear(hex), linewidth: width, vertexColors: !!colors });
+  const el = panes[0].element;
+  m.resolution.set(el.clientWidth || 400, el.clientHeight || 400);
+  lineMaterials.add(m);
+  return [new LineSegments2(g, m), segments.length / 6];
+}
+
+function edgeSegments(positions, pairs) {
+  const out = new Float32Array(pairs.length * 3);
+  for (let i = 0; i < pairs.length; i++) {
+    const v = pairs[i] * 3;
+    out[i * 3] = positions[v]; out[i * 3 + 1] = positions[v + 1]; out[i * 3 + 2] = positions[v + 2];
+  }
+  return out;
+}
+
+let discTexture = null;
+function disc() {
+  if (discTexture) return discTexture;
+  const c = document.createElement('canvas');
+  c.width = c.height = 64;
+  const ctx = c.getContext('2d');
+  ctx.fillStyle = '#fff';
+  ctx.beginPath(); ctx.arc(32, 32, 30, 0, 2 * Math.PI); ctx.fill();
+  discTexture = new THREE.CanvasTexture(c);
+  return discTexture;
+}
+
+// Points (flat xyz) as discs `size` pixels wide.
+function dots(points, colors, hex, size) {
+  if (!points.length) return [null, 0];
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(Float32Array.from(points), 3));
+  if (colors) g.setAttribute('color', new THREE.BufferAttribute(Float32Array.from(colors), 3));
+  const m = new THREE.PointsMaterial({ size, sizeAttenuation: false, map: disc(), alphaTest: 0.5,
+    color: colors ? 0xffffff : linear(hex), vertexColors: !!colors, depthTest: false });
+  const p = new THREE.Points(g, m);
+  p.renderOrder = 10;
+  return [p, points.length / 3];
+}
+
+// ---- a pane's scene → three.js objects, one list per layer --------------------------------
+
+function build(pane, ranges) {
+  for (const m of lineMaterials) if (m.__pane === pane) lineMaterials.delete(m);
+  pane.world.remove(pane.root);
+  pane.root.traverse(o => { if (o.geometry) o.geometry.dispose(); if (o.material) o.material.dispose(); });
+  pane.root = new THREE.Group();
+  pane.world.add(pane.root);
+  pane.objects = Object.fromEntries(LAYERS.map(l => [l, []]));
+  pane.counts = Object.fromEntries(LAYERS.map(l => [l, 0]));
+  const scene = pane.scene;
+  if (!scene) return;
+  const add = (layer, parent, [object, count]) => {
+    if (!object) return;
+    parent.add(object);
+    pane.objects[layer].push(object);
+    pane.counts[layer] += count;
+    if (object.material && object.material.isLineMaterial) object.material.__pane = pane;
+  };
+  const piece = ui.piece.value === '__all__' ? null : scene.pieces.find(p => p.name === ui.piece.value);
+  if (ui.piece.value !== '__all__' && !piece && scene.pieces.length) {
+    pane.message.textContent = 'no piece ' + ui.piece.value + ' here';
+  }
+  const side = ui.side.value === 'V' ? 1 : 0;
+
+  // The mesh layers, in mesh coordinates (or in the chosen piece's frame).
+  const meshGroup = new THREE.Group();
+  if (piece) {
+    meshGroup.matrix.fromArray(piece.to_mesh).invert();
+    meshGroup.matrixAutoUpdate = false;
+  }
+  pane.root.add(meshGroup);
+  const m = scene.mesh;
+  add('mesh', meshGroup, quadSurface(m.positions, m.quads, () => scene.palette.surface, surfaceMaterial()));
+  add('edgesU', meshGroup, fatLines(edgeSegments(m.positions, m.edges_u), null, scene.palette.u, 1.2));
+  add('edgesV', meshGroup, fatLines(edgeSegments(m.positions, m.edges_v), null, scene.palette.v, 1.2));
+  add('singularities', meshGroup, dots(m.singularities.flatMap(s => s.position),
+    m.singularities.flatMap(s => { const c = linear(singularityColor(scene, s.valence)); return [c.r, c.g, c.b]; }), null, 12));
+  if (scene.partition) {
+    const s = scene.partition.sides[side];
+    add('patches', meshGroup, quadSurface(m.positions, m.quads,
+      f => s.face_patch[f] === 4294967295 ? scene.palette.surface : patchColor(scene, s.face_patch[f]), surfaceMaterial()));
+    add('cuts', meshGroup, fatLines(edgeSegments(m.positions, s.cut), null, scene.palette.cut, 3.5));
+    add('cuts', meshGroup, fatLines(edgeSegments(m.positions, s.shared), null, SHARED_CUT, 4.5));
+  }
+
+  // The pieces, each in its print frame (one piece) or put back on the mesh (all).
+  const names = scene.ranges.segment_names;
+  const code = n => names.indexOf(n);
+  const [WALL, RIB, TRANSITION, PLATFORM, SCAFFOLD, SUPPORT_TRANSITION] =
+    ['wall', 'rib', 'transition', 'platform', 'scaffold', 'support_transition'].map(code);
+  const mode = ui.color.value;
+  const span = (r, pad) => r[1] > r[0] ? r : [r[0] - pad, r[1] + pad];
+  const [hLo, hHi] = span(ranges.h, 0.5), [fLo, fHi] = span(ranges.flow, 1);
+  for (const p of piece ? [piece] : scene.pieces) {
+    const group = new THREE.Group();
+    if (!piece) { group.matrix.fromArray(p.to_mesh); group.matrixAutoUpdate = false; }
+    pane.root.add(group);
+    const family = familyColor(scene, p.side);
+    if (p.wall) {
+      add('walls', group, quadSurface(p.wall.positions, p.wall.quads, () => lighten(family, 0.55),
+        surfaceMaterial({ transparent: true, opacity: 0.55, depthWrite: false })));
+    }
+    const seg = { paths: [[], []], ribs: [], support: [[], []], travel: [] };
+    const famC = linear(family);
+    for (const path of p.paths) {
+      const pts = path.points;
+      for (let i = 1; i < path.segment.length; i++) {
+        const s = path.segment[i];
+        const a = pts.slice((i - 1) * 3, i * 3), b = pts.slice(i * 3, i * 3 + 3);
+        if (s === WALL) {
+          let c = famC;
+          if (mode === 'height') c = ramp((path.h[i] - hLo) / (hHi - hLo));
+          else if (mode === 'flow') c = ramp((path.flow[i] - fLo) / (fHi - fLo));
+          else if (mode === 'strip') c = linear(patchColor(scene, path.strip || 0));
+          seg.paths[0].push(...a, ...b);
+          seg.paths[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
+        } else if (s === RIB) {
+          seg.ribs.push(...a, ...b);
+        } else if (s === PLATFORM || s === SCAFFOLD) {
+          const c = linear(s === PLATFORM ? SUPPORT : SCAFFOLD);
+          seg.support[0].push(...a, ...b);
+          seg.support[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
+        } else if (s === TRANSITION || s === SUPPORT_TRANSITION) {
+          seg.travel.push(...a, ...b);
+        }
+      }
+    }
+    add('paths', group, fatLines(seg.paths[0], seg.paths[1], null, 1.6));
+    add('ribs', group, fatLines(seg.ribs, null, scene.palette.cut, 2.6));
+    add('support', group, fatLines(seg.support[0], seg.support[1], null, 1.4));
+    add('travel', group, fatLines(seg.travel, null, TRAVEL, 1));
+    if (piece) add('screws', group, dots(p.screws, null, SCREW, 10));
+  }
+  if (!piece) add('screws', pane.root, dots(scene.screws, null, SCREW, 10));
+  if (piece && piece.on_plate) {
+    const box = new THREE.Box3();
+    for (let i = 0; i < piece.paths.length; i++) {
+      const pts = piece.paths[i].points;
+      for (let k = 0; k < pts.length; k += 3) box.expandByPoint(new THREE.Vector3(pts[k], pts[k + 1], pts[k + 2]));
+    }
+    if (!box.isEmpty()) {
+      const c = box.getCenter(new THREE.Vector3()), s = box.getSize(new THREE.Vector3());
+      const size = Math.ceil(Math.max(s.x, s.y) * 1.3 / 50) * 50 || 100;
+      const grid = new THREE.GridHelper(size, size / 10, 0x999999, 0xdddddd);
+      grid.rotation.x = Math.PI / 2;
+      grid.position.set(Math.round(c.x / 10) * 10, Math.round(c.y / 10) * 10, 0);
+      add('plate', pane.root, [grid, 1]);
+    }
+  }
+}
+
+function applyVisibility(pane) {
+  for (const layer of LAYERS) for (const o of pane.objects[layer] || []) o.visible = layerOn(pane, layer);
+  if (pane.objects.patches && pane.objects.patches.length && layerOn(pane, 'patches')) {
+    for (const o of pane.objects.mesh) o.visible = false; // patches colour the same faces
+  }
+}
+
+function drawn(pane) {
+  const out = {};
+  for (const layer of LAYERS) out[layer] = (pane.objects[layer] || []).some(o => o.visible) ? pane.counts[layer] : 0;
+  return out;
+}
+
+// Puts the camera where it sees everything drawn, from the front-left, above.
+function frame() {
+  const box = new THREE.Box3();
+  for (const pane of panes) if (pane.visible) { pane.root.updateMatrixWorld(true); box.union(new THREE.Box3().setFromObject(pane.root)); }
+  if (box.isEmpty()) return false;
+  const c = box.getCenter(new THREE.Vector3()), r = box.getSize(new THREE.Vector3()).length() / 2 || 1;
+  const fov = Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI / 180;
+  const dir = new THREE.Vector3(-0.55, -1.0, 0.75).normalize();
+  camera.position.copy(c).addScaledVector(dir, 1.05 * r / Math.sin(fov / 2));
+  camera.near = r / 100; camera.far = r * 100; camera.updateProjectionMatrix();
+  for (const pane of panes) pane.controls.target.copy(c);
+  camera.lookAt(c);
+  return true;
+}
+
+// ---- the panel ------------------------------------------------------------------------------
 
 function escapeHtml(s) {
   return String(s).replace(/[&<>"]/g, c => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' }[c]));
 }
+const fmt = (x, d) => x === null || x === undefined ? '–' : Number(x).toFixed(d);
 
-function frame() {
-  const box = new THREE.Box3().setFromObject(root);
-  if (box.isEmpty()) return;
-  const c = box.getCenter(new THREE.Vector3()), r = box.getSize(new THREE.Vector3()).length() / 2 || 1;
-  controls.target.copy(c);
-  // Far enough for the bounding sphere to fit the narrower of the two fields of view.
-  const fov = Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI / 180;
-  const dir = new THREE.Vector3(1.1, 1.6, 1.1).normalize();
-  camera.position.copy(c).addScaledVector(dir, 1.1 * r / Math.sin(fov / 2));
-  camera.near = r / 100; camera.far = r * 100; camera.updateProjectionMatrix();
-  framed = true;
-}
-
-function pieceFiles() { return files.filter(f => !f.endsWith('/assembly.glb') && f !== 'assembly.glb'); }
-
-async function loadModels(generation) {
-  const chosen = select.value;
-  const list = chosen === '__all__'
-    ? (files.filter(f => f.endsWith('assembly.glb')).length ? files.filter(f => f.endsWith('assembly.glb')) : pieceFiles())
-    : [chosen];
-  const group = new THREE.Group();
-  const errors = [];
-  await Promise.all(list.map(f => new Promise(resolve => {
-    loader.load('/files/' + f.split('/').map(encodeURIComponent).join('/') + '?g=' + generation,
-      gltf => {
-        // Walls are open surfaces: show both sides of them.
-        gltf.scene.traverse(o => { if (o.isMesh && o.material) o.material.side = THREE.DoubleSide; });
-        group.add(gltf.scene);
-        resolve();
-      },
-      undefined,
-      err => { errors.push(f + ': ' + (err && err.message || err)); resolve(); });
-  })));
-  scene.remove(root);
-  root = group;
-  scene.add(root);
-  if (!framed) frame();
-  return errors;
-}
-
-function renderPanel(state) {
-  document.getElementById('gen').textContent = ' run #' + state.generation;
-  const stats = state.stats || [];
-  if (stats.length) {
-    const keys = Object.keys(stats[0].stats);
-    document.getElementById('stats').innerHTML = stats.map(row =>
-      '<table><tr><th colspan=2>' + escapeHtml(row.label) + '</th></tr>' +
-      keys.map(k => '<tr><td>' + escapeHtml(k) + '</td><td>' + escapeHtml(JSON.stringify(row.stats[k])) + '</td></tr>').join('') +
-      '</table>').join('');
-  } else {
-    document.getElementById('stats').textContent = 'no finished piece chain';
+function renderStats(state) {
+  const t = state.table;
+  if (!t || !t.rows.length) { $('stats').textContent = 'no finished chain (no node outputs Pieces or Export)'; return; }
+  // Transposed: a row per column of the paper's table, a column per variant.
+  let html = '<table><tr><th></th>' + t.rows.map(r => '<th>' + escapeHtml(r[0]) + '</th>').join('') + '</tr>';
+  for (let c = 1; c < t.columns.length; c++) {
+    html += '<tr><td>' + escapeHtml(t.columns[c]) + '</td>' + t.rows.map(r => '<td class="num">' + escapeHtml(r[c]) + '</td>').join('') + '</tr>';
   }
+  $('stats').innerHTML = html + '</table>';
+}
+
+function renderPieces() {
+  let html = '';
+  for (const pane of panes) {
+    if (!pane.visible || !pane.scene || !pane.scene.pieces.length) continue;
+    html += '<table><tr><th colspan=8>' + escapeHtml(pane.node) + ' (' + escapeHtml(pane.scene.data_type) + ')</th></tr>' +
+      '<tr><th>piece</th><th>faces</th><th>paths</th><th>time h</th><th>support</th><th>extent mm</th><th>tilt°</th><th>checks</th></tr>';
+    for (const p of pane.scene.pieces) {
+      const r = p.row, ext = r.extent_mm.map(x => x.toFixed(0)).join('×');
+      const checks = p.failures.length
+        ? '<span class="bad" title="' + escapeHtml(p.failures.join('\n')) + '">' + p.failures.length + ' failed</span>'
+        : '<span class="good">ok</span>';
+      html += '<tr data-piece="' + escapeHtml(p.name) + '" style="cursor:pointer"><td>' + escapeHtml(p.name) + '</td><td class="num">' + r.faces +
+        '</td><td class="num">' + r.wall_paths + '+' + r.support_paths + '</td><td class="num">' + fmt(r.time_h, 2) +
+        '</td><td class="num">' + fmt(r.support_share_pct, 0) + '%</td><td class="num">' + ext + '</td><td class="num">' +
+        fmt(r.max_tilt_deg, 0) + '</td><td>' + checks + '</td></tr>';
+    }
+    if (pane.scene.decimated) {
+      html += '<tr><td colspan=8>showing every ' + pane.scene.decimated.wall_path_stride + 'th wall path of ' +
+        pane.scene.decimated.path_points + ' points</td></tr>';
+    }
+    html += '</table>';
+  }
+  $('pieces').innerHTML = html || 'this node has no pieces (pieces start at Paths)';
+  for (const row of $('pieces').querySelectorAll('tr[data-piece]')) {
+    row.addEventListener('click', () => { ui.piece.value = row.dataset.piece; changed({ reframe: true }); });
+  }
+}
+
+function renderNodes(state) {
   let html = '';
   if (state.load_error) html += '<pre class="error">' + escapeHtml(state.load_error) + '</pre>';
-  html += '<table><tr><th>node</th><th>kind</th><th>status</th></tr>' + (state.nodes || []).map(n =>
+  html += '<table><tr><th>node</th><th>kind</th><th>status</th><th>ms</th></tr>' + (state.nodes || []).map(n =>
     '<tr><td>' + escapeHtml(n.id) + '</td><td>' + escapeHtml(n.kind) + '</td><td class="' + escapeHtml(n.status) + '">' +
-    escapeHtml(n.status) + (n.error ? '<pre class="error">' + escapeHtml(n.error) + '</pre>' : '') + '</td></tr>').join('') + '</table>';
-  document.getElementById('nodes').innerHTML = html;
+    escapeHtml(n.status) + (n.error ? '<pre class="error">' + escapeHtml(n.error) + '</pre>' : '') + '</td><td class="num">' +
+    fmt(n.ms, 1) + '</td></tr>').join('') + '</table>';
+  $('nodes').innerHTML = html;
+  const failed = (state.nodes || []).filter(n => n.error);
+  $('errors').innerHTML = (state.load_error ? '<pre class="error">' + escapeHtml(state.load_error) + '</pre>' : '') +
+    failed.map(n => '<pre class="error">' + escapeHtml(n.id) + ': ' + escapeHtml(n.error) + '</pre>').join('');
+  $('files').innerHTML = (state.glb || []).map(f =>
+    '<div><a href="/files/' + f.split('/').map(encodeURIComponent).join('/') + '" download>' + escapeHtml(f) + '</a></div>').join('') ||
+    'no exported model yet';
 }
 
-function fillSelect() {
-  const current = select.value;
-  select.innerHTML = '<option value="__all__">all pieces</option>' +
-    pieceFiles().map(f => '<option value="' + escapeHtml(f) + '">' + escapeHtml(f) + '</option>').join('');
-  select.value = [...select.options].some(o => o.value === current) ? current : '__all__';
-}
-
-let refreshing = Promise.resolve();
-function refresh() {
-  refreshing = refreshing.then(async () => {
-    try {
-      const state = await (await fetch('/api/state', { cache: 'no-store' })).json();
-      files = state.glb || [];
-      fillSelect();
-      renderPanel(state);
-      const errors = await loadModels(state.generation);
-      for (const n of state.nodes || []) if (n.error) errors.push(n.id + ': ' + n.error);
-      if (state.load_error) errors.push(state.load_error);
-      if (webglError) errors.push(webglError);
-      window.shellflowState = { pieces: pieceFiles().length, loaded: true, errors, generation: state.generation };
-    } catch (err) {
-      window.shellflowState = { ...window.shellflowState, loaded: true, errors: [String(err)] };
+function renderLegend(ranges) {
+  const shown = panes.filter(p => p.visible && p.scene);
+  const s = shown.length ? shown[0].scene : null;
+  if (!s) { $('legend').innerHTML = ''; return; }
+  // A layer is in the legend when some pane draws it.
+  const drawnAnywhere = layer => shown.some(pane => layerOn(pane, layer) && pane.counts[layer] > 0);
+  const items = [];
+  const swatch = (hex, label) => '<span class="swatch" style="background:' + hex + '"></span>' + escapeHtml(label);
+  if (drawnAnywhere('edgesU')) items.push(swatch(s.palette.u, 'U edges'));
+  if (drawnAnywhere('edgesV')) items.push(swatch(s.palette.v, 'V edges'));
+  if (drawnAnywhere('patches')) items.push('patches of side ' + ui.side.value);
+  if (drawnAnywhere('cuts')) items.push(swatch(s.palette.cut, 'cut') + swatch(SHARED_CUT, 'cut on both sides'));
+  if (drawnAnywhere('singularities')) items.push(['2', '6', '8'].map(v => swatch(singularityColor(s, v), 'D' + v)).join(''));
+  if (drawnAnywhere('paths')) {
+    const mode = ui.color.value;
+    if (mode === 'height' || mode === 'flow') {
+      const r = mode === 'height' ? ranges.h : ranges.flow, unit = mode === 'height' ? 'layer height (mm)' : 'flow (mm³/s)';
+      items.push(escapeHtml(unit) + '<div class="bar" style="background:linear-gradient(to right,' +
+        [0, 0.25, 0.5, 0.75, 1].map(rampCss).join(',') + ')"></div><div class="ends"><span>' + fmt(r[0], 2) +
+        '</span><span>' + fmt(r[1], 2) + '</span></div>');
+    } else if (mode === 'strip') {
+      items.push('paths by strip, in print order: ' + [0, 1, 2, 3, 4].map(i => swatch(patchColor(s, i), String(i + 1))).join('') + ' …');
+    } else {
+      items.push(swatch(s.palette.u, 'U paths') + swatch(s.palette.v, 'V paths'));
     }
-  });
-  return refreshing;
+  }
+  if (drawnAnywhere('ribs')) items.push(swatch(s.palette.cut, 'ribs'));
+  if (drawnAnywhere('support')) items.push(swatch(SUPPORT, 'platform') + swatch(SCAFFOLD, 'scaffold'));
+  if (drawnAnywhere('travel')) items.push(swatch(TRAVEL, 'moves without extrusion'));
+  if (drawnAnywhere('screws')) items.push(swatch(SCREW, 'screw points'));
+  $('legend').innerHTML = items.map(i => '<div>' + i + '</div>').join('');
 }
 
-// A piece is in its print frame, the assembly in mesh coordinates: frame again on a new choice.
-select.addEventListener('change', () => { framed = false; loadModels(window.shellflowState.generation); });
+// ---- keeping it all current -------------------------------------------------------------------
+
+let state = { nodes: [] };
+let viewable = [];
+
+function fillNodeSelects() {
+  viewable = (state.nodes || []).filter(n => n.viewable);
+  const options = viewable.map(n => '<option value="' + escapeHtml(n.id) + '">' + escapeHtml(n.id) + ' (' + escapeHtml(n.output) +
+    (n.error ? ', failed' : '') + ')</option>').join('');
+  for (const [select, key] of [[ui.left, 'left'], [ui.right, 'right']]) {
+    const keep = select.value || wanted[key];
+    select.innerHTML = options;
+    if (viewable.some(n => n.id === keep)) select.value = keep;
+    else select.value = key === 'left' ? defaultLeft() : defaultRight();
+  }
+  ui.right.disabled = !ui.compare.checked;
+}
+
+// The last piece stage, else the last viewable node.
+function defaultLeft() {
+  const pieces = viewable.filter(n => !['Mesh', 'Partition'].includes(n.output));
+  return (pieces.length ? pieces[pieces.length - 1] : viewable[viewable.length - 1] || {}).id || '';
+}
+// Another node with the left one's type (a variant), else the one before it.
+function defaultRight() {
+  const left = viewable.find(n => n.id === ui.left.value);
+  const same = viewable.filter(n => left && n.output === left.output && n.id !== left.id);
+  if (same.length) return same[same.length - 1].id;
+  const i = viewable.findIndex(n => n.id === ui.left.value);
+  return (viewable[i > 0 ? i - 1 : 0] || {}).id || '';
+}
+
+function fillPieceSelect() {
+  const names = [...new Set(panes.filter(p => p.visible && p.scene).flatMap(p => p.scene.pieces.map(x => x.name)))].sort();
+  const keep = ui.piece.value !== '__all__' ? ui.piece.value : wanted.piece;
+  ui.piece.innerHTML = '<option value="__all__">all pieces, assembled</option>' +
+    names.map(n => '<option value="' + escapeHtml(n) + '">' + escapeHtml(n) + '</option>').join('');
+  ui.piece.value = names.includes(keep) ? keep : '__all__';
+  wanted.piece = '__all__';
+}
+
+async function loadScene(pane, node, generation) {
+  pane.node = node;
+  pane.message.textContent = '';
+  if (!node) { pane.scene = null; return 'no node to show'; }
+  const response = await fetch('/api/scene?node=' + encodeURIComponent(node) + '&g=' + generation, { cache: 'no-store' });
+  if (!response.ok) {
+    pane.scene = null;
+    const why = (await response.text()).trim();
+    pane.message.textContent = why;
+    return null; // a failed node's error is reported with the node
+  }
+  pane.scene = await response.json();
+  return null;
+}
+
+function unionRanges() {
+  // Both panes on one colour scale, so equal colours mean equal values.
+  const r = { h: [Infinity, -Infinity], flow: [Infinity, -Infinity] };
+  for (const pane of panes) {
+    if (!pane.visible || !pane.scene || !pane.scene.pieces.length) continue;
+    for (const k of ['h', 'flow']) r[k] = [Math.min(r[k][0], pane.scene.ranges[k][0]), Math.max(r[k][1], pane.scene.ranges[k][1])];
+  }
+  for (const k of ['h', 'flow']) if (!(r[k][0] <= r[k][1])) r[k] = [0, 0];
+  return r;
+}
+
+let framedFor = '';
+function redraw({ reframe = false } = {}) {
+  const ranges = unionRanges();
+  for (const pane of panes) {
+    if (!pane.visible) continue;
+    build(pane, ranges);
+    applyVisibility(pane);
+    const type = pane.scene ? pane.scene.data_type : '';
+    pane.caption.textContent = pane.node ? pane.node + ' · ' + type + (ui.piece.value !== '__all__' ? ' · ' + ui.piece.value : '') : '';
+  }
+  for (const box of ui.boxes) box.checked = layerOn(panes[0], box.dataset.layer);
+  renderLegend(ranges);
+  renderPieces();
+  // Frame again when what is shown moves to another frame (another piece, mesh ↔ print frame).
+  const key = ui.piece.value + '|' + panes.filter(p => p.visible).map(p => p.scene ? p.scene.data_type : '').join('|');
+  if (reframe || key !== framedFor) { if (frame()) framedFor = key; }
+}
+
+function publishState(errors) {
+  const shown = panes.filter(p => p.visible);
+  window.shellflowState = {
+    loaded: true, generation: state.generation || 0, errors, compare: ui.compare.checked,
+    pieces: panes[0].scene ? panes[0].scene.pieces.length : 0,
+    panes: shown.map(p => ({ node: p.node, dataType: p.scene ? p.scene.data_type : null,
+      pieces: p.scene ? p.scene.pieces.length : 0, drawn: drawn(p) })),
+  };
+}
+
+let work = Promise.resolve();
+// Reloads what `what` says changed: the state (a new run), the scenes, or only the drawing.
+function changed({ fetchState = false, fetchScenes = false, reframe = false } = {}) {
+  work = work.then(async () => {
+    const errors = [];
+    try {
+      if (fetchState) {
+        state = await (await fetch('/api/state', { cache: 'no-store' })).json();
+        fillNodeSelects();
+        renderStats(state);
+        renderNodes(state);
+        $('gen').textContent = 'run #' + state.generation + ' · ' + new Date().toLocaleTimeString();
+      }
+      panes[1].element.hidden = !ui.compare.checked;
+      ui.right.disabled = !ui.compare.checked;
+      resize();
+      const nodes = [ui.left.value, ui.compare.checked ? ui.right.value : null];
+      await Promise.all(panes.map(async (pane, i) => {
+        if (!pane.visible) { pane.scene = null; pane.node = null; return; }
+        if (fetchState || fetchScenes || pane.node !== nodes[i]) {
+          const err = await loadScene(pane, nodes[i], state.generation || 0);
+          if (err) errors.push(err);
+        }
+      }));
+      fillPieceSelect();
+      redraw({ reframe });
+      saveUrl();
+    } catch (err) {
+      errors.push(String(err && err.stack || err));
+    }
+    for (const n of state.nodes || []) if (n.error) errors.push(n.id + ': ' + n.error);
+    if (state.load_error) errors.push(state.load_error);
+    if (webglError) errors.push(webglError);
+    publishState(errors);
+  });
+  return work;
+}
+
+ui.left.addEventListener('change', () => changed({ reframe: true }));
+ui.right.addEventListener('change', () => changed({}));
+ui.compare.addEventListener('change', () => {
+  if (ui.compare.checked && (!ui.right.value || ui.right.value === ui.left.value)) ui.right.value = defaultRight();
+  changed({ reframe: true });
+});
+ui.piece.addEventListener('change', () => changed({ reframe: true }));
+ui.color.addEventListener('change', () => changed({}));
+ui.side.addEventListener('change', () => changed({}));
+for (const box of ui.boxes) {
+  box.addEventListener('change', () => {
+    touched.set(box.dataset.layer, box.checked);
+    for (const pane of panes) if (pane.visible) applyVisibility(pane);
+    renderLegend(unionRanges());
+    saveUrl();
+    publishState(window.shellflowState.errors);
+  });
+}
+
+// For tests and scripts: choose what to show without clicking.
+window.shellflowView = {
+  set(options) {
+    if ('left' in options) ui.left.value = options.left;
+    if ('right' in options) { ui.compare.checked = !!options.right; if (options.right) ui.right.value = options.right; }
+    if ('piece' in options) ui.piece.value = options.piece || '__all__';
+    if ('color' in options) ui.color.value = options.color;
+    if ('side' in options) ui.side.value = options.side;
+    for (const [k, v] of Object.entries(options.layers || {})) touched.set(k, v);
+    return changed({ reframe: true });
+  },
+};
+
 const events = new EventSource('/api/events');
-events.onmessage = e => { if (e.data === 'changed') refresh(); };
-refresh();
+events.onmessage = e => { if (e.data === 'changed') changed({ fetchState: true }); };
+changed({ fetchState: true });
