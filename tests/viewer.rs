@@ -184,8 +184,8 @@ fn view_serves_each_nodes_output_as_a_scene_of_its_layers() {
     assert_eq!(mesh["data_type"], "Mesh");
     let quads = mesh["mesh"]["quads"].as_array().unwrap().len() / 4;
     assert!(quads > 100, "{quads} quads");
-    assert!(mesh["mesh"]["edges_u"].as_array().unwrap().len() > 0);
-    assert!(mesh["mesh"]["edges_v"].as_array().unwrap().len() > 0);
+    assert!(!mesh["mesh"]["edges_u"].as_array().unwrap().is_empty());
+    assert!(!mesh["mesh"]["edges_v"].as_array().unwrap().is_empty());
     assert!(mesh["partition"].is_null());
 
     let partition = scene(addr, "angle");
@@ -203,7 +203,7 @@ fn view_serves_each_nodes_output_as_a_scene_of_its_layers() {
     assert_eq!(names, ["U00", "U01", "U02", "V00", "V01", "V02"]);
     for p in list {
         assert_eq!(p["on_plate"], true);
-        assert!(p["wall"]["quads"].as_array().unwrap().len() > 0);
+        assert!(!p["wall"]["quads"].as_array().unwrap().is_empty());
         assert!(p["paths"].as_array().unwrap().iter().any(|path| path["kind"] == "platform"), "support");
         assert_eq!(p["failures"].as_array().unwrap().len(), 0, "{}", p["failures"]);
     }
