@@ -1,5 +1,5 @@
 //! The browser viewer behind `shellflow view` and `shellflow watch --view`: a small HTTP server
-//! on the loopback interface only (tiny_http, one thread per request).
+//! on the loopback interface only (axum on a tokio runtime in a background thread of its own).
 //!
 //! It serves
 //! - `/` and `/app.js`, `/vendor/…`: the embedded page and three.js (vendored, see `README.md`
@@ -17,22 +17,31 @@
 //! - `/api/events`: server-sent events, one `changed` message after every new state.
 //!
 //! The command that owns the engine (a single run, or the watch loop) publishes each new state
-//! and the run's outputs to [`Shared`]; the SSE handlers wait on its condition variable.
+//! and the run's outputs to [`Shared`]; the event streams watch its generation counter.
+//!
+//! (It was tiny_http first: tiny_http 0.12's connection pool can leave a new keep-alive
+//! connection unserved when several arrive at once on a busy machine — the page then hung on one
+//! of its scripts while the first run was computing.)
 
 use std::collections::HashMap;
-use std::io::Write;
 use std::net::SocketAddr;
 use std::path::{Component, Path, PathBuf};
-use std::sync::{Arc, Condvar, Mutex};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use axum::extract::State;
+use axum::http::{header, StatusCode, Uri};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use futures_util::stream::{self, Stream};
 use shellflow_engine::{Hash, Value};
-use tiny_http::{Header, Request, Response, Server};
+use tokio::sync::watch;
 
 /// The state shown by the page, shared by the runner and the server.
 pub struct Shared {
     state: Mutex<(u64, serde_json::Value)>,
-    changed: Condvar,
+    /// The generation of the current state, for the event streams.
+    generation: watch::Sender<u64>,
     out_dir: PathBuf,
     outputs: Mutex<Outputs>,
 }
@@ -49,7 +58,7 @@ impl Shared {
     pub fn new(out_dir: PathBuf) -> Arc<Shared> {
         Arc::new(Shared {
             state: Mutex::new((0, serde_json::json!({"generation": 0, "nodes": [], "stats": [], "glb": []}))),
-            changed: Condvar::new(),
+            generation: watch::Sender::new(0),
             out_dir,
             outputs: Mutex::new(Outputs::default()),
         })
@@ -99,21 +108,13 @@ impl Shared {
             .collect();
         state["glb"] = glb.into();
         guard.1 = state;
+        let generation = guard.0;
         drop(guard);
-        self.changed.notify_all();
+        self.generation.send_replace(generation);
     }
 
-    fn snapshot(&self) -> (u64, String) {
-        let guard = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        (guard.0, guard.1.to_string())
-    }
-
-    /// Waits until the generation differs from `seen` or `timeout` passes; the current one.
-    fn wait_change(&self, seen: u64, timeout: Duration) -> u64 {
-        let guard = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        let (guard, _) =
-            self.changed.wait_timeout_while(guard, timeout, |s| s.0 == seen).unwrap_or_else(|e| e.into_inner());
-        guard.0
+    fn state_json(&self) -> String {
+        self.state.lock().unwrap_or_else(|e| e.into_inner()).1.to_string()
     }
 }
 
@@ -141,14 +142,35 @@ pub fn glb_files(root: &Path) -> Vec<String> {
 /// Starts the server on 127.0.0.1:`port` (0: any free port) in a background thread and returns
 /// the address it listens on.
 pub fn serve(port: u16, shared: Arc<Shared>) -> Result<SocketAddr, String> {
-    let server = Server::http(("127.0.0.1", port)).map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
-    let addr = server.server_addr().to_ip().ok_or("the server has no IP address")?;
-    std::thread::spawn(move || {
-        for request in server.incoming_requests() {
-            let shared = Arc::clone(&shared);
-            std::thread::spawn(move || handle(request, &shared));
-        }
-    });
+    let listener = std::net::TcpListener::bind(("127.0.0.1", port))
+        .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
+    let addr = listener.local_addr().map_err(|e| format!("the server has no address: {e}"))?;
+    listener.set_nonblocking(true).map_err(|e| format!("cannot listen on {addr}: {e}"))?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .thread_name("shellflow-viewer")
+        .enable_io()
+        .enable_time()
+        .build()
+        .map_err(|e| format!("cannot start the viewer's runtime: {e}"))?;
+    std::thread::Builder::new()
+        .name("shellflow-viewer".into())
+        .spawn(move || {
+            runtime.block_on(async move {
+                let listener = match tokio::net::TcpListener::from_std(listener) {
+                    Ok(l) => l,
+                    Err(e) => return eprintln!("viewer: cannot listen on {addr}: {e}"),
+                };
+                let app = axum::Router::new()
+                    .route("/api/events", axum::routing::get(events))
+                    .fallback(handle)
+                    .with_state(shared);
+                if let Err(e) = axum::serve(listener, app).await {
+                    eprintln!("viewer: the server stopped: {e}");
+                }
+            })
+        })
+        .map_err(|e| format!("cannot start the viewer's thread: {e}"))?;
     Ok(addr)
 }
 
@@ -160,58 +182,56 @@ const LINE_SEGMENTS: &str = include_str!("assets/vendor/lines/LineSegments2.js")
 const LINE_MATERIAL: &str = include_str!("assets/vendor/lines/LineMaterial.js");
 const LINE_GEOMETRY: &str = include_str!("assets/vendor/lines/LineSegmentsGeometry.js");
 
-fn header(name: &str, value: &str) -> Header {
-    Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("valid header")
+fn reply(status: u16, content_type: &str, body: impl Into<axum::body::Body>) -> Response {
+    let status = StatusCode::from_u16(status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+    (
+        status,
+        [(header::CONTENT_TYPE, content_type.to_string()), (header::CACHE_CONTROL, "no-store".to_string())],
+        body.into(),
+    )
+        .into_response()
 }
 
-fn text(status: u16, body: &str, content_type: &str) -> Response<std::io::Cursor<Vec<u8>>> {
-    Response::from_data(body.as_bytes().to_vec())
-        .with_status_code(status)
-        .with_header(header("Content-Type", content_type))
-        .with_header(header("Cache-Control", "no-store"))
+fn plain(status: u16, message: impl Into<String>) -> Response {
+    reply(status, "text/plain; charset=utf-8", message.into())
 }
 
-fn handle(request: Request, shared: &Shared) {
-    let url = request.url().to_string();
-    let path = url.split(['?', '#']).next().unwrap_or("").to_string();
+/// Every request but the event stream. The path is taken as sent (not decoded or normalized),
+/// so that `resolve` sees what the client asked for.
+async fn handle(State(shared): State<Arc<Shared>>, uri: Uri) -> Response {
     let js = "text/javascript; charset=utf-8";
-    let response = match path.as_str() {
-        "/" | "/index.html" => text(200, INDEX_HTML, "text/html; charset=utf-8"),
-        "/app.js" => text(200, APP_JS, js),
-        "/vendor/three.module.min.js" => text(200, THREE, js),
-        "/vendor/controls/OrbitControls.js" => text(200, ORBIT, js),
-        "/vendor/lines/LineSegments2.js" => text(200, LINE_SEGMENTS, js),
-        "/vendor/lines/LineMaterial.js" => text(200, LINE_MATERIAL, js),
-        "/vendor/lines/LineSegmentsGeometry.js" => text(200, LINE_GEOMETRY, js),
-        "/api/state" => text(200, &shared.snapshot().1, "application/json"),
-        "/api/events" => return events(request, shared),
+    match uri.path() {
+        "/" | "/index.html" => reply(200, "text/html; charset=utf-8", INDEX_HTML),
+        "/app.js" => reply(200, js, APP_JS),
+        "/vendor/three.module.min.js" => reply(200, js, THREE),
+        "/vendor/controls/OrbitControls.js" => reply(200, js, ORBIT),
+        "/vendor/lines/LineSegments2.js" => reply(200, js, LINE_SEGMENTS),
+        "/vendor/lines/LineMaterial.js" => reply(200, js, LINE_MATERIAL),
+        "/vendor/lines/LineSegmentsGeometry.js" => reply(200, js, LINE_GEOMETRY),
+        "/api/state" => reply(200, "application/json", shared.state_json()),
         "/api/scene" => {
-            let query = url.split_once('?').map(|(_, q)| q.split('#').next().unwrap_or("")).unwrap_or("");
+            let query = uri.query().unwrap_or("");
             let node = form_urlencoded::parse(query.as_bytes()).find(|(k, _)| k == "node").map(|(_, v)| v.into_owned());
-            match node {
-                None => text(400, "which node? /api/scene?node=ID\n", "text/plain"),
-                Some(node) => match shared.scene(&node) {
-                    Ok(bytes) => Response::from_data(bytes.to_vec())
-                        .with_header(header("Content-Type", "application/json"))
-                        .with_header(header("Cache-Control", "no-store")),
-                    Err((status, message)) => text(status, &(message + "\n"), "text/plain; charset=utf-8"),
-                },
+            let Some(node) = node else { return plain(400, "which node? /api/scene?node=ID\n") };
+            // Building a large scene takes a while: off the runtime's threads.
+            let built = tokio::task::spawn_blocking(move || shared.scene(&node)).await;
+            match built {
+                Ok(Ok(bytes)) => reply(200, "application/json", bytes.to_vec()),
+                Ok(Err((status, message))) => plain(status, message + "\n"),
+                Err(e) => plain(500, format!("the scene could not be built: {e}\n")),
             }
         }
-        _ => match path.strip_prefix("/files/") {
+        path => match path.strip_prefix("/files/") {
             Some(rel) => match resolve(&shared.out_dir, rel) {
-                Ok(file) => match std::fs::read(&file) {
-                    Ok(bytes) => Response::from_data(bytes)
-                        .with_header(header("Content-Type", content_type(&file)))
-                        .with_header(header("Cache-Control", "no-store")),
-                    Err(_) => text(404, "not found\n", "text/plain"),
+                Ok(file) => match tokio::fs::read(&file).await {
+                    Ok(bytes) => reply(200, content_type(&file), bytes),
+                    Err(_) => plain(404, "not found\n"),
                 },
-                Err(status) => text(status, if status == 403 { "forbidden\n" } else { "not found\n" }, "text/plain"),
+                Err(status) => plain(status, if status == 403 { "forbidden\n" } else { "not found\n" }),
             },
-            None => text(404, "not found\n", "text/plain"),
+            None => plain(404, "not found\n"),
         },
-    };
-    let _ = request.respond(response);
+    }
 }
 
 /// The file `rel` names below `root`, or the status to refuse it with (403 outside, 404 missing).
@@ -244,27 +264,16 @@ fn content_type(path: &Path) -> &'static str {
     }
 }
 
-/// A server-sent event stream: a comment every 15 s to keep it open, `changed` on every new
-/// state. Ends when the client goes away.
-fn events(request: Request, shared: &Shared) {
-    let mut writer = request.into_writer();
-    let head =
-        "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
-    let (mut seen, _) = shared.snapshot();
-    if writer
-        .write_all(head.as_bytes())
-        .and_then(|_| writer.write_all(b": hello\n\n"))
-        .and_then(|_| writer.flush())
-        .is_err()
-    {
-        return;
-    }
-    loop {
-        let now = shared.wait_change(seen, Duration::from_secs(15));
-        let message: &[u8] = if now != seen { b"data: changed\n\n" } else { b": keep-alive\n\n" };
-        seen = now;
-        if writer.write_all(message).and_then(|_| writer.flush()).is_err() {
-            return;
-        }
-    }
+/// A server-sent event stream: a `hello` comment first, `changed` after every new state, a
+/// keep-alive comment every 15 s. Ends when the client goes away.
+async fn events(State(shared): State<Arc<Shared>>) -> Sse<impl Stream<Item = Result<Event, std::convert::Infallible>>> {
+    let mut generation = shared.generation.subscribe();
+    generation.mark_unchanged();
+    let hello = stream::once(async { Ok(Event::default().comment("hello")) });
+    let changes = stream::unfold(generation, |mut generation| async move {
+        generation.changed().await.ok()?;
+        Some((Ok(Event::default().data("changed")), generation))
+    });
+    Sse::new(futures_util::StreamExt::chain(hello, changes))
+        .keep_alive(KeepAlive::new().interval(Duration::from_secs(15)).text("keep-alive"))
 }

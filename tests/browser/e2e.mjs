@@ -1,7 +1,10 @@
 // End-to-end test of the viewer in headless Chromium: starts `shellflow watch GRAPH --view` on a
 // copy of graphs/default.ron in a temporary folder, opens the page, waits for
-// window.shellflowState.loaded, checks the piece count, edits the graph and sees the state
-// update without a reload, and saves a screenshot to target/viewer-e2e.png.
+// window.shellflowState.loaded, checks the piece count and what each layer draws (the mesh's U/V
+// edges, a partition's patches and cuts, the pieces' walls, paths, support, ribs and screws),
+// toggles layers, shows one piece on its plate, puts two nodes side by side and checks that
+// dragging one pane turns the other's view too, edits the graph and sees the page update without
+// a reload, sees the error of a broken edit, and saves a screenshot to target/viewer-e2e.png.
 //
 // Needs Debian's chromium (/usr/bin/chromium, or $CHROMIUM) and `npm ci` here (playwright-core);
 // the binary is $SHELLFLOW_BIN, else target/debug/shellflow. Run: `node tests/browser/e2e.mjs`.
@@ -49,6 +52,68 @@ try {
   assert.equal(first.pieces, 6, 'six pieces (3 U + 3 V)');
   assert.deepEqual(first.errors, []);
   assert.match(await page.textContent('#nodes'), /ribs/);
+  assert.match(await page.textContent('#stats'), /# pieces U/);
+  assert.match(await page.textContent('#pieces'), /U00/);
+
+  const view = async options => {
+    await page.evaluate(o => window.shellflowView.set(o), options);
+    return page.evaluate(() => window.shellflowState);
+  };
+  const drawn = state => state.panes[0].drawn;
+
+  // All pieces assembled: walls, paths, ribs and screws; the support stays in the print frames.
+  let d = drawn(first);
+  assert.equal(first.panes[0].node, 'ribs');
+  for (const layer of ['walls', 'paths', 'ribs', 'screws']) assert.ok(d[layer] > 0, layer + ' drawn: ' + JSON.stringify(d));
+  assert.equal(d.support, 0);
+
+  // A layer toggled off draws nothing, and the URL says so.
+  await page.click('#layers input[data-layer=walls]');
+  let s = await page.evaluate(() => window.shellflowState);
+  assert.equal(drawn(s).walls, 0);
+  assert.ok(drawn(s).paths > 0);
+  assert.match(page.url(), /off=walls/);
+  await page.click('#layers input[data-layer=walls]');
+
+  // Paths by flow: the legend says so.
+  await page.selectOption('#color', 'flow');
+  await page.waitForFunction(() => /flow/.test(document.getElementById('legend').textContent));
+
+  // One piece in its print frame: on the plate, with its support.
+  s = await view({ piece: 'U01' });
+  d = drawn(s);
+  assert.ok(d.plate === 1 && d.support > 0 && d.paths > 0, JSON.stringify(d));
+  assert.match(await page.textContent('#pane-left .caption'), /U01/);
+
+  // The mesh: its U and V edges and its D6; a partition: patches and cuts of the chosen side.
+  s = await view({ left: 'surface', piece: null });
+  d = drawn(s);
+  assert.ok(d.mesh > 0 && d.edgesU > 0 && d.edgesV > 0 && d.singularities === 1, JSON.stringify(d));
+  s = await view({ left: 'angle', side: 'V' });
+  d = drawn(s);
+  assert.ok(d.patches > 0 && d.cuts > 0, JSON.stringify(d));
+
+  // Two nodes side by side share one camera: dragging in the right pane turns the left one too.
+  s = await view({ left: 'surface', right: 'angle' });
+  assert.equal(s.panes.length, 2);
+  assert.deepEqual(s.panes.map(p => p.node), ['surface', 'angle']);
+  await page.waitForTimeout(300);
+  const leftBefore = await page.locator('#pane-left canvas').screenshot();
+  const cameraBefore = await page.evaluate(() => window.shellflowView.camera());
+  const box = await page.locator('#pane-right canvas').boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 40, { steps: 8 });
+  await page.mouse.up();
+  await page.waitForTimeout(300);
+  const cameraAfter = await page.evaluate(() => window.shellflowView.camera());
+  const leftAfter = await page.locator('#pane-left canvas').screenshot();
+  assert.notDeepEqual(cameraAfter.position, cameraBefore.position, 'the drag turned the camera');
+  assert.deepEqual(cameraAfter.targets[0], cameraAfter.targets[1], 'both panes orbit the same point');
+  assert.ok(!leftBefore.equals(leftAfter), 'the left pane follows a drag in the right one');
+  mkdirSync(join(repo, 'target'), { recursive: true });
+  await page.screenshot({ path: join(repo, 'target', 'viewer-e2e-compare.png') });
+  await view({ left: 'ribs', right: null });
 
   // Edit the graph: the page must update without a reload (the marker survives).
   await page.evaluate(() => { window.__sameDocument = true; });
@@ -67,11 +132,11 @@ try {
   await page.waitForFunction(g => window.shellflowState.generation > g && window.shellflowState.errors.length > 0,
     second.state.generation, { timeout: 120000 });
   console.log('after a broken edit:', JSON.stringify(await page.evaluate(() => window.shellflowState.errors)).slice(0, 200));
+  assert.match(await page.textContent('#errors'), /every/);
 
   writeFileSync(graphPath, graph);
   await page.waitForFunction(() => window.shellflowState.errors.length === 0, null, { timeout: 120000 });
   await page.waitForTimeout(500);
-  mkdirSync(join(repo, 'target'), { recursive: true });
   await page.screenshot({ path: join(repo, 'target', 'viewer-e2e.png') });
   console.log('ok: screenshot in target/viewer-e2e.png');
 } catch (err) {

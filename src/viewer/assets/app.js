@@ -624,6 +624,8 @@ window.shellflowView = {
     for (const [k, v] of Object.entries(options.layers || {})) touched.set(k, v);
     return changed({ reframe: true });
   },
+  // The one camera both panes draw with, and each pane's orbit target.
+  camera: () => ({ position: camera.position.toArray(), targets: panes.map(p => p.controls.target.toArray()) }),
 };
 
 const events = new EventSource('/api/events');
