@@ -8,45 +8,26 @@
 //
 // Needs Debian's chromium (/usr/bin/chromium, or $CHROMIUM) and `npm ci` here (playwright-core);
 // the binary is $SHELLFLOW_BIN, else target/debug/shellflow. Run: `node tests/browser/e2e.mjs`.
-import { chromium } from 'playwright-core';
-import { spawn } from 'node:child_process';
 import { mkdtempSync, readFileSync, writeFileSync, rmSync, mkdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { join, dirname, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { createInterface } from 'node:readline';
+import { join } from 'node:path';
 import assert from 'node:assert/strict';
+import { repo, startViewer, launchChromium, waitLoaded } from './lib.mjs';
 
-const repo = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
-const bin = process.env.SHELLFLOW_BIN || join(repo, 'target', 'debug', 'shellflow');
 const dir = mkdtempSync(join(tmpdir(), 'shellflow-e2e-'));
 const graphPath = join(dir, 'g.ron');
 const graph = readFileSync(join(repo, 'graphs', 'default.ron'), 'utf8').replace('resolution: 8', 'resolution: 6');
 writeFileSync(graphPath, graph);
 
-const server = spawn(bin, ['watch', 'g.ron', '--view', '--port', '0', '--no-cache'], { cwd: dir, stdio: ['ignore', 'pipe', 'inherit'] });
-const address = await new Promise((ok, fail) => {
-  const timer = setTimeout(() => fail(new Error('no viewer address in 120 s')), 120000);
-  createInterface({ input: server.stdout }).on('line', line => {
-    const m = line.match(/^viewer at (http:\/\/\S+)/);
-    if (m) { clearTimeout(timer); ok(m[1]); }
-  });
-  server.on('exit', code => fail(new Error('shellflow exited with ' + code)));
-});
-
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-    '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
-});
+const { server, address } = await startViewer(['watch', 'g.ron', '--view', '--no-cache'], dir, 120000);
+const browser = await launchChromium();
 let code = 0;
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   page.on('pageerror', err => console.error('page error:', err.message));
   // The first state comes once the first run is done; the page loads it from /api/state.
   await page.goto(address);
-  await page.waitForFunction(() => window.shellflowState && window.shellflowState.loaded && window.shellflowState.generation >= 1,
-    null, { timeout: 120000 });
+  await waitLoaded(page, 1, 120000);
   const first = await page.evaluate(() => window.shellflowState);
   console.log('first state:', JSON.stringify(first));
   assert.equal(first.pieces, 6, 'six pieces (3 U + 3 V)');

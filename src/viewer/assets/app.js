@@ -359,7 +359,7 @@ function frame() {
   const c = box.getCenter(new THREE.Vector3()), r = box.getSize(new THREE.Vector3()).length() / 2 || 1;
   const fov = Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI / 180;
   const dir = new THREE.Vector3(-0.55, -1.0, 0.75).normalize();
-  camera.position.copy(c).addScaledVector(dir, 1.05 * r / Math.sin(fov / 2));
+  camera.position.copy(c).addScaledVector(dir, 0.85 * r / Math.sin(fov / 2));
   camera.near = r / 100; camera.far = r * 100; camera.updateProjectionMatrix();
   for (const pane of panes) pane.controls.target.copy(c);
   camera.lookAt(c);

@@ -1,0 +1,65 @@
+//! Timing of the viewer's scenes (`viewdata`): building the scene of a mesh, of its partition
+//! and of its finished pieces, and encoding each as the JSON the page loads, on the Enneper D6
+//! surfaces of the fabrication benchmark (about 10k, 100k and 1M quads, quads of about 6 mm, so
+//! the work per quad is the same at every size). Opt-in, in release:
+//!
+//! `cargo test --release -p shellflow-nodes --test viewdata_perf -- --ignored --nocapture`
+//!
+//! `SHELLFLOW_FAB_PERF_SIZES=41,129` limits the resolutions (per sector side; faces = 6 r²).
+
+mod fab_util;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use fab_util::{build, run_layout, Options};
+use shellflow_engine::Value;
+use shellflow_nodes::fab::Layout;
+use shellflow_nodes::generate::enneper;
+use shellflow_nodes::partition::{topological_cut, TopoOptions};
+use shellflow_nodes::viewdata::scene_of;
+
+/// Seconds to build the scene of `value` and to encode it, and the JSON's size in MB.
+fn measure(value: &Value) -> (f64, f64, f64) {
+    let t = Instant::now();
+    let scene = scene_of(value).expect("a viewable value");
+    let built = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let json = serde_json::to_vec(&scene).unwrap();
+    (built, t.elapsed().as_secs_f64(), json.len() as f64 / 1e6)
+}
+
+#[test]
+#[ignore]
+fn scene_time_grows_linearly_with_the_quads() {
+    let sizes: Vec<u32> = std::env::var("SHELLFLOW_FAB_PERF_SIZES")
+        .ok()
+        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![41, 129, 408]);
+    println!("| quads | print points | output | build | encode | JSON MB | per quad |");
+    println!("|---:|---:|---|---:|---:|---:|---:|");
+    for r in sizes {
+        let size = 300.0 * (r as f64 / 8.0) * (6.0 / 15.0);
+        let mesh = Arc::new(build(enneper(2, size, r).unwrap()));
+        let quads = mesh.num_faces();
+        let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
+        let chain = run_layout(Layout::from_partition(&p), &Options::default()).unwrap();
+        let points: u64 = chain.fab.pieces.iter().map(|p| p.summary.points).sum();
+        let values = [
+            ("Mesh", Value::new((*mesh).clone()).unwrap()),
+            ("Partition", Value::new(p.clone()).unwrap()),
+            ("Pieces", Value::new(chain.fab.clone()).unwrap()),
+        ];
+        drop(chain);
+        for (name, value) in values {
+            let (built, encoded, mb) = measure(&value);
+            let ms = |t: f64| format!("{:.0} ms", t * 1e3);
+            println!(
+                "| {quads} | {points} | {name} | {} | {} | {mb:.1} | {:.2} µs |",
+                ms(built),
+                ms(encoded),
+                (built + encoded) / quads as f64 * 1e6
+            );
+        }
+    }
+}
