@@ -74,6 +74,15 @@ try {
   d = drawn(s);
   assert.ok(d.patches > 0 && d.cuts > 0, JSON.stringify(d));
 
+  // Both sides of one partition: side U here, side V beside, on the same node.
+  s = await view({ right: null });
+  await page.selectOption('#patch-side', 'UV');
+  await page.waitForFunction(() => window.shellflowState.panes.length === 2);
+  s = await page.evaluate(() => window.shellflowState);
+  assert.deepEqual(s.panes.map(p => p.node), ['angle', 'angle']);
+  assert.ok(s.panes.every(p => p.drawn.patches > 0 && p.drawn.cuts > 0), JSON.stringify(s.panes));
+  await page.selectOption('#patch-side', 'U');
+
   // Two nodes side by side share one camera: dragging in the right pane turns the left one too.
   s = await view({ left: 'surface', right: 'angle' });
   assert.equal(s.panes.length, 2);

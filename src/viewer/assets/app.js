@@ -249,7 +249,8 @@ function build(pane, ranges) {
   if (ui.piece.value !== '__all__' && !piece && scene.pieces.length) {
     pane.message.textContent = 'no piece ' + ui.piece.value + ' here';
   }
-  const side = ui.side.value === 'V' ? 1 : 0;
+  // "UV": side U in the left pane, side V in the right one.
+  const side = ui.side.value === 'UV' ? (pane === panes[1] ? 1 : 0) : ui.side.value === 'V' ? 1 : 0;
 
   // The mesh layers, in mesh coordinates (or in the chosen piece's frame).
   const meshGroup = new THREE.Group();
@@ -438,7 +439,9 @@ function renderLegend(ranges) {
   const swatch = (hex, label) => '<span class="swatch" style="background:' + hex + '"></span>' + escapeHtml(label);
   if (drawnAnywhere('edgesU')) items.push(swatch(s.palette.u, 'U edges'));
   if (drawnAnywhere('edgesV')) items.push(swatch(s.palette.v, 'V edges'));
-  if (drawnAnywhere('patches')) items.push('patches of side ' + ui.side.value);
+  if (drawnAnywhere('patches')) {
+    items.push(ui.side.value === 'UV' ? 'patches of side U (left), V (right)' : 'patches of side ' + ui.side.value);
+  }
   if (drawnAnywhere('cuts')) items.push(swatch(s.palette.cut, 'cut') + swatch(SHARED_CUT, 'cut on both sides'));
   if (drawnAnywhere('singularities')) items.push(['2', '6', '8'].map(v => swatch(singularityColor(s, v), 'D' + v)).join(''));
   if (drawnAnywhere('paths')) {
@@ -602,7 +605,12 @@ ui.compare.addEventListener('change', () => {
 });
 ui.piece.addEventListener('change', () => changed({ reframe: true }));
 ui.color.addEventListener('change', () => changed({}));
-ui.side.addEventListener('change', () => changed({}));
+ui.side.addEventListener('change', () => {
+  // Both sides of one partition: the same node beside itself.
+  if (ui.side.value === 'UV' && !ui.compare.checked) { ui.compare.checked = true; ui.right.value = ui.left.value; }
+  changed({});
+});
+$('frame').addEventListener('click', () => frame());
 for (const box of ui.boxes) {
   box.addEventListener('change', () => {
     touched.set(box.dataset.layer, box.checked);
