@@ -13,9 +13,8 @@ mod fab_util;
 use std::sync::Arc;
 use std::time::Instant;
 
-use fab_util::{build, Options};
+use fab_util::{perf_mesh, perf_sizes, Options};
 use shellflow_nodes::fab::{self, Layout};
-use shellflow_nodes::generate::enneper;
 use shellflow_nodes::partition::{topological_cut, TopoOptions};
 
 fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
@@ -27,18 +26,13 @@ fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
 #[test]
 #[ignore]
 fn fabrication_chain_time_grows_linearly_with_the_quads() {
-    let sizes: Vec<u32> = std::env::var("SHELLFLOW_FAB_PERF_SIZES")
-        .ok()
-        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
-        .unwrap_or_else(|| vec![41, 129, 408]);
+    let sizes = perf_sizes();
     let o = Options::default();
     println!("| quads | points | paths | offset | tolerance | orient | support | ribs | chain | per quad |");
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut per_quad = Vec::new();
     for r in sizes {
-        // 300 mm at resolution 8 gives quads of about 15 mm; keep them about 6 mm.
-        let size = 300.0 * (r as f64 / 8.0) * (6.0 / 15.0);
-        let mesh = Arc::new(build(enneper(2, size, r).unwrap()));
+        let mesh = Arc::new(perf_mesh(r));
         let quads = mesh.num_faces();
         let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
         let layout = Layout::from_partition(&p);

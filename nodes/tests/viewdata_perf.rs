@@ -12,10 +12,9 @@ mod fab_util;
 use std::sync::Arc;
 use std::time::Instant;
 
-use fab_util::{build, run_layout, Options};
+use fab_util::{perf_mesh, perf_sizes, run_layout, Options};
 use shellflow_engine::Value;
 use shellflow_nodes::fab::Layout;
-use shellflow_nodes::generate::enneper;
 use shellflow_nodes::partition::{topological_cut, TopoOptions};
 use shellflow_nodes::viewdata::scene_of;
 
@@ -32,15 +31,11 @@ fn measure(value: &Value) -> (f64, f64, f64) {
 #[test]
 #[ignore]
 fn scene_time_grows_linearly_with_the_quads() {
-    let sizes: Vec<u32> = std::env::var("SHELLFLOW_FAB_PERF_SIZES")
-        .ok()
-        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
-        .unwrap_or_else(|| vec![41, 129, 408]);
+    let sizes = perf_sizes();
     println!("| quads | print points | output | build | encode | JSON MB | per quad |");
     println!("|---:|---:|---|---:|---:|---:|---:|");
     for r in sizes {
-        let size = 300.0 * (r as f64 / 8.0) * (6.0 / 15.0);
-        let mesh = Arc::new(build(enneper(2, size, r).unwrap()));
+        let mesh = Arc::new(perf_mesh(r));
         let quads = mesh.num_faces();
         let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
         let chain = run_layout(Layout::from_partition(&p), &Options::default()).unwrap();

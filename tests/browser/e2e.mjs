@@ -63,7 +63,11 @@ try {
   // One piece in its print frame: on the plate, with its support.
   s = await view({ piece: 'U01' });
   d = drawn(s);
-  assert.ok(d.plate === 1 && d.support > 0 && d.paths > 0, JSON.stringify(d));
+  assert.ok(d.plate === 1 && d.support > 0 && d.paths > 0 && d.travel === 0, JSON.stringify(d));
+  // The moves without extrusion (between paths), on request.
+  s = await view({ layers: { travel: true } });
+  assert.ok(drawn(s).travel > 0, JSON.stringify(drawn(s)));
+  await view({ layers: { travel: false } });
   assert.match(await page.textContent('#pane-left .caption'), /U01/);
 
   // The mesh: its U and V edges and its D6; a partition: patches and cuts of the chosen side.
@@ -108,9 +112,13 @@ try {
   // Edit the graph: the page must update without a reload (the marker survives).
   await page.evaluate(() => { window.__sameDocument = true; });
   await new Promise(r => setTimeout(r, 300));
+  const saved = Date.now();
   writeFileSync(graphPath, graph.replace('every: 4', 'every: 3'));
   await page.waitForFunction(g => window.shellflowState.generation > g && window.shellflowState.loaded, first.generation,
-    { timeout: 120000 });
+    { timeout: 120000, polling: 10 });
+  // Reported, not asserted: a time depends on the machine (debug build, software WebGL here).
+  console.log('the page showed the rerun ' + (Date.now() - saved) + ' ms after the save; the page\'s part (ms): ' +
+    JSON.stringify(await page.evaluate(() => window.shellflowState.timing)));
   const second = await page.evaluate(() => ({ state: window.shellflowState, same: window.__sameDocument === true }));
   console.log('after the edit:', JSON.stringify(second.state));
   assert.ok(second.same, 'updated without a reload');

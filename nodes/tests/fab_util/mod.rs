@@ -138,3 +138,20 @@ pub fn render_dir() -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// The resolutions the opt-in timing tests run at: `$SHELLFLOW_FAB_PERF_SIZES` (comma-separated,
+/// per sector side; faces = 6 r²), else about 10k, 100k and 1M quads.
+pub fn perf_sizes() -> Vec<u32> {
+    std::env::var("SHELLFLOW_FAB_PERF_SIZES")
+        .ok()
+        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![41, 129, 408])
+}
+
+/// The timing tests' Enneper D6 surface at resolution `r`, scaled so that its quads are about
+/// 6 mm at every size (three 2 mm layers per strip): the same work per quad.
+pub fn perf_mesh(r: u32) -> SdqMesh {
+    // 300 mm at resolution 8 gives quads of about 15 mm.
+    let size = 300.0 * (r as f64 / 8.0) * (6.0 / 15.0);
+    build(generate::enneper(2, size, r).unwrap())
+}

@@ -9,7 +9,7 @@
 // paths, support, ribs and screws).
 //
 // Exposes window.shellflowState for tests: {loaded, generation, errors, pieces, compare,
-// panes: [{node, dataType, pieces, drawn: {layer: primitives drawn}}]}.
+// panes: [{node, dataType, pieces, drawn: {layer: primitives drawn}}], timing}.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { LineSegments2 } from 'three/addons/lines/LineSegments2.js';
@@ -124,12 +124,21 @@ function resize() {
   camera.aspect = (el.clientWidth || 400) / (el.clientHeight || 400);
   camera.updateProjectionMatrix();
   for (const m of lineMaterials) m.resolution.set(el.clientWidth || 400, el.clientHeight || 400);
+  requestRender();
 }
 window.addEventListener('resize', resize);
-(function animate() {
-  requestAnimationFrame(animate);
-  for (const pane of panes) if (pane.visible && pane.renderer) pane.renderer.render(pane.world, camera);
-})();
+// Drawn on demand (a camera move, a new scene, a toggle), not every frame: an idle page costs
+// nothing, which matters on a machine that is also running the pipeline.
+let frameRequested = false;
+function requestRender() {
+  if (frameRequested) return;
+  frameRequested = true;
+  requestAnimationFrame(() => {
+    frameRequested = false;
+    for (const pane of panes) if (pane.visible && pane.renderer) pane.renderer.render(pane.world, camera);
+  });
+}
+for (const pane of panes) pane.controls.addEventListener('change', requestRender);
 
 // ---- colours --------------------------------------------------------------------------------
 
@@ -292,28 +301,36 @@ function build(pane, ranges) {
     }
     const seg = { paths: [[], []], ribs: [], support: [[], []], travel: [] };
     const famC = linear(family);
+    // The move ending at a point starts at the point before it in the piece's sequence (for a
+    // path's first point, the previous path's last point).
+    let prev = null;
     for (const path of p.paths) {
       const pts = path.points;
-      for (let i = 1; i < path.segment.length; i++) {
-        const s = path.segment[i];
-        const a = pts.slice((i - 1) * 3, i * 3), b = pts.slice(i * 3, i * 3 + 3);
+      const stripColor = linear(patchColor(scene, path.strip || 0));
+      for (let i = 0; i < path.segment.length; i++) {
+        const s = path.segment[i], b = i * 3;
+        const from = i > 0 ? [pts[b - 3], pts[b - 2], pts[b - 1]] : prev;
+        if (!from) continue;
+        const push = out => out.push(from[0], from[1], from[2], pts[b], pts[b + 1], pts[b + 2]);
         if (s === WALL) {
           let c = famC;
           if (mode === 'height') c = ramp((path.h[i] - hLo) / (hHi - hLo));
           else if (mode === 'flow') c = ramp((path.flow[i] - fLo) / (fHi - fLo));
-          else if (mode === 'strip') c = linear(patchColor(scene, path.strip || 0));
-          seg.paths[0].push(...a, ...b);
+          else if (mode === 'strip') c = stripColor;
+          push(seg.paths[0]);
           seg.paths[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
         } else if (s === RIB) {
-          seg.ribs.push(...a, ...b);
+          push(seg.ribs);
         } else if (s === PLATFORM || s === SCAFFOLD) {
           const c = linear(s === PLATFORM ? SUPPORT : SCAFFOLD);
-          seg.support[0].push(...a, ...b);
+          push(seg.support[0]);
           seg.support[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
         } else if (s === TRANSITION || s === SUPPORT_TRANSITION) {
-          seg.travel.push(...a, ...b);
+          push(seg.travel);
         }
       }
+      const n = pts.length;
+      if (n >= 3) prev = [pts[n - 3], pts[n - 2], pts[n - 1]];
     }
     add('paths', group, fatLines(seg.paths[0], seg.paths[1], null, 1.6));
     add('ribs', group, fatLines(seg.ribs, null, scene.palette.cut, 2.6));
@@ -364,6 +381,8 @@ function frame() {
   camera.near = r / 100; camera.far = r * 100; camera.updateProjectionMatrix();
   for (const pane of panes) pane.controls.target.copy(c);
   camera.lookAt(c);
+  for (const pane of panes) pane.controls.update();
+  requestRender();
   return true;
 }
 
@@ -547,12 +566,14 @@ function redraw({ reframe = false } = {}) {
   // Frame again when what is shown moves to another frame (another piece, mesh ↔ print frame).
   const key = ui.piece.value + '|' + panes.filter(p => p.visible).map(p => p.scene ? p.scene.data_type : '').join('|');
   if (reframe || key !== framedFor) { if (frame()) framedFor = key; }
+  requestRender();
 }
 
-function publishState(errors) {
+// `timing`: how long the last update took to fetch the state, the scenes and to draw, in ms.
+function publishState(errors, timing = window.shellflowState.timing) {
   const shown = panes.filter(p => p.visible);
   window.shellflowState = {
-    loaded: true, generation: state.generation || 0, errors, compare: ui.compare.checked,
+    loaded: true, generation: state.generation || 0, errors, compare: ui.compare.checked, timing,
     pieces: panes[0].scene ? panes[0].scene.pieces.length : 0,
     panes: shown.map(p => ({ node: p.node, dataType: p.scene ? p.scene.data_type : null,
       pieces: p.scene ? p.scene.pieces.length : 0, drawn: drawn(p) })),
@@ -564,6 +585,7 @@ let work = Promise.resolve();
 function changed({ fetchState = false, fetchScenes = false, reframe = false } = {}) {
   work = work.then(async () => {
     const errors = [];
+    const t0 = performance.now(), timing = {};
     try {
       if (fetchState) {
         state = await (await fetch('/api/state', { cache: 'no-store' })).json();
@@ -572,6 +594,7 @@ function changed({ fetchState = false, fetchScenes = false, reframe = false } = 
         renderNodes(state);
         $('gen').textContent = 'run #' + state.generation + ' · ' + new Date().toLocaleTimeString();
       }
+      timing.state_ms = performance.now() - t0;
       panes[1].element.hidden = !ui.compare.checked;
       ui.right.disabled = !ui.compare.checked;
       resize();
@@ -583,16 +606,18 @@ function changed({ fetchState = false, fetchScenes = false, reframe = false } = 
           if (err) errors.push(err);
         }
       }));
+      timing.scenes_ms = performance.now() - t0 - timing.state_ms;
       fillPieceSelect();
       redraw({ reframe });
       saveUrl();
+      timing.draw_ms = performance.now() - t0 - timing.state_ms - timing.scenes_ms;
     } catch (err) {
       errors.push(String(err && err.stack || err));
     }
     for (const n of state.nodes || []) if (n.error) errors.push(n.id + ': ' + n.error);
     if (state.load_error) errors.push(state.load_error);
     if (webglError) errors.push(webglError);
-    publishState(errors);
+    publishState(errors, timing);
   });
   return work;
 }
@@ -615,6 +640,7 @@ for (const box of ui.boxes) {
   box.addEventListener('change', () => {
     touched.set(box.dataset.layer, box.checked);
     for (const pane of panes) if (pane.visible) applyVisibility(pane);
+    requestRender();
     renderLegend(unionRanges());
     saveUrl();
     publishState(window.shellflowState.errors);
