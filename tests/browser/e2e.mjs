@@ -4,7 +4,8 @@
 // edges, a partition's patches and cuts, the pieces' walls, paths, support, ribs and screws),
 // toggles layers, shows one piece on its plate, puts two nodes side by side and checks that
 // dragging one pane turns the other's view too, edits the graph and sees the page update without
-// a reload, sees the error of a broken edit, and saves a screenshot to target/viewer-e2e.png.
+// a reload, sees the error of a broken edit and of a node that fails when it runs, and saves a
+// screenshot to target/viewer-e2e.png.
 //
 // Needs Debian's chromium (/usr/bin/chromium, or $CHROMIUM) and `npm ci` here (playwright-core);
 // the binary is $SHELLFLOW_BIN, else target/debug/shellflow. Run: `node tests/browser/e2e.mjs`.
@@ -131,6 +132,16 @@ try {
     second.state.generation, { timeout: 120000 });
   console.log('after a broken edit:', JSON.stringify(await page.evaluate(() => window.shellflowState.errors)).slice(0, 200));
   assert.match(await page.textContent('#errors'), /every/);
+
+  // A node that fails when it runs: its error is shown with the node, the rest is drawn.
+  const failing = await page.evaluate(() => window.shellflowState.generation);
+  writeFileSync(graphPath, graph.replace('layer_height_mm: 2.0', 'layer_height_mm: 90.0'));
+  await page.waitForFunction(g => window.shellflowState.generation > g && window.shellflowState.errors.length > 0,
+    failing, { timeout: 120000 });
+  assert.match(await page.textContent('#errors'), /robot: .*flow/);
+  assert.match(await page.textContent('#nodes'), /failed/);
+  s = await page.evaluate(() => window.shellflowState);
+  assert.equal(s.pieces, 6, 'the pieces of the node that ran are still drawn');
 
   writeFileSync(graphPath, graph);
   await page.waitForFunction(() => window.shellflowState.errors.length === 0, null, { timeout: 120000 });
