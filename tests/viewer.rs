@@ -224,6 +224,18 @@ fn view_serves_each_nodes_output_as_a_scene_of_its_layers() {
     assert!(String::from_utf8_lossy(&body).contains("outputs Export"));
     assert_eq!(get(addr, "/api/scene?node=nothing").0, 404);
     assert_eq!(get(addr, "/api/scene").0, 400);
+    assert_eq!(get(addr, "/api/scene?node=ribs&format=xml").0, 400);
+    // The page's packed form: a header length, the JSON header with references into the binary
+    // block after it (read back in full by nodes/tests/viewdata.rs).
+    let (status, packed) = get(addr, "/api/scene?node=ribs&format=packed");
+    assert_eq!(status, 200);
+    let length = u32::from_le_bytes(packed[..4].try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&packed[4..4 + length]).unwrap();
+    assert_eq!(header["format"], "shellflow.scene/1");
+    assert_eq!(header["pieces"].as_array().unwrap().len(), 6);
+    assert_eq!(header["pieces"][0]["paths"][0]["points"]["$buffer"], "f32");
+    let json = serde_json::to_vec(&pieces).unwrap().len();
+    assert!(packed.len() < json * 4 / 5, "{} bytes packed, {json} as JSON", packed.len());
     // Node ids are query values: escapes are decoded.
     assert_eq!(get(addr, "/api/scene?node=%72ibs").0, 200);
 }

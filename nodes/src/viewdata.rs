@@ -11,7 +11,11 @@
 //!   found, in the piece's print frame, with the matrix that puts it back on the mesh.
 //!
 //! Coordinates are millimetres in the frame they are stored in (z up), as flat `f32` arrays
-//! rounded to a micrometre; indices are `u32`. Colours come from [`crate::render::palette`], so
+//! rounded to a micrometre; indices are `u32`. A scene is encoded either as plain JSON
+//! ([`encode_json`], for tools and tests) or packed ([`encode_packed`], what the page loads): the
+//! same JSON with every numeric array replaced by `{"$buffer": "f32" | "u32" | "u8", "offset",
+//! "count"}` into a binary block of little-endian values after it — about half
+//! the size, and read by the browser as typed arrays without parsing a number. Colours come from [`crate::render::palette`], so
 //! the page and the PNG snapshots agree. A scene whose paths exceed [`MAX_PATH_POINTS`] keeps
 //! every k-th wall path and says so in `decimated`.
 //!
@@ -49,6 +53,7 @@ pub struct SceneData {
     pub partition: Option<PartitionLayer>,
     pub pieces: Vec<PieceLayer>,
     /// Screw points of the whole assembly, mesh coordinates (after `Ribs`).
+    #[serde(serialize_with = "packed::f32s")]
     pub screws: Vec<f32>,
     /// Ranges of the path attributes over every wall and rib point, for the colour ramps.
     pub ranges: Ranges,
@@ -71,10 +76,14 @@ pub struct Palette {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct MeshLayer {
+    #[serde(serialize_with = "packed::f32s")]
     pub positions: Vec<f32>,
+    #[serde(serialize_with = "packed::u32s")]
     pub quads: Vec<u32>,
     /// Vertex pairs of the edges of each family.
+    #[serde(serialize_with = "packed::u32s")]
     pub edges_u: Vec<u32>,
+    #[serde(serialize_with = "packed::u32s")]
     pub edges_v: Vec<u32>,
     pub singularities: Vec<SingularityMark>,
 }
@@ -98,11 +107,15 @@ pub struct SideLayer {
     pub family: &'static str,
     pub patches: usize,
     /// Per face of the mesh, its patch.
+    #[serde(serialize_with = "packed::u32s")]
     pub face_patch: Vec<u32>,
     /// Vertex pairs of the edges cut on this side only.
+    #[serde(serialize_with = "packed::u32s")]
     pub cut: Vec<u32>,
     /// Vertex pairs of the edges cut on this side that the other side cuts too.
+    #[serde(serialize_with = "packed::u32s")]
     pub shared: Vec<u32>,
+    #[serde(serialize_with = "packed::u32s")]
     pub unsupported_faces: Vec<u32>,
 }
 
@@ -119,6 +132,7 @@ pub struct PieceLayer {
     pub wall: Option<WallLayer>,
     pub paths: Vec<PathLayer>,
     /// Its screw points, in its frame.
+    #[serde(serialize_with = "packed::f32s")]
     pub screws: Vec<f32>,
     pub row: PieceRow,
     /// Each failed check, `stage: what`; empty when every check stored on it holds.
@@ -127,7 +141,9 @@ pub struct PieceLayer {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct WallLayer {
+    #[serde(serialize_with = "packed::f32s")]
     pub positions: Vec<f32>,
+    #[serde(serialize_with = "packed::u32s")]
     pub quads: Vec<u32>,
 }
 
@@ -140,12 +156,16 @@ pub struct PathLayer {
     /// The layer within its strip (walls) or within the platform or scaffolding (1 = lowest).
     pub layer: u32,
     pub closed: bool,
+    #[serde(serialize_with = "packed::f32s")]
     pub points: Vec<f32>,
     /// Per point, the layer height (mm) and the flow (mm³/s) of the move ending there.
+    #[serde(serialize_with = "packed::f32s")]
     pub h: Vec<f32>,
+    #[serde(serialize_with = "packed::f32s")]
     pub flow: Vec<f32>,
     /// Per point, the move ending there: the index of its [`SegmentType`] in
     /// [`SegmentType::ALL`] (`segment_names` lists them).
+    #[serde(serialize_with = "packed::u8s")]
     pub segment: Vec<u8>,
 }
 
@@ -513,5 +533,92 @@ fn scene(
         screws: stage.map(|s| flat(s.stage_screws())).unwrap_or_default(),
         ranges: ranges.ranges(),
         decimated,
+    }
+}
+
+/// The scene as JSON.
+pub fn encode_json(scene: &SceneData) -> Vec<u8> {
+    serde_json::to_vec(scene).expect("a scene always encodes")
+}
+
+/// The scene packed: a little-endian `u32` with the header's length, the JSON header (numeric
+/// arrays replaced by references), zero padding to a multiple of 4 bytes, then the arrays'
+/// values, each starting at a multiple of 4 bytes from there.
+pub fn encode_packed(scene: &SceneData) -> Vec<u8> {
+    let (header, binary) = packed::with_buffer(|| serde_json::to_vec(scene).expect("a scene always encodes"));
+    let mut out = Vec::with_capacity(8 + header.len() + binary.len());
+    out.extend_from_slice(&(header.len() as u32).to_le_bytes());
+    out.extend_from_slice(&header);
+    out.resize(out.len().next_multiple_of(4), 0);
+    out.extend_from_slice(&binary);
+    out
+}
+
+/// The `serialize_with` functions of the numeric arrays: a plain sequence, or while
+/// [`packed::with_buffer`] runs, a reference into its binary block.
+mod packed {
+    use std::cell::RefCell;
+
+    use serde::{Serialize, Serializer};
+
+    thread_local! {
+        static BUFFER: RefCell<Option<Vec<u8>>> = const { RefCell::new(None) };
+    }
+
+    /// Runs `encode` with arrays going to a binary block; its result and the block.
+    pub fn with_buffer<T>(encode: impl FnOnce() -> T) -> (T, Vec<u8>) {
+        BUFFER.with(|b| *b.borrow_mut() = Some(Vec::new()));
+        let out = encode();
+        let binary = BUFFER.with(|b| b.borrow_mut().take()).unwrap_or_default();
+        (out, binary)
+    }
+
+    #[derive(Serialize)]
+    struct Reference {
+        #[serde(rename = "$buffer")]
+        kind: &'static str,
+        offset: usize,
+        count: usize,
+    }
+
+    fn array<T: Serialize, S: Serializer, const N: usize>(
+        values: &[T],
+        kind: &'static str,
+        bytes: impl Fn(&T) -> [u8; N],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        let offset = BUFFER.with(|b| {
+            b.borrow_mut().as_mut().map(|buffer| {
+                buffer.resize(buffer.len().next_multiple_of(4), 0);
+                let offset = buffer.len();
+                buffer.reserve(values.len() * N);
+                for v in values {
+                    buffer.extend_from_slice(&bytes(v));
+                }
+                offset
+            })
+        });
+        match offset {
+            Some(offset) => Reference { kind, offset, count: values.len() }.serialize(s),
+            None => values.serialize(s),
+        }
+    }
+
+    pub fn f32s<S: Serializer>(values: &[f32], s: S) -> Result<S::Ok, S::Error> {
+        array(values, "f32", |v| v.to_le_bytes(), s)
+    }
+
+    /// In the narrowest of `u8`, `u16`, `u32` that holds every value (patch numbers and small
+    /// meshes' indices are short).
+    pub fn u32s<S: Serializer>(values: &[u32], s: S) -> Result<S::Ok, S::Error> {
+        match values.iter().max().copied().unwrap_or(0) {
+            0..=0xFF => array(values, "u8", |&v| [v as u8], s),
+            0x100..=0xFFFF => array(values, "u16", |&v| (v as u16).to_le_bytes(), s),
+            _ => array(values, "u32", |v| v.to_le_bytes(), s),
+        }
+    }
+
+    pub fn u8s<S: Serializer>(values: &[u8], s: S) -> Result<S::Ok, S::Error> {
+        array(values, "u8", |v| [*v], s)
     }
 }

@@ -185,3 +185,73 @@ fn a_scene_over_its_point_budget_keeps_every_kth_wall_path_and_says_so() {
         assert_eq!(shown.paths.len() - kept, piece.paths.len() - walls, "support paths all kept");
     }
 }
+
+/// A packed scene read back as JSON: each `{"$buffer", "offset", "count"}` replaced by its values.
+fn unpack(bytes: &[u8]) -> serde_json::Value {
+    let length = u32::from_le_bytes(bytes[..4].try_into().unwrap()) as usize;
+    let mut header: serde_json::Value = serde_json::from_slice(&bytes[4..4 + length]).unwrap();
+    let binary = &bytes[(4 + length).next_multiple_of(4)..];
+    fn revive(v: &mut serde_json::Value, binary: &[u8]) {
+        match v {
+            serde_json::Value::Array(items) => items.iter_mut().for_each(|x| revive(x, binary)),
+            serde_json::Value::Object(map) if map.contains_key("$buffer") => {
+                let (offset, count) =
+                    (map["offset"].as_u64().unwrap() as usize, map["count"].as_u64().unwrap() as usize);
+                assert_eq!(offset % 4, 0, "every array starts at a multiple of 4 bytes");
+                let word = |i: usize| <[u8; 4]>::try_from(&binary[offset + 4 * i..offset + 4 * i + 4]).unwrap();
+                let values: Vec<serde_json::Value> = match map["$buffer"].as_str().unwrap() {
+                    "f32" => (0..count).map(|i| f32::from_le_bytes(word(i)).into()).collect(),
+                    "u32" => (0..count).map(|i| u32::from_le_bytes(word(i)).into()).collect(),
+                    "u16" => (0..count)
+                        .map(|i| u16::from_le_bytes([binary[offset + 2 * i], binary[offset + 2 * i + 1]]).into())
+                        .collect(),
+                    "u8" => binary[offset..offset + count].iter().map(|&b| b.into()).collect(),
+                    other => panic!("unknown array type {other}"),
+                };
+                *v = values.into();
+            }
+            serde_json::Value::Object(map) => map.values_mut().for_each(|x| revive(x, binary)),
+            _ => {}
+        }
+    }
+    revive(&mut header, binary);
+    header
+}
+
+/// Equal as the page reads them: numbers compared as `f32`.
+fn same(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value::*;
+    match (a, b) {
+        (Number(x), Number(y)) => assert_eq!(x.as_f64().unwrap() as f32, y.as_f64().unwrap() as f32, "{at}"),
+        (Array(x), Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}");
+            x.iter().zip(y).enumerate().for_each(|(i, (x, y))| same(x, y, &format!("{at}[{i}]")));
+        }
+        (Object(x), Object(y)) => {
+            assert_eq!(x.keys().collect::<Vec<_>>(), y.keys().collect::<Vec<_>>(), "{at}");
+            x.iter().for_each(|(k, v)| same(v, &y[k], &format!("{at}.{k}")));
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}
+
+#[test]
+fn a_packed_scene_holds_the_same_scene_as_its_json_in_fewer_bytes() {
+    use shellflow_nodes::viewdata::{encode_json, encode_packed};
+    let mesh = build(generate::enneper(2, 600.0, 24).unwrap());
+    let p = partition(mesh.clone(), 90.0);
+    let chain = run_layout(Layout::from_partition(&p), &Options::default()).unwrap();
+    for value in [Value::new(mesh).unwrap(), Value::new(p).unwrap(), Value::new(chain.fab).unwrap()] {
+        let scene = scene_of(&value).unwrap();
+        let (json, packed) = (encode_json(&scene), encode_packed(&scene));
+        same(&unpack(&packed), &serde_json::from_slice(&json).unwrap(), value.type_name());
+        eprintln!("{}: {} bytes packed, {} as JSON", value.type_name(), packed.len(), json.len());
+        assert!(
+            packed.len() * 5 < json.len() * 4,
+            "{}: {} bytes packed, {} as JSON",
+            value.type_name(),
+            packed.len(),
+            json.len()
+        );
+    }
+}

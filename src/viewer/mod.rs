@@ -10,10 +10,10 @@
 //! - `/api/state`: JSON of the last run (node statuses and errors, the stats rows, the `.glb`
 //!   files below the state's `export_dirs`, the RobotExport folders relative to the output
 //!   folder) with a `generation` counter;
-//! - `/api/scene?node=ID`: that node's output of the last run as the page's layered scene
-//!   (`shellflow.scene/1`, built by `shellflow_nodes::viewdata` on the first request and kept
-//!   while the output is unchanged); 404 for an unknown node or one without output, 415 for an
-//!   output the page cannot draw;
+//! - `/api/scene?node=ID[&format=json|packed]`: that node's output of the last run as the page's
+//!   layered scene (`shellflow.scene/1`, built by `shellflow_nodes::viewdata` on the first
+//!   request and kept while the output is unchanged; JSON, or packed for the page); 404 for an
+//!   unknown node or one without output, 415 for an output the page cannot draw;
 //! - `/api/events`: server-sent events, one `changed` message after every new state.
 //!
 //! The command that owns the engine (a single run, or the watch loop) publishes each new state
@@ -51,7 +51,14 @@ pub struct Shared {
 #[derive(Default)]
 struct Outputs {
     values: HashMap<String, Value>,
-    scenes: HashMap<Hash, Arc<Vec<u8>>>,
+    scenes: HashMap<(Hash, SceneFormat), Arc<Vec<u8>>>,
+}
+
+/// How a scene is encoded (`shellflow_nodes::viewdata`): JSON, or packed (what the page loads).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SceneFormat {
+    Json,
+    Packed,
 }
 
 impl Shared {
@@ -70,25 +77,29 @@ impl Shared {
         let mut guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
         guard.values = values.into_iter().collect();
         let live: std::collections::HashSet<Hash> = guard.values.values().map(Value::hash).collect();
-        guard.scenes.retain(|hash, _| live.contains(hash));
+        guard.scenes.retain(|(hash, _), _| live.contains(hash));
     }
 
-    /// The scene JSON of `node`'s output, or the status to refuse with.
-    pub fn scene(&self, node: &str) -> Result<Arc<Vec<u8>>, (u16, String)> {
+    /// The encoded scene of `node`'s output, or the status to refuse with.
+    pub fn scene(&self, node: &str, format: SceneFormat) -> Result<Arc<Vec<u8>>, (u16, String)> {
+        use shellflow_nodes::viewdata::{encode_json, encode_packed, scene_of};
         let value = {
             let guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
             let value = guard.values.get(node).cloned().ok_or((404, format!("node \"{node}\" has no output")))?;
-            if let Some(scene) = guard.scenes.get(&value.hash()) {
+            if let Some(scene) = guard.scenes.get(&(value.hash(), format)) {
                 return Ok(scene.clone());
             }
             value
         };
         // Built outside the lock: a large scene must not hold up the other requests.
-        let scene = shellflow_nodes::viewdata::scene_of(&value)
+        let scene = scene_of(&value)
             .ok_or((415, format!("node \"{node}\" outputs {}, which the viewer does not draw", value.type_name())))?;
-        let bytes = Arc::new(serde_json::to_vec(&scene).map_err(|e| (500, format!("cannot encode the scene: {e}")))?);
+        let bytes = Arc::new(match format {
+            SceneFormat::Json => encode_json(&scene),
+            SceneFormat::Packed => encode_packed(&scene),
+        });
         let mut guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
-        guard.scenes.insert(value.hash(), bytes.clone());
+        guard.scenes.insert((value.hash(), format), bytes.clone());
         Ok(bytes)
     }
 
@@ -211,12 +222,19 @@ async fn handle(State(shared): State<Arc<Shared>>, uri: Uri) -> Response {
         "/api/state" => reply(200, "application/json", shared.state_json()),
         "/api/scene" => {
             let query = uri.query().unwrap_or("");
-            let node = form_urlencoded::parse(query.as_bytes()).find(|(k, _)| k == "node").map(|(_, v)| v.into_owned());
-            let Some(node) = node else { return plain(400, "which node? /api/scene?node=ID\n") };
+            let param = |name: &str| {
+                form_urlencoded::parse(query.as_bytes()).find(|(k, _)| k == name).map(|(_, v)| v.into_owned())
+            };
+            let Some(node) = param("node") else { return plain(400, "which node? /api/scene?node=ID\n") };
+            let (format, content_type) = match param("format").as_deref() {
+                None | Some("json") => (SceneFormat::Json, "application/json"),
+                Some("packed") => (SceneFormat::Packed, "application/octet-stream"),
+                Some(other) => return plain(400, format!("no scene format \"{other}\" (json or packed)\n")),
+            };
             // Building a large scene takes a while: off the runtime's threads.
-            let built = tokio::task::spawn_blocking(move || shared.scene(&node)).await;
+            let built = tokio::task::spawn_blocking(move || shared.scene(&node, format)).await;
             match built {
-                Ok(Ok(bytes)) => reply(200, "application/json", bytes.to_vec()),
+                Ok(Ok(bytes)) => reply(200, content_type, bytes.to_vec()),
                 Ok(Err((status, message))) => plain(status, message + "\n"),
                 Err(e) => plain(500, format!("the scene could not be built: {e}\n")),
             }

@@ -528,15 +528,35 @@ async function loadScene(pane, node, generation) {
   pane.node = node;
   pane.message.textContent = '';
   if (!node) { pane.scene = null; return 'no node to show'; }
-  const response = await fetch('/api/scene?node=' + encodeURIComponent(node) + '&g=' + generation, { cache: 'no-store' });
+  const response = await fetch('/api/scene?format=packed&node=' + encodeURIComponent(node) + '&g=' + generation,
+    { cache: 'no-store' });
   if (!response.ok) {
     pane.scene = null;
     const why = (await response.text()).trim();
     pane.message.textContent = why;
     return null; // a failed node's error is reported with the node
   }
-  pane.scene = await response.json();
+  pane.scene = unpack(await response.arrayBuffer());
   return null;
+}
+
+// A packed scene (viewdata::encode_packed): a u32 header length, the JSON header, padding to 4
+// bytes, then the arrays the header refers to as {$buffer, offset, count}; they become typed
+// arrays over the same bytes, without copying or parsing numbers.
+function unpack(buffer) {
+  const length = new DataView(buffer).getUint32(0, true);
+  const header = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4, length)));
+  const base = (4 + length + 3) & ~3;
+  const types = { f32: Float32Array, u32: Uint32Array, u16: Uint16Array, u8: Uint8Array };
+  const revive = v => {
+    if (Array.isArray(v)) return v.map(revive);
+    if (v && typeof v === 'object') {
+      if (v.$buffer) return new types[v.$buffer](buffer, base + v.offset, v.count);
+      for (const k of Object.keys(v)) v[k] = revive(v[k]);
+    }
+    return v;
+  };
+  return revive(header);
 }
 
 function unionRanges() {
