@@ -222,14 +222,16 @@ function disc() {
   return discTexture;
 }
 
-// Points (flat xyz) as discs `size` pixels wide.
-function dots(points, colors, hex, size) {
+// Points (flat xyz) as discs: `size` pixels wide, always in front (marks such as singularities),
+// or with `worldSize`, that many millimetres wide and hidden behind surfaces (screw points: a
+// thousand of them must not cover the shell).
+function dots(points, colors, hex, size, worldSize = 0) {
   if (!points.length) return [null, 0];
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(Float32Array.from(points), 3));
   if (colors) g.setAttribute('color', new THREE.BufferAttribute(Float32Array.from(colors), 3));
-  const m = new THREE.PointsMaterial({ size, sizeAttenuation: false, map: disc(), alphaTest: 0.5,
-    color: colors ? 0xffffff : linear(hex), vertexColors: !!colors, depthTest: false });
+  const m = new THREE.PointsMaterial({ size: worldSize || size, sizeAttenuation: worldSize > 0, map: disc(),
+    alphaTest: 0.5, color: colors ? 0xffffff : linear(hex), vertexColors: !!colors, depthTest: worldSize > 0 });
   const p = new THREE.Points(g, m);
   p.renderOrder = 10;
   return [p, points.length / 3];
@@ -282,6 +284,9 @@ function build(pane, ranges) {
     add('cuts', meshGroup, fatLines(edgeSegments(m.positions, s.shared), null, SHARED_CUT, 4.5));
   }
 
+  // Screw discs: 8 mm, or a 150th of the mesh where that is larger, to be seen from afar.
+  const [lo, hi] = scene.bbox;
+  const screwSize = Math.max(8, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 150);
   // The pieces, each in its print frame (one piece) or put back on the mesh (all).
   const names = scene.ranges.segment_names;
   const code = n => names.indexOf(n);
@@ -336,9 +341,9 @@ function build(pane, ranges) {
     add('ribs', group, fatLines(seg.ribs, null, scene.palette.cut, 2.6));
     add('support', group, fatLines(seg.support[0], seg.support[1], null, 1.4));
     add('travel', group, fatLines(seg.travel, null, TRAVEL, 1));
-    if (piece) add('screws', group, dots(p.screws, null, SCREW, 10));
+    if (piece) add('screws', group, dots(p.screws, null, SCREW, 0, screwSize));
   }
-  if (!piece) add('screws', pane.root, dots(scene.screws, null, SCREW, 10));
+  if (!piece) add('screws', pane.root, dots(scene.screws, null, SCREW, 0, screwSize));
   if (piece && piece.on_plate) {
     const box = new THREE.Box3();
     for (let i = 0; i < piece.paths.length; i++) {
@@ -413,12 +418,18 @@ function renderPieces() {
     for (const p of pane.scene.pieces) {
       const r = p.row, ext = r.extent_mm.map(x => x.toFixed(0)).join('×');
       const checks = p.failures.length
-        ? '<span class="bad" title="' + escapeHtml(p.failures.join('\n')) + '">' + p.failures.length + ' failed</span>'
+        ? '<span class="bad" title="' + escapeHtml(p.failures.join('\n')) + '">✗ ' + p.failures.length + '</span>'
         : '<span class="good">ok</span>';
       html += '<tr data-piece="' + escapeHtml(p.name) + '" style="cursor:pointer"><td>' + escapeHtml(p.name) + '</td><td class="num">' + r.faces +
         '</td><td class="num">' + r.wall_paths + '+' + r.support_paths + '</td><td class="num">' + fmt(r.time_h, 2) +
         '</td><td class="num">' + fmt(r.support_share_pct, 0) + '%</td><td class="num">' + ext + '</td><td class="num">' +
         fmt(r.max_tilt_deg, 0) + '</td><td>' + checks + '</td></tr>';
+    }
+    const failing = pane.scene.pieces.filter(p => p.failures.length);
+    if (failing.length) {
+      html += '<tr><td colspan=8>' + failing.map(p => '<details><summary class="bad">' + escapeHtml(p.name) + ': ' +
+        p.failures.length + ' failed check' + (p.failures.length > 1 ? 's' : '') + '</summary><pre class="error">' +
+        escapeHtml(p.failures.join('\n')) + '</pre></details>').join('') + '</td></tr>';
     }
     if (pane.scene.decimated) {
       html += '<tr><td colspan=8>showing every ' + pane.scene.decimated.wall_path_stride + 'th wall path of ' +
@@ -527,7 +538,11 @@ function fillPieceSelect() {
 async function loadScene(pane, node, generation) {
   pane.node = node;
   pane.message.textContent = '';
-  if (!node) { pane.scene = null; return 'no node to show'; }
+  if (!node) {
+    pane.scene = null;
+    pane.message.textContent = 'no node of this graph outputs what the viewer draws (Mesh, Partition, Paths … Pieces)';
+    return null;
+  }
   const response = await fetch('/api/scene?format=packed&node=' + encodeURIComponent(node) + '&g=' + generation,
     { cache: 'no-store' });
   if (!response.ok) {
