@@ -222,16 +222,16 @@ function disc() {
   return discTexture;
 }
 
-// Points (flat xyz) as discs: `size` pixels wide, always in front (marks such as singularities),
-// or with `worldSize`, that many millimetres wide and hidden behind surfaces (screw points: a
-// thousand of them must not cover the shell).
+// Points (flat xyz) as discs in front of everything: `size` pixels wide (marks such as
+// singularities), or with `worldSize`, that many millimetres wide, so that they shrink with the
+// distance (screw points: a thousand of them must not cover the shell seen whole).
 function dots(points, colors, hex, size, worldSize = 0) {
   if (!points.length) return [null, 0];
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(Float32Array.from(points), 3));
   if (colors) g.setAttribute('color', new THREE.BufferAttribute(Float32Array.from(colors), 3));
   const m = new THREE.PointsMaterial({ size: worldSize || size, sizeAttenuation: worldSize > 0, map: disc(),
-    alphaTest: 0.5, color: colors ? 0xffffff : linear(hex), vertexColors: !!colors, depthTest: worldSize > 0 });
+    alphaTest: 0.5, color: colors ? 0xffffff : linear(hex), vertexColors: !!colors, depthTest: false });
   const p = new THREE.Points(g, m);
   p.renderOrder = 10;
   return [p, points.length / 3];
