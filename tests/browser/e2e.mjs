@@ -65,6 +65,14 @@ try {
   s = await view({ piece: 'U01' });
   d = drawn(s);
   assert.ok(d.plate === 1 && d.support > 0 && d.paths > 0 && d.travel === 0, JSON.stringify(d));
+  // Half printed: each layer shows about half its moves, the support (printed first) all of it.
+  await page.evaluate(() => { const p = document.getElementById('progress'); p.value = 500; p.dispatchEvent(new Event('input')); });
+  const half = drawn(await page.evaluate(() => window.shellflowState));
+  assert.ok(half.paths > 0 && half.paths < d.paths, 'half of the wall: ' + JSON.stringify(half));
+  assert.equal(half.support, d.support, 'the support is printed before the wall');
+  await page.evaluate(() => { const p = document.getElementById('progress'); p.value = 1000; p.dispatchEvent(new Event('input')); });
+  assert.equal(drawn(await page.evaluate(() => window.shellflowState)).paths, d.paths);
+
   // The moves without extrusion (between paths), on request.
   s = await view({ layers: { travel: true } });
   assert.ok(drawn(s).travel > 0, JSON.stringify(drawn(s)));

@@ -3,7 +3,7 @@
 // camera; shows the Table 1 row, the pieces, each node's status and the exported files; and
 // refreshes on every "changed" server-sent event, without a reload.
 //
-// The view is in the URL (?left=ribs&right=…&piece=U00&color=flow&side=V&on=mesh&off=walls), so
+// The view is in the URL (?left=ribs&right=…&piece=U00&color=flow&side=V&printed=500&on=mesh&off=walls), so
 // a view can be bookmarked, shared and screenshotted again. Layers the user has not touched follow
 // the data type (a mesh shows its U/V edges, a partition its patches and cuts, pieces their walls,
 // paths, support, ribs and screws).
@@ -33,7 +33,7 @@ const RAMP = [[0.16, 0.25, 0.75], [0.10, 0.60, 0.80], [0.20, 0.70, 0.30], [0.95,
 const $ = id => document.getElementById(id);
 const ui = {
   left: $('node-left'), right: $('node-right'), compare: $('compare'), piece: $('piece'), color: $('color'),
-  side: $('patch-side'), boxes: [...document.querySelectorAll('#layers input[data-layer]')],
+  side: $('patch-side'), progress: $('progress'), boxes: [...document.querySelectorAll('#layers input[data-layer]')],
 };
 
 window.shellflowState = { loaded: false, generation: 0, errors: [], pieces: 0, compare: false, panes: [] };
@@ -47,6 +47,7 @@ for (const [key, on] of [['on', true], ['off', false]]) {
 }
 if (query.get('color')) ui.color.value = query.get('color');
 if (query.get('side')) ui.side.value = query.get('side');
+if (query.get('printed')) ui.progress.value = query.get('printed');
 ui.compare.checked = query.has('right');
 let wanted = { left: query.get('left'), right: query.get('right'), piece: query.get('piece') || '__all__' };
 
@@ -57,6 +58,7 @@ function saveUrl() {
   if (ui.piece.value && ui.piece.value !== '__all__') q.set('piece', ui.piece.value);
   if (ui.color.value !== 'height') q.set('color', ui.color.value);
   if (ui.side.value !== 'U') q.set('side', ui.side.value);
+  if (ui.progress.value !== ui.progress.max) q.set('printed', ui.progress.value);
   const on = [...touched].filter(([, v]) => v).map(([k]) => k), off = [...touched].filter(([, v]) => !v).map(([k]) => k);
   if (on.length) q.set('on', on.join(','));
   if (off.length) q.set('off', off.join(','));
@@ -252,6 +254,7 @@ function build(pane, ranges) {
   const add = (layer, parent, [object, count]) => {
     if (!object) return;
     parent.add(object);
+    object.userData.count = count;
     pane.objects[layer].push(object);
     pane.counts[layer] += count;
     if (object.material && object.material.isLineMaterial) object.material.__pane = pane;
@@ -304,11 +307,13 @@ function build(pane, ranges) {
       add('walls', group, quadSurface(p.wall.positions, p.wall.quads, () => lighten(family, 0.55),
         surfaceMaterial({ transparent: true, opacity: 0.55, depthWrite: false })));
     }
-    const seg = { paths: [[], []], ribs: [], support: [[], []], travel: [] };
+    // Per layer: segments, per-vertex colours (or null) and each segment's move number in the
+    // piece's print order, for the print-progress slider.
+    const seg = { paths: [[], [], []], ribs: [[], null, []], support: [[], [], []], travel: [[], null, []] };
     const famC = linear(family);
     // The move ending at a point starts at the point before it in the piece's sequence (for a
     // path's first point, the previous path's last point).
-    let prev = null;
+    let prev = null, moves = 0;
     for (const path of p.paths) {
       const pts = path.points;
       const stripColor = linear(patchColor(scene, path.strip || 0));
@@ -316,31 +321,38 @@ function build(pane, ranges) {
         const s = path.segment[i], b = i * 3;
         const from = i > 0 ? [pts[b - 3], pts[b - 2], pts[b - 1]] : prev;
         if (!from) continue;
-        const push = out => out.push(from[0], from[1], from[2], pts[b], pts[b + 1], pts[b + 2]);
+        const move = moves++;
+        const push = (layer, c) => {
+          layer[0].push(from[0], from[1], from[2], pts[b], pts[b + 1], pts[b + 2]);
+          if (c) layer[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
+          layer[2].push(move);
+        };
         if (s === WALL) {
           let c = famC;
           if (mode === 'height') c = ramp((path.h[i] - hLo) / (hHi - hLo));
           else if (mode === 'flow') c = ramp((path.flow[i] - fLo) / (fHi - fLo));
           else if (mode === 'strip') c = stripColor;
-          push(seg.paths[0]);
-          seg.paths[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
+          push(seg.paths, c);
         } else if (s === RIB) {
-          push(seg.ribs);
+          push(seg.ribs, null);
         } else if (s === PLATFORM || s === SCAFFOLD) {
-          const c = linear(s === PLATFORM ? SUPPORT : SCAFFOLD);
-          push(seg.support[0]);
-          seg.support[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
+          push(seg.support, linear(s === PLATFORM ? SUPPORT : SCAFFOLD));
         } else if (s === TRANSITION || s === SUPPORT_TRANSITION) {
-          push(seg.travel);
+          push(seg.travel, null);
         }
       }
       const n = pts.length;
       if (n >= 3) prev = [pts[n - 3], pts[n - 2], pts[n - 1]];
     }
-    add('paths', group, fatLines(seg.paths[0], seg.paths[1], null, 1.6));
-    add('ribs', group, fatLines(seg.ribs, null, scene.palette.cut, 2.6));
-    add('support', group, fatLines(seg.support[0], seg.support[1], null, 1.4));
-    add('travel', group, fatLines(seg.travel, null, TRAVEL, 1));
+    const printed = (layer, [segments, colors, order], hex, width) => {
+      const made = fatLines(segments, colors, hex, width);
+      if (made[0]) made[0].userData.progress = { order, moves };
+      add(layer, group, made);
+    };
+    printed('paths', seg.paths, null, 1.6);
+    printed('ribs', seg.ribs, scene.palette.cut, 2.6);
+    printed('support', seg.support, null, 1.4);
+    printed('travel', seg.travel, TRAVEL, 1);
     if (piece) add('screws', group, dots(p.screws, null, SCREW, 0, screwSize));
   }
   if (!piece) add('screws', pane.root, dots(scene.screws, null, SCREW, 0, screwSize));
@@ -361,6 +373,22 @@ function build(pane, ranges) {
   }
 }
 
+// The print-progress slider: each piece drawn up to the same share of its moves, in print order.
+function applyProgress(pane) {
+  const share = Number(ui.progress.value) / Number(ui.progress.max);
+  $('progress-label').textContent = share >= 1 ? 'all' : (100 * share).toFixed(0) + ' %';
+  for (const layer of ['paths', 'ribs', 'support', 'travel']) {
+    for (const o of pane.objects[layer] || []) {
+      const { order, moves } = o.userData.progress || {};
+      if (!order) continue;
+      const upTo = share * moves;
+      let lo = 0, hi = order.length; // the segments with a move number below upTo
+      while (lo < hi) { const mid = (lo + hi) >> 1; if (order[mid] < upTo) lo = mid + 1; else hi = mid; }
+      o.geometry.instanceCount = share >= 1 ? order.length : lo;
+    }
+  }
+}
+
 function applyVisibility(pane) {
   for (const layer of LAYERS) for (const o of pane.objects[layer] || []) o.visible = layerOn(pane, layer);
   if (pane.objects.patches && pane.objects.patches.length && layerOn(pane, 'patches')) {
@@ -368,9 +396,14 @@ function applyVisibility(pane) {
   }
 }
 
+// Primitives drawn per layer: those of the visible objects, up to the print progress.
 function drawn(pane) {
   const out = {};
-  for (const layer of LAYERS) out[layer] = (pane.objects[layer] || []).some(o => o.visible) ? pane.counts[layer] : 0;
+  for (const layer of LAYERS) {
+    out[layer] = (pane.objects[layer] || []).filter(o => o.visible)
+      .reduce((n, o) => n + Math.min(o.userData.count, o.geometry && o.geometry.isInstancedBufferGeometry
+        ? o.geometry.instanceCount : Infinity), 0);
+  }
   return out;
 }
 
@@ -592,6 +625,7 @@ function redraw({ reframe = false } = {}) {
     if (!pane.visible) continue;
     build(pane, ranges);
     applyVisibility(pane);
+    applyProgress(pane);
     const type = pane.scene ? pane.scene.data_type : '';
     pane.caption.textContent = pane.node ? pane.node + ' · ' + type + (ui.piece.value !== '__all__' ? ' · ' + ui.piece.value : '') : '';
   }
@@ -671,6 +705,12 @@ ui.side.addEventListener('change', () => {
   changed({});
 });
 $('frame').addEventListener('click', () => frame());
+ui.progress.addEventListener('input', () => {
+  for (const pane of panes) if (pane.visible) applyProgress(pane);
+  requestRender();
+  saveUrl();
+  publishState(window.shellflowState.errors);
+});
 for (const box of ui.boxes) {
   box.addEventListener('change', () => {
     touched.set(box.dataset.layer, box.checked);
