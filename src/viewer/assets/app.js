@@ -50,6 +50,8 @@ if (query.get('side')) ui.side.value = query.get('side');
 if (query.get('printed')) ui.progress.value = query.get('printed');
 ui.compare.checked = query.has('right');
 let wanted = { left: query.get('left'), right: query.get('right'), piece: query.get('piece') || '__all__' };
+// Both sides of one partition: the same node beside itself.
+if (ui.side.value === 'UV' && !wanted.right) { ui.compare.checked = true; wanted.right = wanted.left; }
 
 function saveUrl() {
   const q = new URLSearchParams();
