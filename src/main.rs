@@ -54,6 +54,10 @@ struct ViewArgs {
     graph: GraphArgs,
     #[command(flatten)]
     exec: ExecArgs,
+    /// Also show this graph (a variant), its nodes selectable beside the first one's (repeatable;
+    /// `--set` applies to the first graph only).
+    #[arg(long, value_name = "GRAPH")]
+    beside: Vec<PathBuf>,
     /// The loopback port to serve on (0: any free port; the address is printed).
     #[arg(long, default_value_t = 7878)]
     port: u16,
@@ -158,6 +162,10 @@ struct WatchArgs {
     /// Also serve the 3-D viewer, updated after every rerun.
     #[arg(long)]
     view: bool,
+    /// With --view: also watch and show this graph (a variant), its nodes selectable beside the
+    /// first one's (repeatable; `--set` applies to the first graph only).
+    #[arg(long, value_name = "GRAPH", requires = "view")]
+    beside: Vec<PathBuf>,
     /// The viewer's loopback port (with --view; 0: any free port).
     #[arg(long, default_value_t = 7878)]
     port: u16,
@@ -435,19 +443,37 @@ fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
         Ok(o) => o,
         Err(code) => return code,
     };
-    let engine = engine_for(&args.graph.graph, &args.exec);
-    let mut run = run_options(&args.exec, None);
-    run.progress = std::io::stderr().is_terminal();
-    let options = WatchOptions { debounce: Duration::from_millis(args.debounce_ms), run, overrides };
-    let mut watch = match Watch::new(&args.graph.graph, registry, engine, options) {
-        Ok(w) => w,
-        Err(err) => {
-            eprintln!("error: {err}");
-            return ExitCode::from(2);
+    let mut graphs = vec![(args.graph.graph.clone(), overrides.clone())];
+    graphs.extend(args.beside.iter().map(|g| (g.clone(), Vec::new())));
+    let mut watches = Vec::new();
+    for (path, overrides) in graphs {
+        let engine = engine_for(&path, &args.exec);
+        let mut run = run_options(&args.exec, None);
+        run.progress = std::io::stderr().is_terminal() && args.beside.is_empty();
+        let options = WatchOptions { debounce: Duration::from_millis(args.debounce_ms), run, overrides };
+        match Watch::new(&path, registry, engine, options) {
+            Ok(w) => watches.push((path, w)),
+            Err(err) => {
+                eprintln!("error: {err}");
+                return ExitCode::from(2);
+            }
         }
-    };
+    }
+    if watches.len() > 1 {
+        // The watches load their graphs themselves; loaded here once more only to compare.
+        let loaded: Vec<(PathBuf, shellflow_engine::Graph)> = watches
+            .iter()
+            .enumerate()
+            .filter_map(|(i, (p, _))| {
+                let set = if i == 0 { overrides.clone() } else { Vec::new() };
+                load_file(p, registry, &set).ok().map(|g| (p.clone(), g))
+            })
+            .collect();
+        warn_shared_outputs(&loaded.iter().map(|(p, g)| (p.clone(), g)).collect::<Vec<_>>());
+    }
+    let labels = graph_labels(&watches.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>());
     let shared = if args.view {
-        let shared = viewer::Shared::new(out_dir(&args.graph.graph));
+        let shared = viewer::Shared::new(out_dir(&args.graph.graph), labels.clone());
         match viewer::serve(args.port, shared.clone()) {
             Ok(addr) => announce(addr),
             Err(err) => {
@@ -459,22 +485,90 @@ fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
     } else {
         None
     };
-    eprintln!("watching {} (Ctrl-C to stop)", args.graph.graph.display());
-    let label = model_name(&args.graph.graph);
+    // One loop per graph; with a single graph, its events print as they always did.
+    let several = watches.len() > 1;
+    std::thread::scope(|scope| {
+        for (source, ((path, watch), label)) in watches.into_iter().zip(labels).enumerate() {
+            let shared = shared.clone();
+            scope.spawn(move || {
+                eprintln!("watching {} (Ctrl-C to stop)", path.display());
+                let prefix = if several { format!("{label}: ") } else { String::new() };
+                let viewer = shared.as_ref().map(|s| (s.as_ref(), source));
+                watch_loop(watch, viewer, &label, &prefix)
+            });
+        }
+    });
+    ExitCode::SUCCESS
+}
+
+/// Evaluates, then reruns `watch` on every change for ever, printing each event (after `prefix`)
+/// and publishing it to the viewer's source when there is one.
+fn watch_loop(mut watch: Watch<'_>, viewer: Option<(&viewer::Shared, usize)>, label: &str, prefix: &str) {
     let mut last = serde_json::json!({"nodes": [], "stats": []});
-    let event = watch.evaluate();
-    if let Some(shared) = &shared {
-        publish_watch_state(shared, &watch, &event, &label, &mut last);
-    }
-    print_watch_event(event);
+    let mut event = watch.evaluate();
     loop {
-        if let Some(event) = watch.next(Duration::from_secs(3600)) {
-            if let Some(shared) = &shared {
-                publish_watch_state(shared, &watch, &event, &label, &mut last);
+        if let Some((shared, source)) = viewer {
+            publish_watch_state(shared, source, &watch, &event, label, &mut last);
+        }
+        print_watch_event(event, prefix);
+        event = loop {
+            if let Some(event) = watch.next(Duration::from_secs(3600)) {
+                break event;
             }
-            print_watch_event(event);
+        };
+    }
+}
+
+/// The files and folders a graph writes (`save:` paths and RobotExport folders), resolved.
+fn written_paths(graph: &shellflow_engine::Graph) -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> = graph
+        .nodes
+        .iter()
+        .flat_map(|n| {
+            let export = (n.kind.spec().name == "RobotExport").then(|| n.params.opt_text("dir")).flatten();
+            n.save.iter().map(|(_, path)| path.clone()).chain(export.map(|d| graph.base_dir.join(d)))
+        })
+        .collect();
+    paths.sort();
+    paths.dedup();
+    paths
+}
+
+/// Warns when graphs shown together write the same file or folder: each run overwrites the
+/// other's, and what is on disk is whichever ran last.
+fn warn_shared_outputs(graphs: &[(PathBuf, &shellflow_engine::Graph)]) {
+    for (i, (a, ga)) in graphs.iter().enumerate() {
+        let mine = written_paths(ga);
+        for (b, gb) in &graphs[i + 1..] {
+            for path in written_paths(gb).iter().filter(|p| mine.contains(p)) {
+                eprintln!(
+                    "warning: {} and {} both write `{}`: what is there is whichever ran last; give the variant its own paths",
+                    a.display(),
+                    b.display(),
+                    path.display()
+                );
+            }
         }
     }
+}
+
+/// A label per graph for the viewer and the tables: the file name without extension, or the
+/// path where two graphs share a name.
+fn graph_labels(paths: &[PathBuf]) -> Vec<String> {
+    let names: Vec<String> = paths.iter().map(|p| model_name(p)).collect();
+    names
+        .iter()
+        .zip(paths)
+        .map(
+            |(name, path)| {
+                if names.iter().filter(|n| *n == name).count() > 1 {
+                    path.display().to_string()
+                } else {
+                    name.clone()
+                }
+            },
+        )
+        .collect()
 }
 
 /// The graph's output folder, the one the viewer serves: `out/` beside the graph file.
@@ -551,6 +645,7 @@ fn node_outputs(
 
 fn publish_watch_state(
     shared: &viewer::Shared,
+    source: usize,
     watch: &Watch<'_>,
     event: &WatchEvent,
     label: &str,
@@ -566,7 +661,7 @@ fn publish_watch_state(
             let (_, outputs) = watch.engine().run_with_outputs(graph, &options, &every);
             let final_outputs: Vec<_> = finals.iter().map(|&i| outputs[i].clone()).collect();
             *last = state_json(graph, report, &stats_rows(graph, &finals, &final_outputs, label));
-            shared.publish_outputs(node_outputs(graph, outputs));
+            shared.publish_outputs(source, node_outputs(graph, outputs));
         }
         WatchEvent::LoadFailed(diagnostics) => {
             last["load_error"] = format!("the graph does not load; showing the last good run:\n{diagnostics}").into();
@@ -574,27 +669,37 @@ fn publish_watch_state(
         WatchEvent::Unchanged => return,
         WatchEvent::WatchError(message) => last["load_error"] = format!("watch error: {message}").into(),
     }
-    shared.publish(last.clone());
+    shared.publish(source, last.clone());
 }
 
 fn view(registry: &Registry, args: ViewArgs) -> ExitCode {
-    let graph = match load_graph(registry, &args.graph) {
-        Ok(graph) => graph,
-        Err(code) => return code,
-    };
-    let engine = engine_for(&args.graph.graph, &args.exec);
-    let finals = final_nodes(&graph, &[]);
-    let every: Vec<usize> = (0..graph.nodes.len()).collect();
-    let mut options = run_options(&args.exec, None);
-    options.progress = std::io::stderr().is_terminal();
-    let (report, outputs) = engine.run_with_outputs(&graph, &options, &every);
-    eprintln!("{}", report.summary());
-    eprint!("{}", report.errors());
-    let final_outputs: Vec<_> = finals.iter().map(|&i| outputs[i].clone()).collect();
-    let rows = stats_rows(&graph, &finals, &final_outputs, &model_name(&args.graph.graph));
-    let shared = viewer::Shared::new(out_dir(&args.graph.graph));
-    shared.publish_outputs(node_outputs(&graph, outputs));
-    shared.publish(state_json(&graph, &report, &rows));
+    let mut graphs = Vec::new();
+    let beside = args.beside.iter().map(|g| GraphArgs { graph: g.clone(), set: Vec::new() });
+    for graph_args in
+        std::iter::once(GraphArgs { graph: args.graph.graph.clone(), set: args.graph.set.clone() }).chain(beside)
+    {
+        match load_graph(registry, &graph_args) {
+            Ok(graph) => graphs.push((graph_args.graph, graph)),
+            Err(code) => return code,
+        }
+    }
+    warn_shared_outputs(&graphs.iter().map(|(p, g)| (p.clone(), g)).collect::<Vec<_>>());
+    let labels = graph_labels(&graphs.iter().map(|(p, _)| p.clone()).collect::<Vec<_>>());
+    let shared = viewer::Shared::new(out_dir(&args.graph.graph), labels.clone());
+    for (source, ((path, graph), label)) in graphs.iter().zip(&labels).enumerate() {
+        let engine = engine_for(path, &args.exec);
+        let finals = final_nodes(graph, &[]);
+        let every: Vec<usize> = (0..graph.nodes.len()).collect();
+        let mut options = run_options(&args.exec, None);
+        options.progress = std::io::stderr().is_terminal();
+        let (report, outputs) = engine.run_with_outputs(graph, &options, &every);
+        eprintln!("{}{}", if graphs.len() > 1 { format!("{label}: ") } else { String::new() }, report.summary());
+        eprint!("{}", report.errors());
+        let final_outputs: Vec<_> = finals.iter().map(|&i| outputs[i].clone()).collect();
+        let rows = stats_rows(graph, &finals, &final_outputs, label);
+        shared.publish_outputs(source, node_outputs(graph, outputs));
+        shared.publish(source, state_json(graph, &report, &rows));
+    }
     match viewer::serve(args.port, shared) {
         Ok(addr) => announce(addr),
         Err(err) => {
@@ -695,19 +800,19 @@ fn snapshot(registry: &Registry, args: SnapshotArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn print_watch_event(event: WatchEvent) {
+fn print_watch_event(event: WatchEvent, prefix: &str) {
     let now = time_of_day();
     match event {
         WatchEvent::Ran(report) => {
-            println!("[{now}] {}", report.summary());
+            println!("[{now}] {prefix}{}", report.summary());
             eprint!("{}", report.errors());
         }
         WatchEvent::LoadFailed(diagnostics) => {
-            eprintln!("[{now}] the graph does not load; keeping the last good graph:");
+            eprintln!("[{now}] {prefix}the graph does not load; keeping the last good graph:");
             eprintln!("{diagnostics}");
         }
-        WatchEvent::Unchanged => println!("[{now}] saved, but nothing changed: nothing reran"),
-        WatchEvent::WatchError(message) => eprintln!("[{now}] watch error: {message}"),
+        WatchEvent::Unchanged => println!("[{now}] {prefix}saved, but nothing changed: nothing reran"),
+        WatchEvent::WatchError(message) => eprintln!("[{now}] {prefix}watch error: {message}"),
     }
 }
 

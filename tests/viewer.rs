@@ -240,6 +240,60 @@ fn view_serves_each_nodes_output_as_a_scene_of_its_layers() {
     assert_eq!(get(addr, "/api/scene?node=%72ibs").0, 200);
 }
 
+#[test]
+fn view_shows_a_variant_graph_beside_the_first_one() {
+    let dir = workspace();
+    std::fs::write(dir.path().join("h.ron"), GRAPH.replace("every: 4", "every: 3")).unwrap();
+    let server = start(dir.path(), &["view", "g.ron", "--beside", "h.ron"]);
+    let addr = &server.addr;
+    let state = state(addr);
+    let sources = state["sources"].as_array().unwrap();
+    assert_eq!(sources.iter().map(|s| s["label"].as_str().unwrap()).collect::<Vec<_>>(), ["g", "h"]);
+    assert!(sources.iter().all(|s| s["nodes"].as_array().unwrap().len() == 11));
+    // The first graph's state stays at the top level, as with one graph.
+    assert_eq!(state["label"], "g");
+    assert_eq!(state["nodes"].as_array().unwrap().len(), 11);
+    assert_eq!(sources[1]["table"]["rows"][0][0], "h");
+
+    let rib_moves = |path: &str| -> usize {
+        let (status, body) = get(addr, path);
+        assert_eq!(status, 200, "{path}");
+        let scene: serde_json::Value = serde_json::from_slice(&body).unwrap();
+        let rib = scene["ranges"]["segment_names"].as_array().unwrap().iter().position(|n| n == "rib").unwrap() as u64;
+        scene["pieces"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|p| p["paths"].as_array().unwrap())
+            .flat_map(|path| path["segment"].as_array().unwrap())
+            .filter(|s| s.as_u64() == Some(rib))
+            .count()
+    };
+    let (first, variant) = (rib_moves("/api/scene?node=ribs"), rib_moves("/api/scene?node=ribs&source=1"));
+    assert!(variant > first, "ribs every 3 strips ({variant} rib moves) against every 4 ({first})");
+    assert_eq!(rib_moves("/api/scene?node=ribs&source=0"), first);
+    assert_eq!(get(addr, "/api/scene?node=ribs&source=2").0, 404);
+    assert_eq!(get(addr, "/api/scene?node=ribs&source=x").0, 400);
+}
+
+#[test]
+fn a_variant_beside_that_writes_the_same_files_is_warned_about() {
+    let dir = workspace();
+    std::fs::write(dir.path().join("h.ron"), GRAPH.replace("every: 4", "every: 3")).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shellflow"))
+        .current_dir(dir.path())
+        .args(["view", "g.ron", "--beside", "h.ron", "--port", "0", "--no-cache"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = BufReader::new(child.stderr.take().unwrap()).lines().next().unwrap().unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(first.starts_with("warning: g.ron and h.ron both write"), "{first}");
+    assert!(first.contains("out/model/export"), "{first}");
+}
+
 #[cfg(unix)]
 #[test]
 fn view_refuses_a_symlink_out_of_the_output_folder() {

@@ -9,8 +9,10 @@
 //!   form (symlinks resolved) leaves the folder is refused (403), a missing file is 404;
 //! - `/api/state`: JSON of the last run (node statuses and errors, the stats rows, the `.glb`
 //!   files below the state's `export_dirs`, the RobotExport folders relative to the output
-//!   folder) with a `generation` counter;
-//! - `/api/scene?node=ID[&format=json|packed]`: that node's output of the last run as the page's
+//!   folder) with a `generation` counter; with several graphs (`--beside`), the first one's at
+//!   the top level and every one's under `sources`;
+//! - `/api/scene?node=ID[&source=K][&format=json|packed]`: that node's output (in graph K, 0 the
+//!   first) of the last run as the page's
 //!   layered scene (`shellflow.scene/1`, built by `shellflow_nodes::viewdata` on the first
 //!   request and kept while the output is unchanged; JSON, or packed for the page); 404 for an
 //!   unknown node or one without output, 415 for an output the page cannot draw;
@@ -37,17 +39,21 @@ use futures_util::stream::{self, Stream};
 use shellflow_engine::{Hash, Value};
 use tokio::sync::watch;
 
-/// The state shown by the page, shared by the runner and the server.
+/// The state shown by the page, shared by the runners and the server: one source per graph
+/// shown (the first is the one given first on the command line; its output folder is the one
+/// served).
 pub struct Shared {
-    state: Mutex<(u64, serde_json::Value)>,
+    /// The generation counter (bumped by every publish) and each source's last state.
+    states: Mutex<(u64, Vec<serde_json::Value>)>,
     /// The generation of the current state, for the event streams.
     generation: watch::Sender<u64>,
     out_dir: PathBuf,
-    outputs: Mutex<Outputs>,
+    labels: Vec<String>,
+    outputs: Vec<Mutex<Outputs>>,
 }
 
-/// The outputs of the last run by node id, and the scenes built from them so far (by output
-/// hash, so an output a rerun did not change keeps its scene).
+/// The outputs of a source's last run by node id, and the scenes built from them so far (by
+/// output hash, so an output a rerun did not change keeps its scene).
 #[derive(Default)]
 struct Outputs {
     values: HashMap<String, Value>,
@@ -62,29 +68,35 @@ pub enum SceneFormat {
 }
 
 impl Shared {
-    pub fn new(out_dir: PathBuf) -> Arc<Shared> {
+    /// A viewer of the graphs labelled `labels` (at least one), serving the first one's
+    /// `out_dir`.
+    pub fn new(out_dir: PathBuf, labels: Vec<String>) -> Arc<Shared> {
+        let empty = |label: &String| serde_json::json!({"label": label, "nodes": [], "stats": [], "glb": []});
         Arc::new(Shared {
-            state: Mutex::new((0, serde_json::json!({"generation": 0, "nodes": [], "stats": [], "glb": []}))),
+            states: Mutex::new((0, labels.iter().map(empty).collect())),
             generation: watch::Sender::new(0),
             out_dir,
-            outputs: Mutex::new(Outputs::default()),
+            outputs: labels.iter().map(|_| Mutex::new(Outputs::default())).collect(),
+            labels,
         })
     }
 
-    /// Replaces the outputs the scenes are built from (call before [`Shared::publish`], so the
-    /// page asking after the event sees them).
-    pub fn publish_outputs(&self, values: impl IntoIterator<Item = (String, Value)>) {
-        let mut guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
+    /// Replaces the outputs source `source`'s scenes are built from (call before
+    /// [`Shared::publish`], so the page asking after the event sees them).
+    pub fn publish_outputs(&self, source: usize, values: impl IntoIterator<Item = (String, Value)>) {
+        let Some(outputs) = self.outputs.get(source) else { return };
+        let mut guard = outputs.lock().unwrap_or_else(|e| e.into_inner());
         guard.values = values.into_iter().collect();
         let live: std::collections::HashSet<Hash> = guard.values.values().map(Value::hash).collect();
         guard.scenes.retain(|(hash, _), _| live.contains(hash));
     }
 
-    /// The encoded scene of `node`'s output, or the status to refuse with.
-    pub fn scene(&self, node: &str, format: SceneFormat) -> Result<Arc<Vec<u8>>, (u16, String)> {
+    /// The encoded scene of `node`'s output in source `source`, or the status to refuse with.
+    pub fn scene(&self, source: usize, node: &str, format: SceneFormat) -> Result<Arc<Vec<u8>>, (u16, String)> {
         use shellflow_nodes::viewdata::{encode_json, encode_packed, scene_of};
+        let outputs = self.outputs.get(source).ok_or((404, format!("no graph number {source}")))?;
         let value = {
-            let guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
+            let guard = outputs.lock().unwrap_or_else(|e| e.into_inner());
             let value = guard.values.get(node).cloned().ok_or((404, format!("node \"{node}\" has no output")))?;
             if let Some(scene) = guard.scenes.get(&(value.hash(), format)) {
                 return Ok(scene.clone());
@@ -98,34 +110,47 @@ impl Shared {
             SceneFormat::Json => encode_json(&scene),
             SceneFormat::Packed => encode_packed(&scene),
         });
-        let mut guard = self.outputs.lock().unwrap_or_else(|e| e.into_inner());
+        let mut guard = outputs.lock().unwrap_or_else(|e| e.into_inner());
         guard.scenes.insert((value.hash(), format), bytes.clone());
         Ok(bytes)
     }
 
-    /// Replaces the state (adding `generation` and the current `.glb` list) and wakes the event
-    /// streams.
-    pub fn publish(&self, mut state: serde_json::Value) {
-        let mut guard = self.state.lock().unwrap_or_else(|e| e.into_inner());
+    /// Replaces source `source`'s state (adding its label and, for the first source, the current
+    /// `.glb` list), bumps the generation and wakes the event streams.
+    pub fn publish(&self, source: usize, mut state: serde_json::Value) {
+        let mut guard = self.states.lock().unwrap_or_else(|e| e.into_inner());
+        if source >= guard.1.len() {
+            return;
+        }
         guard.0 += 1;
-        state["generation"] = guard.0.into();
-        let dirs: Vec<String> = state["export_dirs"]
-            .as_array()
-            .map(|a| a.iter().filter_map(|d| d.as_str().map(str::to_string)).collect())
-            .unwrap_or_default();
-        let glb: Vec<String> = glb_files(&self.out_dir)
-            .into_iter()
-            .filter(|f| dirs.iter().any(|d| d.is_empty() || f.starts_with(&format!("{d}/"))))
-            .collect();
+        state["label"] = self.labels[source].clone().into();
+        let glb: Vec<String> = if source == 0 {
+            let dirs: Vec<String> = state["export_dirs"]
+                .as_array()
+                .map(|a| a.iter().filter_map(|d| d.as_str().map(str::to_string)).collect())
+                .unwrap_or_default();
+            glb_files(&self.out_dir)
+                .into_iter()
+                .filter(|f| dirs.iter().any(|d| d.is_empty() || f.starts_with(&format!("{d}/"))))
+                .collect()
+        } else {
+            Vec::new()
+        };
         state["glb"] = glb.into();
-        guard.1 = state;
+        guard.1[source] = state;
         let generation = guard.0;
         drop(guard);
         self.generation.send_replace(generation);
     }
 
+    /// The first source's state at the top level (what a single graph's page reads), every
+    /// source's under `sources`, and the generation.
     fn state_json(&self) -> String {
-        self.state.lock().unwrap_or_else(|e| e.into_inner()).1.to_string()
+        let guard = self.states.lock().unwrap_or_else(|e| e.into_inner());
+        let mut state = guard.1[0].clone();
+        state["generation"] = guard.0.into();
+        state["sources"] = guard.1.clone().into();
+        state.to_string()
     }
 }
 
@@ -231,8 +256,13 @@ async fn handle(State(shared): State<Arc<Shared>>, uri: Uri) -> Response {
                 Some("packed") => (SceneFormat::Packed, "application/octet-stream"),
                 Some(other) => return plain(400, format!("no scene format \"{other}\" (json or packed)\n")),
             };
+            let source = match param("source").map(|s| s.parse::<usize>()) {
+                None => 0,
+                Some(Ok(k)) => k,
+                Some(Err(_)) => return plain(400, "source is a graph's number: 0, 1, …\n"),
+            };
             // Building a large scene takes a while: off the runtime's threads.
-            let built = tokio::task::spawn_blocking(move || shared.scene(&node, format)).await;
+            let built = tokio::task::spawn_blocking(move || shared.scene(source, &node, format)).await;
             match built {
                 Ok(Ok(bytes)) => reply(200, content_type, bytes.to_vec()),
                 Ok(Err((status, message))) => plain(status, message + "\n"),

@@ -21,6 +21,7 @@ const graph = readFileSync(join(repo, 'graphs', 'default.ron'), 'utf8').replace(
 writeFileSync(graphPath, graph);
 
 const { server, address } = await startViewer(['watch', 'g.ron', '--view', '--no-cache'], dir, 120000);
+const servers = [server];
 const browser = await launchChromium();
 let code = 0;
 try {
@@ -156,12 +157,40 @@ try {
   await page.waitForTimeout(500);
   await page.screenshot({ path: join(repo, 'target', 'viewer-e2e.png') });
   console.log('ok: screenshot in target/viewer-e2e.png');
+
+  // A variant file beside the graph: `watch g.ron --view --beside h.ron` shows h's ribs beside
+  // g's, and an edit of h.ron updates the right pane only.
+  const variantPath = join(dir, 'h.ron');
+  writeFileSync(variantPath, graph.replace('every: 4', 'every: 3'));
+  const beside = await startViewer(['watch', 'g.ron', '--view', '--beside', 'h.ron', '--no-cache'], dir, 120000);
+  servers.push(beside.server);
+  const page2 = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  page2.on('pageerror', err => console.error('page error:', err.message));
+  await page2.goto(beside.address);
+  await page2.waitForFunction(() => window.shellflowState && window.shellflowState.loaded &&
+    (window.shellflowState.generation || 0) >= 2, null, { timeout: 120000 });
+  await page2.click('#compare');
+  await page2.waitForFunction(() => window.shellflowState.panes.length === 2);
+  let v = await page2.evaluate(() => window.shellflowState);
+  assert.deepEqual(v.panes.map(p => p.node), ['ribs', '1:ribs'], 'the same node of the variant beside');
+  assert.deepEqual(v.errors, []);
+  assert.match(await page2.textContent('#pane-right .caption'), /^h · ribs/);
+  assert.match(await page2.textContent('#stats'), /g[\s\S]*h/);
+  const ribsBefore = v.panes.map(p => p.drawn.ribs);
+  assert.ok(ribsBefore[1] > ribsBefore[0], 'ribs every 3 strips beside every 4: ' + ribsBefore);
+  writeFileSync(variantPath, graph.replace('every: 4', 'every: 2'));
+  await page2.waitForFunction(g => window.shellflowState.generation > g && window.shellflowState.loaded, v.generation,
+    { timeout: 120000 });
+  v = await page2.evaluate(() => window.shellflowState);
+  assert.equal(v.panes[0].drawn.ribs, ribsBefore[0], 'the first graph did not change');
+  assert.ok(v.panes[1].drawn.ribs > ribsBefore[1], 'the variant reran: ' + v.panes[1].drawn.ribs);
+  console.log('ok: a variant file beside the graph, updated on its own save');
 } catch (err) {
   console.error(err);
   code = 1;
 } finally {
   await browser.close();
-  server.kill();
+  for (const s of servers) s.kill();
   rmSync(dir, { recursive: true, force: true });
 }
 process.exit(code);

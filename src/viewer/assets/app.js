@@ -50,8 +50,9 @@ if (query.get('side')) ui.side.value = query.get('side');
 if (query.get('printed')) ui.progress.value = query.get('printed');
 ui.compare.checked = query.has('right');
 let wanted = { left: query.get('left'), right: query.get('right'), piece: query.get('piece') || '__all__' };
+let rightChosen = !!wanted.right;
 // Both sides of one partition: the same node beside itself.
-if (ui.side.value === 'UV' && !wanted.right) { ui.compare.checked = true; wanted.right = wanted.left; }
+if (ui.side.value === 'UV' && !wanted.right) { ui.compare.checked = true; wanted.right = wanted.left; rightChosen = true; }
 
 function saveUrl() {
   const q = new URLSearchParams();
@@ -433,9 +434,27 @@ function escapeHtml(s) {
 }
 const fmt = (x, d) => x === null || x === undefined ? '–' : Number(x).toFixed(d);
 
-function renderStats(state) {
-  const t = state.table;
-  if (!t || !t.rows.length) { $('stats').textContent = 'no finished chain (no node outputs Pieces or Export)'; return; }
+// Every graph shown: the first one's state, or each one's under `sources` (`--beside`).
+function sources() { return state.sources && state.sources.length ? state.sources : [state]; }
+const several = () => sources().length > 1;
+
+// A node's key in the selects and the URL: its id in the first graph, `K:id` in graph K.
+const keyOf = (source, id) => source ? source + ':' + id : id;
+function parseKey(key) {
+  const m = /^(\d+):(.*)$/.exec(key || '');
+  if (m && Number(m[1]) > 0 && Number(m[1]) < sources().length) return { source: Number(m[1]), id: m[2] };
+  return { source: 0, id: key || '' };
+}
+// How a node is named on the page: its id, after its graph's label when there are several.
+function nodeName(key) {
+  const { source, id } = parseKey(key);
+  return several() ? sources()[source].label + ' · ' + id : id;
+}
+
+function renderStats() {
+  const tables = sources().map(s => s.table).filter(t => t && t.rows.length);
+  const t = tables.length ? { columns: tables[0].columns, rows: tables.flatMap(t => t.rows) } : null;
+  if (!t) { $('stats').textContent = 'no finished chain (no node outputs Pieces or Export)'; return; }
   // Transposed: a row per column of the paper's table, a column per variant.
   let html = '<table><tr><th></th>' + t.rows.map(r => '<th>' + escapeHtml(r[0]) + '</th>').join('') + '</tr>';
   for (let c = 1; c < t.columns.length; c++) {
@@ -448,7 +467,7 @@ function renderPieces() {
   let html = '';
   for (const pane of panes) {
     if (!pane.visible || !pane.scene || !pane.scene.pieces.length) continue;
-    html += '<table><tr><th colspan=8>' + escapeHtml(pane.node) + ' (' + escapeHtml(pane.scene.data_type) + ')</th></tr>' +
+    html += '<table><tr><th colspan=8>' + escapeHtml(nodeName(pane.node)) + ' (' + escapeHtml(pane.scene.data_type) + ')</th></tr>' +
       '<tr><th>piece</th><th>faces</th><th>paths</th><th>time h</th><th>support</th><th>extent mm</th><th>tilt°</th><th>checks</th></tr>';
     for (const p of pane.scene.pieces) {
       const r = p.row, ext = r.extent_mm.map(x => x.toFixed(0)).join('×');
@@ -478,17 +497,27 @@ function renderPieces() {
   }
 }
 
-function renderNodes(state) {
+// Every problem of every graph, as lines: load errors, then each failed node's error.
+function problems() {
+  return sources().flatMap(src => {
+    const where = several() ? src.label + ': ' : '';
+    return [...(src.load_error ? [where + src.load_error] : []),
+      ...(src.nodes || []).filter(n => n.error).map(n => where + n.id + ': ' + n.error)];
+  });
+}
+
+function renderNodes() {
   let html = '';
-  if (state.load_error) html += '<pre class="error">' + escapeHtml(state.load_error) + '</pre>';
-  html += '<table><tr><th>node</th><th>kind</th><th>status</th><th>ms</th></tr>' + (state.nodes || []).map(n =>
-    '<tr><td>' + escapeHtml(n.id) + '</td><td>' + escapeHtml(n.kind) + '</td><td class="' + escapeHtml(n.status) + '">' +
-    escapeHtml(n.status) + (n.error ? '<pre class="error">' + escapeHtml(n.error) + '</pre>' : '') + '</td><td class="num">' +
-    fmt(n.ms, 1) + '</td></tr>').join('') + '</table>';
+  for (const src of sources()) {
+    if (src.load_error) html += '<pre class="error">' + escapeHtml(src.load_error) + '</pre>';
+    html += '<table>' + (several() ? '<tr><th colspan=4>' + escapeHtml(src.label) + '</th></tr>' : '') +
+      '<tr><th>node</th><th>kind</th><th>status</th><th>ms</th></tr>' + (src.nodes || []).map(n =>
+      '<tr><td>' + escapeHtml(n.id) + '</td><td>' + escapeHtml(n.kind) + '</td><td class="' + escapeHtml(n.status) + '">' +
+      escapeHtml(n.status) + (n.error ? '<pre class="error">' + escapeHtml(n.error) + '</pre>' : '') + '</td><td class="num">' +
+      fmt(n.ms, 1) + '</td></tr>').join('') + '</table>';
+  }
   $('nodes').innerHTML = html;
-  const failed = (state.nodes || []).filter(n => n.error);
-  $('errors').innerHTML = (state.load_error ? '<pre class="error">' + escapeHtml(state.load_error) + '</pre>' : '') +
-    failed.map(n => '<pre class="error">' + escapeHtml(n.id) + ': ' + escapeHtml(n.error) + '</pre>').join('');
+  $('errors').innerHTML = problems().map(p => '<pre class="error">' + escapeHtml(p) + '</pre>').join('');
   $('files').innerHTML = (state.glb || []).map(f =>
     '<div><a href="/files/' + f.split('/').map(encodeURIComponent).join('/') + '" download>' + escapeHtml(f) + '</a></div>').join('') ||
     'no exported model yet';
@@ -535,30 +564,43 @@ let state = { nodes: [] };
 let viewable = [];
 
 function fillNodeSelects() {
-  viewable = (state.nodes || []).filter(n => n.viewable);
-  const options = viewable.map(n => '<option value="' + escapeHtml(n.id) + '">' + escapeHtml(n.id) + ' (' + escapeHtml(n.output) +
-    (n.error ? ', failed' : '') + ')</option>').join('');
+  viewable = sources().flatMap((src, k) => (src.nodes || []).filter(n => n.viewable).map(n => ({ ...n, key: keyOf(k, n.id), source: k })));
+  const option = n => '<option value="' + escapeHtml(n.key) + '">' + escapeHtml(n.id) + ' (' + escapeHtml(n.output) +
+    (n.error ? ', failed' : '') + ')</option>';
+  const options = several()
+    ? sources().map((src, k) => '<optgroup label="' + escapeHtml(src.label) + '">' +
+      viewable.filter(n => n.source === k).map(option).join('') + '</optgroup>').join('')
+    : viewable.map(option).join('');
   for (const [select, key] of [[ui.left, 'left'], [ui.right, 'right']]) {
     const keep = select.value || wanted[key];
     select.innerHTML = options;
-    if (viewable.some(n => n.id === keep)) select.value = keep;
+    // Until the user picks the right pane's node, it follows the left one (a graph beside may
+    // only now have published its nodes).
+    const followsLeft = key === 'right' && !rightChosen;
+    if (!followsLeft && viewable.some(n => n.key === keep)) select.value = keep;
     else select.value = key === 'left' ? defaultLeft() : defaultRight();
   }
   ui.right.disabled = !ui.compare.checked;
 }
 
-// The last piece stage, else the last viewable node.
+// The first graph's last piece stage, else its last viewable node.
 function defaultLeft() {
-  const pieces = viewable.filter(n => !['Mesh', 'Partition'].includes(n.output));
-  return (pieces.length ? pieces[pieces.length - 1] : viewable[viewable.length - 1] || {}).id || '';
+  const first = viewable.filter(n => n.source === 0);
+  const pieces = first.filter(n => !['Mesh', 'Partition'].includes(n.output));
+  return (pieces.length ? pieces[pieces.length - 1] : first[first.length - 1] || {}).key || '';
 }
-// Another node with the left one's type (a variant), else the one before it.
+// The same node in the next graph (a variant file), else another node with the left one's type
+// (a variant branch), else the one before it.
 function defaultRight() {
-  const left = viewable.find(n => n.id === ui.left.value);
-  const same = viewable.filter(n => left && n.output === left.output && n.id !== left.id);
-  if (same.length) return same[same.length - 1].id;
-  const i = viewable.findIndex(n => n.id === ui.left.value);
-  return (viewable[i > 0 ? i - 1 : 0] || {}).id || '';
+  const left = viewable.find(n => n.key === ui.left.value);
+  if (left && several()) {
+    const twin = viewable.find(n => n.source === (left.source + 1) % sources().length && n.id === left.id);
+    if (twin) return twin.key;
+  }
+  const same = viewable.filter(n => left && n.source === left.source && n.output === left.output && n.key !== left.key);
+  if (same.length) return same[same.length - 1].key;
+  const i = viewable.findIndex(n => n.key === ui.left.value);
+  return (viewable[i > 0 ? i - 1 : 0] || {}).key || '';
 }
 
 function fillPieceSelect() {
@@ -578,8 +620,9 @@ async function loadScene(pane, node, generation) {
     pane.message.textContent = 'no node of this graph outputs what the viewer draws (Mesh, Partition, Paths … Pieces)';
     return null;
   }
-  const response = await fetch('/api/scene?format=packed&node=' + encodeURIComponent(node) + '&g=' + generation,
-    { cache: 'no-store' });
+  const { source, id } = parseKey(node);
+  const response = await fetch('/api/scene?format=packed&source=' + source + '&node=' + encodeURIComponent(id) +
+    '&g=' + generation, { cache: 'no-store' });
   if (!response.ok) {
     pane.scene = null;
     const why = (await response.text()).trim();
@@ -629,7 +672,8 @@ function redraw({ reframe = false } = {}) {
     applyVisibility(pane);
     applyProgress(pane);
     const type = pane.scene ? pane.scene.data_type : '';
-    pane.caption.textContent = pane.node ? pane.node + ' · ' + type + (ui.piece.value !== '__all__' ? ' · ' + ui.piece.value : '') : '';
+    pane.caption.textContent = pane.node
+      ? nodeName(pane.node) + ' · ' + type + (ui.piece.value !== '__all__' ? ' · ' + ui.piece.value : '') : '';
   }
   for (const box of ui.boxes) box.checked = layerOn(panes[0], box.dataset.layer);
   renderLegend(ranges);
@@ -661,8 +705,8 @@ function changed({ fetchState = false, fetchScenes = false, reframe = false } = 
       if (fetchState) {
         state = await (await fetch('/api/state', { cache: 'no-store' })).json();
         fillNodeSelects();
-        renderStats(state);
-        renderNodes(state);
+        renderStats();
+        renderNodes();
         $('gen').textContent = 'run #' + state.generation + ' · ' + new Date().toLocaleTimeString();
       }
       timing.state_ms = performance.now() - t0;
@@ -685,16 +729,18 @@ function changed({ fetchState = false, fetchScenes = false, reframe = false } = 
     } catch (err) {
       errors.push(String(err && err.stack || err));
     }
-    for (const n of state.nodes || []) if (n.error) errors.push(n.id + ': ' + n.error);
-    if (state.load_error) errors.push(state.load_error);
+    errors.push(...problems());
     if (webglError) errors.push(webglError);
     publishState(errors, timing);
   });
   return work;
 }
 
-ui.left.addEventListener('change', () => changed({ reframe: true }));
-ui.right.addEventListener('change', () => changed({}));
+ui.left.addEventListener('change', () => {
+  if (!rightChosen) ui.right.value = defaultRight();
+  changed({ reframe: true });
+});
+ui.right.addEventListener('change', () => { rightChosen = true; changed({}); });
 ui.compare.addEventListener('change', () => {
   if (ui.compare.checked && (!ui.right.value || ui.right.value === ui.left.value)) ui.right.value = defaultRight();
   changed({ reframe: true });
@@ -703,7 +749,11 @@ ui.piece.addEventListener('change', () => changed({ reframe: true }));
 ui.color.addEventListener('change', () => changed({}));
 ui.side.addEventListener('change', () => {
   // Both sides of one partition: the same node beside itself.
-  if (ui.side.value === 'UV' && !ui.compare.checked) { ui.compare.checked = true; ui.right.value = ui.left.value; }
+  if (ui.side.value === 'UV' && !ui.compare.checked) {
+    ui.compare.checked = true;
+    ui.right.value = ui.left.value;
+    rightChosen = true;
+  }
   changed({});
 });
 $('frame').addEventListener('click', () => frame());
@@ -728,7 +778,10 @@ for (const box of ui.boxes) {
 window.shellflowView = {
   set(options) {
     if ('left' in options) ui.left.value = options.left;
-    if ('right' in options) { ui.compare.checked = !!options.right; if (options.right) ui.right.value = options.right; }
+    if ('right' in options) {
+      ui.compare.checked = !!options.right;
+      if (options.right) { ui.right.value = options.right; rightChosen = true; }
+    }
     if ('piece' in options) ui.piece.value = options.piece || '__all__';
     if ('color' in options) ui.color.value = options.color;
     if ('side' in options) ui.side.value = options.side;
