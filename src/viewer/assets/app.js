@@ -3,8 +3,10 @@
 // camera; shows the Table 1 row, the pieces, each node's status and the exported files; and
 // refreshes on every "changed" server-sent event, without a reload.
 //
-// The view is in the URL (?left=ribs&right=…&piece=U00&color=flow&side=V&printed=500&on=mesh&off=walls), so
-// a view can be bookmarked, shared and screenshotted again. Layers the user has not touched follow
+// With graphs beside the first (`--beside`), a node of graph K is `K:id` (the first graph's are
+// plain ids). The view is in the URL
+// (?left=ribs&right=1:ribs&piece=U00&color=flow&side=V&printed=500&on=mesh&off=walls), so a view
+// can be bookmarked, shared and screenshotted again. Layers the user has not touched follow
 // the data type (a mesh shows its U/V edges, a partition its patches and cuts, pieces their walls,
 // paths, support, ribs and screws).
 //
