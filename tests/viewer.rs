@@ -155,10 +155,28 @@ fn view_serves_the_page_the_state_and_output_files_only() {
     assert_eq!(get(addr, "/files/model/export/nothing.glb").0, 404);
 }
 
-fn scene(addr: &str, node: &str) -> serde_json::Value {
-    let (status, body) = get(addr, &format!("/api/scene?node={node}"));
-    assert_eq!(status, 200, "{node}: {}", String::from_utf8_lossy(&body));
+/// A scene as JSON; `query` is what follows `/api/scene?`.
+fn scene_at(addr: &str, query: &str) -> serde_json::Value {
+    let (status, body) = get(addr, &format!("/api/scene?{query}"));
+    assert_eq!(status, 200, "{query}: {}", String::from_utf8_lossy(&body));
     serde_json::from_slice(&body).expect("a scene is JSON")
+}
+
+fn scene(addr: &str, node: &str) -> serde_json::Value {
+    scene_at(addr, &format!("node={node}"))
+}
+
+/// How many moves of a scene's pieces are rib excursions.
+fn rib_moves(scene: &serde_json::Value) -> usize {
+    let rib = scene["ranges"]["segment_names"].as_array().unwrap().iter().position(|n| n == "rib").unwrap() as u64;
+    scene["pieces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|p| p["paths"].as_array().unwrap())
+        .flat_map(|path| path["segment"].as_array().unwrap())
+        .filter(|s| s.as_u64() == Some(rib))
+        .count()
 }
 
 #[test]
@@ -207,16 +225,7 @@ fn view_serves_each_nodes_output_as_a_scene_of_its_layers() {
         assert!(p["paths"].as_array().unwrap().iter().any(|path| path["kind"] == "platform"), "support");
         assert_eq!(p["failures"].as_array().unwrap().len(), 0, "{}", p["failures"]);
     }
-    let segment_names = pieces["ranges"]["segment_names"].as_array().unwrap();
-    let rib = segment_names.iter().position(|n| n == "rib").unwrap() as u64;
-    assert!(
-        list.iter().flat_map(|p| p["paths"].as_array().unwrap()).any(|path| path["segment"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|s| s.as_u64() == Some(rib))),
-        "rib moves"
-    );
+    assert!(rib_moves(&pieces) > 0, "rib moves");
     assert!(pieces["screws"].as_array().unwrap().len() >= 3);
 
     let (status, body) = get(addr, "/api/scene?node=robot");
@@ -255,23 +264,10 @@ fn view_shows_a_variant_graph_beside_the_first_one() {
     assert_eq!(state["nodes"].as_array().unwrap().len(), 11);
     assert_eq!(sources[1]["table"]["rows"][0][0], "h");
 
-    let rib_moves = |path: &str| -> usize {
-        let (status, body) = get(addr, path);
-        assert_eq!(status, 200, "{path}");
-        let scene: serde_json::Value = serde_json::from_slice(&body).unwrap();
-        let rib = scene["ranges"]["segment_names"].as_array().unwrap().iter().position(|n| n == "rib").unwrap() as u64;
-        scene["pieces"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .flat_map(|p| p["paths"].as_array().unwrap())
-            .flat_map(|path| path["segment"].as_array().unwrap())
-            .filter(|s| s.as_u64() == Some(rib))
-            .count()
-    };
-    let (first, variant) = (rib_moves("/api/scene?node=ribs"), rib_moves("/api/scene?node=ribs&source=1"));
+    let first = rib_moves(&scene_at(addr, "node=ribs"));
+    let variant = rib_moves(&scene_at(addr, "node=ribs&source=1"));
     assert!(variant > first, "ribs every 3 strips ({variant} rib moves) against every 4 ({first})");
-    assert_eq!(rib_moves("/api/scene?node=ribs&source=0"), first);
+    assert_eq!(rib_moves(&scene_at(addr, "node=ribs&source=0")), first);
     assert_eq!(get(addr, "/api/scene?node=ribs&source=2").0, 404);
     assert_eq!(get(addr, "/api/scene?node=ribs&source=x").0, 400);
 }
@@ -338,18 +334,7 @@ fn watch_view_pushes_changed_and_a_new_state_after_an_edit() {
     let second = state(&addr);
     assert!(second["generation"].as_u64() > first["generation"].as_u64());
     // The scenes follow: ribs every 3 strips instead of 4 give more rib moves.
-    let ribs = |scene: &serde_json::Value| -> usize {
-        let rib = scene["ranges"]["segment_names"].as_array().unwrap().iter().position(|n| n == "rib").unwrap() as u64;
-        scene["pieces"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .flat_map(|p| p["paths"].as_array().unwrap())
-            .flat_map(|path| path["segment"].as_array().unwrap())
-            .filter(|s| s.as_u64() == Some(rib))
-            .count()
-    };
-    assert!(ribs(&scene(&addr, "ribs")) > ribs(&first_scene), "more rib moves after `every: 3`");
+    assert!(rib_moves(&scene(&addr, "ribs")) > rib_moves(&first_scene), "more rib moves after `every: 3`");
     let status = |s: &serde_json::Value, id: &str| {
         s["nodes"].as_array().unwrap().iter().find(|n| n["id"] == id).unwrap()["status"].clone()
     };
