@@ -2,8 +2,11 @@
 //! default (it is a measurement, not a check of behaviour); run it in release mode:
 //! `cargo test --release -p shellflow-nodes --test mesh_perf -- --ignored --nocapture`.
 
+mod common;
+
 use std::fmt::Write;
-use std::time::{Duration, Instant};
+
+use common::best;
 
 use shellflow_nodes::mesh::{import, read_obj, BuildOptions, ImportOptions, MeshFormat, SdqMesh};
 
@@ -24,18 +27,6 @@ fn grid_obj(n: u32) -> String {
         }
     }
     s
-}
-
-fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
-    let mut best = Duration::MAX;
-    let mut last = None;
-    for _ in 0..runs {
-        let t = Instant::now();
-        let r = f();
-        best = best.min(t.elapsed());
-        last = Some(r);
-    }
-    (best, last.unwrap())
 }
 
 #[test]

@@ -5,24 +5,15 @@
 //! It asserts only what must hold at any size (3 + 3 patches, feasible) and that the cut grows
 //! no worse than linearly between the two sizes (with a generous factor for noise).
 
+mod common;
+
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+
+use common::best;
 
 use shellflow_nodes::generate::{enneper, refine, torus};
 use shellflow_nodes::mesh::{BuildOptions, SdqMesh};
 use shellflow_nodes::partition::{check_feasibility, to_partition_json, topological_cut, TopoOptions};
-
-fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
-    let mut best = Duration::MAX;
-    let mut last = None;
-    for _ in 0..runs {
-        let t = Instant::now();
-        let r = f();
-        best = best.min(t.elapsed());
-        last = Some(r);
-    }
-    (best, last.unwrap())
-}
 
 /// The order-2 Enneper surface (one D6) at `resolution` (6 r² quads), refined `times` times.
 fn refined_enneper(resolution: u32, times: u32) -> Arc<SdqMesh> {

@@ -114,3 +114,17 @@ pub fn pentagon_annulus() -> RawMesh {
     }
     RawMesh { positions, faces }
 }
+
+/// The fastest of `runs` runs of `f` (the least disturbed by the rest of the machine), and the
+/// last run's result; for the opt-in timing tests.
+pub fn best<T>(runs: usize, mut f: impl FnMut() -> T) -> (std::time::Duration, T) {
+    let mut best = std::time::Duration::MAX;
+    let mut last = None;
+    for _ in 0..runs {
+        let t = std::time::Instant::now();
+        let r = f();
+        best = best.min(t.elapsed());
+        last = Some(r);
+    }
+    (best, last.expect("at least one run"))
+}
