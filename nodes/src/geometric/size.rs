@@ -529,6 +529,21 @@ pub(crate) fn size_patch(w: &mut Work, side: Family, faces: &[u32], bounds: &[f6
     let need =
         |kind: CutKind| violated.iter().filter(|&&k| kinds[k] == kind).map(|&k| parts_needed(ext[k], bounds[k])).max();
 
+    // The paper's rule: equidistant stack cuts along the longest strip's neighbours, then rung
+    // lines at equal arc length along the longest strip.
+    let paper_plan = |w: &Work| {
+        let mut plan: Vec<Vec<Vec<u32>>> = Vec::new();
+        if let Some(parts) = need(CutKind::Stack) {
+            let cuts = equidistant_boundaries(w, &view, s_g, parts - 1);
+            plan.extend(cuts.into_iter().map(|b| vec![view.boundaries[b].clone()]));
+        }
+        if let Some(parts) = need(CutKind::Across) {
+            let t = targets(w, &view.strips[s_f], parts, false);
+            plan.extend(lines_at(w, side, &view, s_f, &t, 8));
+        }
+        plan
+    };
+
     // Per cut: candidate lines, best first.
     let mut plan: Vec<Vec<Vec<u32>>> = Vec::new();
     let transition = mixed_stack_cut(&view);
@@ -538,16 +553,7 @@ pub(crate) fn size_patch(w: &mut Work, side: Family, faces: &[u32], bounds: &[f6
         plan.push(vec![view.boundaries[b].clone()]);
     } else {
         match strategy {
-            Strategy::Paper => {
-                if let Some(parts) = need(CutKind::Stack) {
-                    let cuts = equidistant_boundaries(w, &view, s_g, parts - 1);
-                    plan.extend(cuts.into_iter().map(|b| vec![view.boundaries[b].clone()]));
-                }
-                if let Some(parts) = need(CutKind::Across) {
-                    let t = targets(w, &view.strips[s_f], parts, false);
-                    plan.extend(lines_at(w, side, &view, s_f, &t, 8));
-                }
-            }
+            Strategy::Paper => plan = paper_plan(w),
             Strategy::Greedy => {
                 let p0 = need(CutKind::Across).unwrap_or(1);
                 let q0 = need(CutKind::Stack).unwrap_or(1);
@@ -558,14 +564,7 @@ pub(crate) fn size_patch(w: &mut Work, side: Family, faces: &[u32], bounds: &[f6
                 };
                 if lines.is_empty() {
                     // Nothing the search could evaluate (every part infeasible): the paper's plan.
-                    if let Some(parts) = need(CutKind::Stack) {
-                        let cuts = equidistant_boundaries(w, &view, s_g, parts - 1);
-                        plan.extend(cuts.into_iter().map(|b| vec![view.boundaries[b].clone()]));
-                    }
-                    if let Some(parts) = need(CutKind::Across) {
-                        let t = targets(w, &view.strips[s_f], parts, false);
-                        plan.extend(lines_at(w, side, &view, s_f, &t, 8));
-                    }
+                    plan = paper_plan(w);
                 } else {
                     plan.extend(lines.into_iter().map(|l| vec![l]));
                 }
