@@ -519,16 +519,22 @@ fn watch_loop(mut watch: Watch<'_>, viewer: Option<(&viewer::Shared, usize)>, la
     }
 }
 
-/// The files and folders a graph writes (`save:` paths and RobotExport folders), resolved.
-fn written_paths(graph: &shellflow_engine::Graph) -> Vec<PathBuf> {
-    let mut paths: Vec<PathBuf> = graph
+/// The folders the graph's RobotExport nodes write into, resolved against its folder.
+fn export_folders(graph: &shellflow_engine::Graph) -> Vec<PathBuf> {
+    graph
         .nodes
         .iter()
-        .flat_map(|n| {
-            let export = (n.kind.spec().name == "RobotExport").then(|| n.params.opt_text("dir")).flatten();
-            n.save.iter().map(|(_, path)| path.clone()).chain(export.map(|d| graph.base_dir.join(d)))
-        })
-        .collect();
+        .filter(|n| n.kind.spec().name == "RobotExport")
+        .filter_map(|n| n.params.opt_text("dir"))
+        .map(|dir| graph.base_dir.join(dir))
+        .collect()
+}
+
+/// The files and folders a graph writes (`save:` paths and RobotExport folders), resolved.
+fn written_paths(graph: &shellflow_engine::Graph) -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> =
+        graph.nodes.iter().filter_map(|n| n.save.as_ref().map(|(_, path)| path.clone())).collect();
+    paths.extend(export_folders(graph));
     paths.sort();
     paths.dedup();
     paths
@@ -588,13 +594,10 @@ fn announce(addr: std::net::SocketAddr) {
 /// `/`-separated (those outside it are left out: the viewer serves only that folder).
 fn export_dirs(graph: &shellflow_engine::Graph) -> Vec<String> {
     let out = graph.base_dir.join("out");
-    graph
-        .nodes
-        .iter()
-        .filter(|n| n.kind.spec().name == "RobotExport")
-        .filter_map(|n| n.params.opt_text("dir"))
+    export_folders(graph)
+        .into_iter()
         .filter_map(|dir| {
-            let rel = graph.base_dir.join(dir).strip_prefix(&out).ok()?.to_path_buf();
+            let rel = dir.strip_prefix(&out).ok()?.to_path_buf();
             let parts: Option<Vec<String>> = rel
                 .components()
                 .map(|c| match c {
