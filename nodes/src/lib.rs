@@ -5,6 +5,7 @@
 //! stage outputs (`render`), and small kinds for exercising the engine (`debug`).
 //! [`registry`] lists every kind a graph may use.
 
+pub mod cap;
 pub mod debug;
 pub mod export;
 pub mod fab;

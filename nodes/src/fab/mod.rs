@@ -51,7 +51,7 @@ pub use model::{
     PathKind, Piece, PieceChecks, PieceSummary, PrintPath, PrintPoint, RibLine, Rung, ScrewPoint, SegmentTotals,
     SegmentType, StripGeom, Transform, WallMesh,
 };
-pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall, MIN_MITRE_COSINE};
+pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall};
 pub use orient::{orient, OrientOptions};
 pub use paths::{choose_n, paths, PathOptions};
 pub use ribs::{rib_depth, ribs, RibOptions};

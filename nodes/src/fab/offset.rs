@@ -1,15 +1,10 @@
 //! Surface thickening (the paper's Section 4.3, "offsetting"): the two walls of the double
 //! shell, each side's paths moved onto its wall.
 //!
-//! **Normals.** A face's normal is the normalised average of its two triangles' unit normals
-//! ([`SdqMesh::face_normal`]); the mesh is consistently oriented, so these agree across the whole
-//! mesh (the *front* is the side its faces wind counter-clockwise around). A vertex normal is the
-//! normalised mean of the normals of its faces; a path point's normal interpolates its rung's two
-//! vertex normals. A vertex is moved along its normal by `o / c`, `c` the mean cosine between
-//! its normal and its faces' normals (a mitre: where the faces around a vertex bend, moving it
-//! by `o` along the averaged normal would bring the wall closer than `o` to the faces' planes;
-//! `c` is at least [`MIN_MITRE_COSINE`]). On a smooth mesh `c ≈ 1` and this is the paper's
-//! offset along the normals.
+//! **Normals.** Vertex normals and offset directions come from [`crate::mesh::normals`]: a
+//! vertex is moved by `o · d`, `d` its offset direction (the unit normal on a smooth mesh, longer
+//! where the faces around it bend, so the wall stays `o` from every face's plane); a path
+//! point's normal interpolates its rung's two unit vertex normals.
 //!
 //! **Walls.** The total thickness is `t` (default `4n`, nozzle `n` = 2.5 mm) and each side is
 //! moved `o = t/2 − 0.5n` (default `1.5n`) along the vertex normals: the U side to the front
@@ -36,6 +31,7 @@ use super::layout::{SideIndex, StripSpec};
 use super::model::{Piece, WallMesh};
 use super::paths::{build_piece, wall_options};
 use super::{summary, FabError, PathSet, Shells};
+use crate::mesh::normals::{self, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
 
 /// Which side of the mesh the U wall goes to (the V wall goes to the other).
@@ -124,50 +120,16 @@ impl OffsetOptions {
 
 /// Unit vertex normals: the normalised mean of each vertex's face normals.
 pub fn vertex_normals(mesh: &SdqMesh) -> Vec<DVec3> {
-    normals(mesh).unit
+    normals::vertex_normals(mesh).unit
 }
 
-/// Per vertex, the displacement of a unit offset (module docs): the unit vertex normal scaled
-/// by `1 / c`, `c` the mean cosine between it and the normals of the vertex's faces (at least
-/// [`MIN_MITRE_COSINE`]).
+/// Per vertex, the displacement of a unit offset (see [`crate::mesh::normals`]).
 pub fn offset_directions(mesh: &SdqMesh) -> Vec<DVec3> {
-    normals(mesh).offset
-}
-
-/// The smallest cosine the mitre divides by (a crease sharper than about 120° is offset by at
-/// most twice the distance along its vertex normal).
-pub const MIN_MITRE_COSINE: f64 = 0.5;
-
-/// Vertex normals and offset directions.
-pub(crate) struct Normals {
-    pub unit: Vec<DVec3>,
-    pub offset: Vec<DVec3>,
-}
-
-pub(crate) fn normals(mesh: &SdqMesh) -> Normals {
-    let face: Vec<DVec3> = (0..mesh.num_faces() as u32).map(|f| mesh.face_normal(f)).collect();
-    let mut acc = vec![DVec3::ZERO; mesh.num_vertices()];
-    for (f, q) in mesh.faces.iter().enumerate() {
-        for &v in q {
-            acc[v as usize] += face[f];
-        }
-    }
-    let unit: Vec<DVec3> = acc.iter().map(|n| n.normalize_or_zero()).collect();
-    let mut cos = vec![(0.0f64, 0u32); mesh.num_vertices()];
-    for (f, q) in mesh.faces.iter().enumerate() {
-        for &v in q {
-            let c = &mut cos[v as usize];
-            c.0 += unit[v as usize].dot(face[f]);
-            c.1 += 1;
-        }
-    }
-    let offset =
-        unit.iter().zip(&cos).map(|(n, &(sum, k))| *n / (sum / k.max(1) as f64).max(MIN_MITRE_COSINE)).collect();
-    Normals { unit, offset }
+    normals::vertex_normals(mesh).offset
 }
 
 /// The wall mesh of `faces` moved by `offset` along the offset directions.
-pub(crate) fn wall_mesh(mesh: &SdqMesh, normals: &Normals, faces: &[u32], offset: f64) -> WallMesh {
+pub(crate) fn wall_mesh(mesh: &SdqMesh, normals: &VertexNormals, faces: &[u32], offset: f64) -> WallMesh {
     let mut verts: Vec<u32> = faces.iter().flat_map(|&f| mesh.faces[f as usize]).collect();
     verts.sort_unstable();
     verts.dedup();
@@ -194,7 +156,7 @@ pub(crate) fn build_walls(
     path_opts: &super::PathOptions,
     opts: &OffsetOptions,
 ) -> Result<Vec<Piece>, FabError> {
-    let normals = normals(mesh);
+    let normals = normals::vertex_normals(mesh);
     let wall_opts = wall_options(path_opts, opts);
     let mut index = [SideIndex::new(mesh.num_faces()), SideIndex::new(mesh.num_faces())];
     for (key, p) in pieces.iter().enumerate() {

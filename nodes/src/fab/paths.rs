@@ -43,7 +43,8 @@ use rayon::prelude::*;
 use super::checks;
 use super::layout::{strip_geoms, Layout, SideIndex, StripSpec};
 use super::model::{PathKind, Piece, PieceChecks, PrintPath, PrintPoint, SegmentType, StripGeom, Transform};
-use super::offset::{normals, Normals, OffsetOptions};
+use super::offset::OffsetOptions;
+use crate::mesh::normals::{vertex_normals, VertexNormals};
 use super::{summary, FabError, FabParams, PathSet};
 use crate::mesh::{Family, SdqMesh};
 
@@ -149,7 +150,7 @@ pub(crate) fn in_bounds(h: f64, opts: &PathOptions) -> bool {
 /// directions (see `offset`).
 pub(crate) struct Surface<'a> {
     pub mesh: &'a SdqMesh,
-    pub normals: &'a Normals,
+    pub normals: &'a VertexNormals,
     /// Signed distance along the normals (0: the mid surface).
     pub offset: f64,
 }
@@ -283,7 +284,7 @@ pub(crate) fn link(paths: &mut [PrintPath], piece_speed: f64, support_speed: f64
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn build_piece(
     mesh: &SdqMesh,
-    normals: &Normals,
+    normals: &VertexNormals,
     side: Family,
     patch: u32,
     faces: Vec<u32>,
@@ -322,7 +323,7 @@ pub(crate) fn build_piece(
 pub fn paths(layout: &Layout, opts: &PathOptions) -> Result<PathSet, FabError> {
     opts.validate()?;
     let mesh = &*layout.mesh;
-    let normals = normals(mesh);
+    let normals = vertex_normals(mesh);
     let mut index = [SideIndex::new(mesh.num_faces()), SideIndex::new(mesh.num_faces())];
     for (key, p) in layout.patches.iter().enumerate() {
         index[p.side.index()].add(key as u32, &p.strips);

@@ -36,7 +36,8 @@ use rayon::prelude::*;
 use super::checks::check_layers;
 use super::layout::NONE;
 use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
-use super::offset::{normals, Normals, OffsetOptions};
+use super::offset::OffsetOptions;
+use crate::mesh::normals::{vertex_normals, VertexNormals};
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
 use crate::mesh::Family;
 
@@ -173,7 +174,7 @@ fn rib_slots(
     coords: &[i64],
     is_crossing: impl Fn(u32) -> bool,
     mesh: &crate::mesh::SdqMesh,
-    normals: &Normals,
+    normals: &VertexNormals,
     offset: &OffsetOptions,
 ) -> Vec<Vec<DVec3>> {
     let o = offset.signed_offset(piece.side);
@@ -263,7 +264,7 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let continuous = opts.interrupted_side.other();
     let cont_at = rib_vertices(&supported.pieces, &coords, continuous, n_v);
     let intr_at = rib_vertices(&supported.pieces, &coords, opts.interrupted_side, n_v);
-    let normals = normals(mesh);
+    let normals = vertex_normals(mesh);
     let mut screws = Vec::new();
     let mut crossing = vec![false; n_v];
     for v in 0..n_v {
@@ -354,7 +355,7 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
     let opts = params.ribs.unwrap_or_default();
     let offset = params.offset.unwrap_or_default();
     let mesh = stage.mesh();
-    let normals = normals(mesh);
+    let normals = vertex_normals(mesh);
     let reach = offset.nozzle_mm + opts.gap_mm;
     let mut screw_vertices: Vec<u32> = stage.screws().iter().map(|s| s.vertex).collect();
     screw_vertices.sort_unstable();

@@ -62,6 +62,7 @@ mod angle;
 pub mod pca;
 mod refine;
 mod size;
+mod tilt;
 mod work;
 
 use std::sync::Arc;
@@ -78,6 +79,11 @@ pub const DEFAULT_GAMMA_DEG: f64 = 90.0;
 pub const DEFAULT_MAX_ROUNDS: u32 = 64;
 /// Default bound on global refinements when blocked (each multiplies the faces by 4).
 pub const DEFAULT_MAX_REFINEMENTS: u32 = 2;
+/// Default largest tilt of a print direction from the vertical after orientation, degrees.
+pub const DEFAULT_MAX_TILT_DEG: f64 = 60.0;
+/// Default distance of the walls from the mid surface the tilt is measured at, mm: the
+/// default `Offset` (`t/2 − n/2` with `n` = 2.5 mm, `t` = 4n).
+pub const DEFAULT_WALL_OFFSET_MM: f64 = 3.75;
 
 /// Where cuts go.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -146,6 +152,13 @@ pub struct AngleOptions {
     /// be larger than its parent's) are size-cut again with the same strategy; size cuts never
     /// increase a patch's angle variation. Default: the default box.
     pub box_mm: Option<[f64; 3]>,
+    /// When given, patches are cut further until each can be oriented with every wall print
+    /// direction within this angle of the vertical (the tilt cut, see the module docs);
+    /// degrees, default [`DEFAULT_MAX_TILT_DEG`].
+    pub max_tilt_deg: Option<f64>,
+    /// The walls' distance from the mid surface at which the tilt is measured (both sides:
+    /// the bound holds for any `Offset` up to this distance), mm.
+    pub wall_offset_mm: f64,
     pub refine_when_blocked: bool,
     pub max_refinements: u32,
     pub max_rounds: u32,
@@ -157,6 +170,8 @@ impl Default for AngleOptions {
             gamma_deg: DEFAULT_GAMMA_DEG,
             strategy: Strategy::Paper,
             box_mm: Some(DEFAULT_BOX_MM),
+            max_tilt_deg: Some(DEFAULT_MAX_TILT_DEG),
+            wall_offset_mm: DEFAULT_WALL_OFFSET_MM,
             refine_when_blocked: true,
             max_refinements: DEFAULT_MAX_REFINEMENTS,
             max_rounds: DEFAULT_MAX_ROUNDS,
@@ -223,6 +238,8 @@ pub struct AngleReport {
     pub cuts: [usize; 2],
     /// Size cut lines added afterwards to keep pieces inside `AngleOptions::box_mm`.
     pub size_recuts: [usize; 2],
+    /// Tilt cut lines added per side (counted apart from the paper's geometric cuts).
+    pub tilt_cuts: [usize; 2],
     pub input_pieces: [usize; 2],
     pub pieces: [usize; 2],
     /// Per side Σ over the input patches of max(1, ⌈A_max / γ⌉): a naive bound (a cut at a
@@ -235,6 +252,10 @@ pub struct AngleReport {
     pub patches: [Vec<PatchMeasure>; 2],
     /// Per side, the largest A_max over its pieces, degrees.
     pub max_angle_variation_deg: [f64; 2],
+    /// Per side, the largest tilt any piece is left with once oriented, degrees (0 without a
+    /// tilt bound), and per patch its orientation.
+    pub max_tilt_deg: [f64; 2],
+    pub orientations: [Vec<crate::partition::PatchOrientation>; 2],
     pub largest_extent_mm: f64,
 }
 
@@ -273,6 +294,22 @@ pub enum GeometricError {
         input_patch: usize,
         a_max_deg: f64,
         gamma_deg: f64,
+        why: String,
+        refinements: u32,
+    },
+    #[error(
+        "tilt cut, side {}: the patch with lowest face {first_face} ({faces} faces, part of input patch \
+         {input_patch}) needs its print directions tilted up to {tilt_deg:.1}° from the vertical however it is \
+         oriented, more than the bound of {bound_deg}°, and {why}{}",
+        side.name(), refined_note(*refinements)
+    )]
+    TiltBlocked {
+        side: Family,
+        first_face: u32,
+        faces: usize,
+        input_patch: usize,
+        tilt_deg: f64,
+        bound_deg: f64,
         why: String,
         refinements: u32,
     },
@@ -320,6 +357,7 @@ pub(crate) struct Block {
 pub(crate) enum BlockKind {
     Size { axis: usize, extent_mm: f64, bound_mm: f64 },
     Angle { a_max_deg: f64, gamma_deg: f64 },
+    Tilt { tilt_deg: f64, bound_deg: f64 },
 }
 
 impl Block {
@@ -327,6 +365,7 @@ impl Block {
         let what = match self.what {
             BlockKind::Size { extent_mm, bound_mm, .. } => format!("{extent_mm:.1} mm > {bound_mm:.1} mm"),
             BlockKind::Angle { a_max_deg, gamma_deg } => format!("A_max {a_max_deg:.1}° > γ {gamma_deg}°"),
+            BlockKind::Tilt { tilt_deg, bound_deg } => format!("tilt {tilt_deg:.1}° > {bound_deg}°"),
         };
         format!(
             "side {} patch with lowest face {} ({} faces): {what}, {}",
@@ -360,6 +399,16 @@ impl Block {
                 input_patch,
                 a_max_deg,
                 gamma_deg,
+                why: self.why,
+                refinements,
+            },
+            BlockKind::Tilt { tilt_deg, bound_deg } => GeometricError::TiltBlocked {
+                side: self.side,
+                first_face: self.first_face,
+                faces: self.faces,
+                input_patch,
+                tilt_deg,
+                bound_deg,
                 why: self.why,
                 refinements,
             },
@@ -645,6 +694,24 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
         check_box(STAGE, b)?;
     }
     check_rounds(STAGE, opts.max_rounds)?;
+    if let Some(t) = opts.max_tilt_deg {
+        if !(t.is_finite() && t > 0.0 && t < 90.0) {
+            return Err(GeometricError::BadOption {
+                stage: STAGE,
+                option: "max_tilt_deg",
+                expected: "an angle in (0, 90) degrees",
+                found: t.to_string(),
+            });
+        }
+    }
+    if !(opts.wall_offset_mm.is_finite() && opts.wall_offset_mm >= 0.0) {
+        return Err(GeometricError::BadOption {
+            stage: STAGE,
+            option: "wall_offset_mm",
+            expected: "a finite distance ≥ 0",
+            found: opts.wall_offset_mm.to_string(),
+        });
+    }
     let mut w = start(STAGE, p)?;
     let input_measures = measure_all(&mut w, p);
     let naive_bound =
@@ -656,27 +723,42 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
         max_rounds: opts.max_rounds,
     };
     let strategy = opts.strategy;
-    // Angle rounds, then size rounds for the box. Size cuts never increase an angle variation,
-    // but a refinement they need may (a finer chain follows the surface's turn more closely),
-    // so the angle rounds run again after one; refinements are bounded, so this ends.
+    let offset = opts.wall_offset_mm;
+    // Angle rounds, then tilt rounds, then size rounds for the box. Each kind of cut only
+    // splits patches, which never widens another kind's measure (an angle variation, a cap of
+    // print directions, a box), but a refinement one of them needs may (a finer chain follows
+    // the surface's turn more closely), so all run again after one; refinements are bounded,
+    // so this ends.
     let mut rounds = 0;
     let mut angle_lines = [0usize; 2];
+    let mut tilt_lines = [0usize; 2];
+    let count = |w: &Work, before: [usize; 2], total: &mut [usize; 2]| {
+        for (k, t) in total.iter_mut().enumerate() {
+            *t += w.lines[k] - before[k];
+        }
+    };
     loop {
+        let refined = refinements.len();
         let before = w.lines;
         rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
             angle::angle_patch(w, side, faces, gamma, strategy)
         })?;
-        for (k, total) in angle_lines.iter_mut().enumerate() {
-            *total += w.lines[k] - before[k];
+        count(&w, before, &mut angle_lines);
+        if let Some(bound) = opts.max_tilt_deg {
+            let before = w.lines;
+            rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
+                tilt::tilt_patch(w, side, faces, bound, offset)
+            })?;
+            count(&w, before, &mut tilt_lines);
         }
-        let Some(b) = opts.box_mm else { break };
-        let refined = refinements.len();
-        let bounds = pca::sorted_box(b);
-        w.reserve_crease_deg = gamma;
-        rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
-            size::size_patch(w, side, faces, &bounds, strategy)
-        })?;
-        w.reserve_crease_deg = f64::INFINITY;
+        if let Some(b) = opts.box_mm {
+            let bounds = pca::sorted_box(b);
+            w.reserve_crease_deg = gamma;
+            rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
+                size::size_patch(w, side, faces, &bounds, strategy)
+            })?;
+            w.reserve_crease_deg = f64::INFINITY;
+        }
         if refinements.len() == refined {
             break;
         }
@@ -684,21 +766,30 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
     let mut out = finish(&w, p)?;
     let patches = measure_all(&mut w, &out);
     let max_angle = [0, 1].map(|k| patches[k].iter().map(|m| m.angle_variation_deg).fold(0.0, f64::max));
+    let orientations = match opts.max_tilt_deg {
+        Some(_) => orientations(&mut w, &out, offset),
+        None => [Vec::new(), Vec::new()],
+    };
+    let max_tilt = [0, 1].map(|k| orientations[k].iter().map(|o| o.tilt_deg).fold(0.0, f64::max));
     let record = &mut out.record;
     *record = p.record.clone();
     record.d_q *= 1 << refinements.len();
     record.refinements += refinements.len() as u32;
-    for (k, &angle) in angle_lines.iter().enumerate() {
-        record.angle_cuts[k] += angle as u32;
-        record.size_cuts[k] += (w.lines[k] - angle) as u32;
+    for k in 0..2 {
+        record.angle_cuts[k] += angle_lines[k] as u32;
+        record.tilt_cuts[k] += tilt_lines[k] as u32;
+        record.size_cuts[k] += (w.lines[k] - angle_lines[k] - tilt_lines[k]) as u32;
     }
     record.max_angle_variation_deg = Some(max_angle);
+    record.max_tilt_deg = opts.max_tilt_deg;
+    record.orientations = orientations.clone();
     record.largest_extent_mm = Some(largest_extent(&patches));
     let report = AngleReport {
         gamma_deg: gamma,
         strategy,
         cuts: angle_lines,
-        size_recuts: [w.lines[0] - angle_lines[0], w.lines[1] - angle_lines[1]],
+        size_recuts: [0, 1].map(|k| w.lines[k] - angle_lines[k] - tilt_lines[k]),
+        tilt_cuts: tilt_lines,
         input_pieces: p.patch_counts(),
         pieces: out.patch_counts(),
         naive_bound,
@@ -706,10 +797,33 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
         d_q_factor: 1 << refinements.len(),
         refinements,
         max_angle_variation_deg: max_angle,
+        max_tilt_deg: max_tilt,
+        orientations,
         largest_extent_mm: largest_extent(&patches),
         patches,
     };
     Ok((out, report))
+}
+
+/// Per side, per patch of `p` (on `w`'s mesh and cuts), the orientation the tilt cut leaves it
+/// with (see [`tilt::patch_orientation`]).
+fn orientations(w: &mut Work, p: &Partition, offset: f64) -> [Vec<crate::partition::PatchOrientation>; 2] {
+    Family::BOTH.map(|side| {
+        p.sides[side.index()]
+            .patches
+            .iter()
+            .map(|patch| {
+                let first = patch.strips.first().and_then(|s| s.faces.first()).copied().unwrap_or(patch.faces[0]);
+                let cap = tilt::patch_orientation(w, side, &patch.faces, first, offset);
+                crate::partition::PatchOrientation {
+                    first_face: patch.faces[0],
+                    faces: patch.faces.len() as u32,
+                    up: cap.axis.to_array(),
+                    tilt_deg: cap.radius_deg,
+                }
+            })
+            .collect()
+    })
 }
 
 /// ⌈x / bound⌉ parts, at least 1, with the tolerance of [`pca::within`] (so an extent equal to

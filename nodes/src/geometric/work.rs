@@ -13,6 +13,7 @@ use std::sync::Arc;
 use glam::DVec3;
 
 use super::pca::{self, Principal};
+use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
 
 pub(crate) const NONE: u32 = u32::MAX;
@@ -95,6 +96,8 @@ pub(crate) struct Work {
     /// Per interior edge, the angle (degrees) between the print directions T of its two faces
     /// along the strip that crosses it; 0 on the boundary.
     pub alpha: Vec<f64>,
+    /// The mesh's vertex normals and offset directions (where the walls will be).
+    pub normals: VertexNormals,
     /// Per refinement, old edge → its two child edges.
     pub edge_maps: Vec<Vec<[u32; 2]>>,
     /// Rung lines along which the other side's print direction turns by more than this in one
@@ -150,6 +153,7 @@ fn geometry(mesh: &SdqMesh) -> (Vec<f64>, Vec<f64>) {
 impl Work {
     pub fn new(mesh: Arc<SdqMesh>, cut: [Vec<bool>; 2]) -> Work {
         let (area, alpha) = geometry(&mesh);
+        let normals = vertex_normals(&mesh);
         let (nf, nv, ne) = (mesh.num_faces(), mesh.num_vertices(), mesh.num_edges());
         Work {
             mesh,
@@ -158,6 +162,7 @@ impl Work {
             lines: [0, 0],
             area,
             alpha,
+            normals,
             edge_maps: Vec::new(),
             reserve_crease_deg: f64::INFINITY,
             face_mark: vec![0; nf],
@@ -175,6 +180,7 @@ impl Work {
     pub fn reset_mesh(&mut self, mesh: Arc<SdqMesh>, cut: [Vec<bool>; 2]) {
         let (area, alpha) = geometry(&mesh);
         let (nf, nv, ne) = (mesh.num_faces(), mesh.num_vertices(), mesh.num_edges());
+        self.normals = vertex_normals(&mesh);
         self.mesh = mesh;
         self.cut = cut;
         self.area = area;

@@ -8,7 +8,10 @@ use std::sync::Arc;
 use shellflow_engine::{Data, FnKind, KindSpec, NodeError, ParamSpec, ParamType, Registry, RunContext, Value};
 
 use super::{get, value};
-use crate::geometric::{self, AngleOptions, SizeOptions, Strategy, DEFAULT_BOX_MM, DEFAULT_GAMMA_DEG};
+use crate::geometric::{
+    self, AngleOptions, SizeOptions, Strategy, DEFAULT_BOX_MM, DEFAULT_GAMMA_DEG, DEFAULT_MAX_TILT_DEG,
+    DEFAULT_WALL_OFFSET_MM,
+};
 use crate::mesh::SdqMesh;
 use crate::partition::{self, check_feasibility, CutRecord, Partition, TopoOptions};
 
@@ -70,6 +73,8 @@ fn angle_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         gamma_deg: ctx.params.f64("gamma_deg"),
         strategy: strategy(ctx),
         box_mm: Some(ctx.params.vec3("box_mm")),
+        max_tilt_deg: Some(ctx.params.f64("max_tilt_deg")),
+        wall_offset_mm: ctx.params.f64("wall_offset_mm"),
         refine_when_blocked: ctx.params.bool("refine_when_blocked"),
         ..AngleOptions::default()
     };
@@ -143,7 +148,7 @@ pub fn register(registry: &mut Registry) {
             KindSpec::new::<Partition>(
                 "AngleCut",
                 1,
-                "Cut patches until the print direction turns by at most γ along every transversal strip.",
+                "Cut patches until the print direction turns by at most γ along every transversal strip, and until each can be oriented with every print direction within max_tilt_deg of vertical.",
             )
             .input("partition", "Partition", "the partition to cut further")
             .param(ParamSpec::float(
@@ -151,6 +156,18 @@ pub fn register(registry: &mut Registry) {
                 ParamType::Float { min: 1.0, max: 360.0 },
                 DEFAULT_GAMMA_DEG,
                 "the largest print angle variation γ",
+            ))
+            .param(ParamSpec::float(
+                "max_tilt_deg",
+                ParamType::Float { min: 1.0, max: 89.0 },
+                DEFAULT_MAX_TILT_DEG,
+                "cut until every piece, oriented by its smallest cone of print directions, tilts no print direction more than this from vertical (counted as tilt cuts)",
+            ))
+            .param(ParamSpec::float(
+                "wall_offset_mm",
+                ParamType::NON_NEGATIVE,
+                DEFAULT_WALL_OFFSET_MM,
+                "the tilt is measured on walls this far from the surface on both sides (Offset's t/2 − n/2 or more)",
             ))
             .param(ParamSpec::vec3(
                 "box_mm",

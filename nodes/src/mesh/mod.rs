@@ -8,12 +8,14 @@
 //! - [`read_obj`], [`read_off`]: bytes → [`RawMesh`] (the caller reads and hashes files);
 //! - [`RawMesh::scale`], [`RawMesh::fit_mm`], [`RawMesh::weld`]: transforms before validation;
 //! - [`SdqMesh::build`]: validation and the model (half-edges, colouring, strips, topology);
-//! - [`import`]: all of it in one call, as the `Import` node does.
+//! - [`import`]: all of it in one call, as the `Import` node does;
+//! - [`normals`]: vertex normals and the offset directions the walls are built with.
 
 mod build;
 pub mod error;
 mod import;
 pub mod model;
+pub mod normals;
 pub mod obj;
 pub mod off;
 pub mod raw;

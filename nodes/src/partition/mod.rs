@@ -74,6 +74,29 @@ pub struct CutRecord {
     pub max_angle_variation_deg: Option<[f64; 2]>,
     /// Largest PCA extent of any patch, mm (after a size or angle cut).
     pub largest_extent_mm: Option<f64>,
+    /// Tilt cuts per side (U, V): cuts made so that every piece's print directions fit the tilt
+    /// bound (counted apart from the paper's geometric cuts).
+    #[serde(default)]
+    pub tilt_cuts: [u32; 2],
+    /// The tilt bound the patches were cut to, degrees (`None` when no tilt cut ran).
+    #[serde(default)]
+    pub max_tilt_deg: Option<f64>,
+    /// Per side, per patch (the partition's patch order): the axis to print it with and its
+    /// largest tilt from that axis, as the tilt cut left it.
+    #[serde(default)]
+    pub orientations: [Vec<PatchOrientation>; 2],
+}
+
+/// How a patch is to be oriented for printing: `up` (unit, mesh coordinates) becomes the
+/// vertical, and no print direction of its walls is farther than `tilt_deg` from it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PatchOrientation {
+    /// The patch's lowest face and its number of faces, to tell whether a piece is still this
+    /// patch (a later cut stage may have changed it).
+    pub first_face: u32,
+    pub faces: u32,
+    pub up: [f64; 3],
+    pub tilt_deg: f64,
 }
 
 /// One side's partition.

@@ -1,0 +1,301 @@
+//! The tilt cut for one patch in one round, and the orientation the cut leaves each patch with.
+//!
+//! A piece is printed with its axis up; every print direction T of its walls then tilts from the
+//! vertical by its angle to the axis. The axis that makes the largest tilt smallest is the
+//! centre of the smallest spherical cap around all of the piece's T ([`crate::cap`]), and the
+//! cap's radius is that tilt. Here T is measured on the walls the paths will lie on: for a
+//! patch of side U, every rung (V-coloured edge) of its faces, oriented from the strip before
+//! towards the strip after (the stacking direction), with its two ends moved by `±o` along the
+//! offset directions ([`crate::mesh::normals`]); the cap holding both ends' directions holds every
+//! wall in between (a cap smaller than a hemisphere is convex on the sphere), so the bound holds
+//! whichever side `Offset` puts a wall on, for any wall offset up to `o`. The cone covers T along
+//! the paths (the rungs of one strip) and across the strips (the rungs of every strip).
+//!
+//! **Cuts.** A patch whose cap is wider than the bound is cut:
+//!
+//! - when one of its strips alone does not fit, across that strip: along its rungs in order, the
+//!   longest prefix that fits is cut off at the rung line through its last rung (or an earlier
+//!   one when that line is taken by the other side or leaves an infeasible part); a closed strip
+//!   is first opened at its first free line;
+//! - otherwise between strips: one sweep along the stack cuts just before the strip that would
+//!   make the run's cap too wide (at the last free boundary before it), which leaves the fewest
+//!   pieces a stack can be cut into under this bound.
+//!
+//! Both kinds follow the other cuts' rules: never an edge cut on the other side, every part a
+//! simple stack. A single face whose own rungs do not fit, or a run whose every boundary is
+//! taken by the other side, is blocked; refining the mesh gives finer faces and new lines, so
+//! the stage refines (or fails naming the patch, its tilt and the bound, see
+//! [`super::GeometricError::TiltBlocked`]). This module does not orient pieces: `Orient` turns
+//! each piece by the axis recorded here ([`patch_orientation`]).
+
+use glam::DVec3;
+
+use super::work::{half_edges_of, Chain, View, Work};
+use super::{Block, BlockKind, Outcome};
+use crate::cap::{smallest_cap, Cap, ANGLE_EPS_DEG};
+use crate::mesh::Family;
+
+/// The rung directions of one strip of a view: per face in strip order, its two rungs, each at
+/// both wall offsets, oriented towards the side of the strip whose neighbour comes next in the
+/// view's stack (see [`strip_directions`]).
+type FaceDirections = Vec<[DVec3; 4]>;
+
+/// Per strip of `view` (its index in `view.strips`), the directions of its faces' rungs on the
+/// walls at `±offset` (module docs). Side "A" of a strip's face is the side edge after its
+/// leaving rung half-edge (consistent along the strip); which of A and B faces the next strip
+/// of the stack is decided by a vote of the faces that touch a neighbouring strip (a strip
+/// touching none, the only strip of its patch, takes B).
+fn strip_directions(w: &Work, side: Family, view: &View, offset: f64) -> Vec<FaceDirections> {
+    let mesh = &*w.mesh;
+    let rung_family = side.other();
+    let pos = |v: u32, o: f64| w.normals.offset_position(mesh, v, o);
+    let neighbour_pos = |h: u32| -> Option<u32> {
+        let t = mesh.twin(h)?;
+        if w.cut[side.index()][mesh.edge(h) as usize] {
+            return None;
+        }
+        let g = mesh.face(t);
+        let local = view.faces.binary_search(&g).ok()?;
+        Some(view.stack_pos[view.strip_of[local] as usize])
+    };
+    view.strips
+        .iter()
+        .enumerate()
+        .map(|(s, chain)| {
+            let leaving = leaving_half_edges(w, chain, rung_family);
+            let here = view.stack_pos[s];
+            let mut vote = 0i64;
+            for &r in &leaving {
+                for (side_he, a_side) in [(mesh.next(r), true), (mesh.prev(r), false)] {
+                    let Some(p) = neighbour_pos(side_he) else { continue };
+                    let towards_next = if p == here.wrapping_add(1) {
+                        1
+                    } else if here > 0 && p == here - 1 {
+                        -1
+                    } else {
+                        0
+                    };
+                    vote += if a_side { towards_next } else { -towards_next };
+                }
+            }
+            let sign = if vote > 0 { 1.0 } else { -1.0 };
+            leaving
+                .iter()
+                .map(|&r| {
+                    let e = mesh.opposite(r);
+                    let (r0, r1) = (mesh.origin(r), mesh.target(r));
+                    let (e0, e1) = (mesh.target(e), mesh.origin(e));
+                    let d = |a: u32, b: u32, o: f64| (pos(b, o) - pos(a, o)) * sign;
+                    [d(r0, r1, -offset), d(r0, r1, offset), d(e0, e1, -offset), d(e0, e1, offset)]
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Per face of a strip chain, the rung half-edge it leaves by (towards the next face; for the
+/// last face of an open chain, the one opposite the rung it enters by).
+fn leaving_half_edges(w: &Work, chain: &Chain, rung_family: Family) -> Vec<u32> {
+    let mesh = &*w.mesh;
+    let m = chain.faces.len();
+    let mut out = Vec::with_capacity(m);
+    for (i, &f) in chain.faces.iter().enumerate() {
+        let [h0, h1] = half_edges_of(mesh, f, rung_family);
+        let r = match chain.edges.get(i) {
+            Some(&e) => {
+                if mesh.edge(h0) == e {
+                    h0
+                } else {
+                    h1
+                }
+            }
+            None => match out.last() {
+                Some(&prev) => mesh.twin(prev).map(|t| mesh.opposite(t)).unwrap_or(h0),
+                None => h0,
+            },
+        };
+        out.push(r);
+    }
+    out
+}
+
+fn cap_of<'a>(dirs: impl IntoIterator<Item = &'a [DVec3; 4]>) -> Cap {
+    smallest_cap(dirs.into_iter().flat_map(|d| d.iter().copied()))
+        .unwrap_or(Cap { axis: DVec3::Z, radius_deg: 0.0 })
+}
+
+fn fits(cap: &Cap, bound_deg: f64) -> bool {
+    cap.radius_deg <= bound_deg + ANGLE_EPS_DEG
+}
+
+/// The largest `b ≥ a` such that `ok(a..=b)` holds (given that `ok(a..=a)` does), for a predicate
+/// monotone in `b`: galloping, then bisection, so a stack of `n` strips costs O(n log n) cap
+/// evaluations' worth of work.
+fn longest_run(a: usize, n: usize, mut ok: impl FnMut(usize) -> bool) -> usize {
+    let (mut good, mut step) = (a, 1usize);
+    let mut bad = n;
+    while good + step < n {
+        if ok(good + step) {
+            good += step;
+            step *= 2;
+        } else {
+            bad = good + step;
+            break;
+        }
+    }
+    while bad - good > 1 {
+        let mid = good + (bad - good) / 2;
+        if ok(mid) {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    good
+}
+
+/// One round of the tilt cut on one patch (module docs).
+pub(crate) fn tilt_patch(w: &mut Work, side: Family, faces: &[u32], bound_deg: f64, offset: f64) -> Outcome {
+    let view = w.view(side, faces);
+    let dirs = strip_directions(w, side, &view, offset);
+    let cap = cap_of(dirs.iter().flatten());
+    if fits(&cap, bound_deg) {
+        return Outcome::Fits;
+    }
+    let block = |why: String, refine_helps: bool| {
+        Outcome::Blocked(Block {
+            side,
+            first_face: faces[0],
+            faces: faces.len(),
+            what: BlockKind::Tilt { tilt_deg: cap.radius_deg, bound_deg },
+            why,
+            refine_helps,
+        })
+    };
+    let Some(stack) = view.stack.clone() else {
+        return block("its strips do not stack in a simple path".into(), false);
+    };
+    let strip_caps: Vec<Cap> = dirs.iter().map(|d| cap_of(d.iter())).collect();
+    let worst = (0..strip_caps.len()).max_by(|&a, &b| strip_caps[a].radius_deg.total_cmp(&strip_caps[b].radius_deg));
+    if let Some(s) = worst.filter(|&s| !fits(&strip_caps[s], bound_deg)) {
+        return across(w, side, faces, &view, s, &dirs[s], bound_deg, block);
+    }
+    // Every strip fits alone: cut between strips.
+    let n = stack.len();
+    let run_fits = |a: usize, b: usize| fits(&cap_of(stack[a..=b].iter().flat_map(|&s| dirs[s as usize].iter())), bound_deg);
+    let mut cuts: Vec<usize> = Vec::new();
+    let mut a = 0;
+    while a < n {
+        let b = longest_run(a, n, |b| run_fits(a, b));
+        if b + 1 >= n {
+            break;
+        }
+        // Cut at the last free boundary in a..=b (boundary i lies between stack[i] and stack[i + 1]).
+        match (a..=b).rev().find(|&i| !view.blocked[i]) {
+            Some(i) => {
+                cuts.push(i);
+                a = i + 1;
+            }
+            None => {
+                // No stack cut can separate strips a..=b + 1: cut across the widest of them.
+                let widest = (a..=b + 1)
+                    .map(|i| stack[i] as usize)
+                    .max_by(|&x, &y| strip_caps[x].radius_deg.total_cmp(&strip_caps[y].radius_deg))
+                    .expect("a run has strips");
+                let why = format!(
+                    "every boundary between its strips {a}..={} (in stack order) is cut on the other side, and",
+                    b + 1
+                );
+                return across(w, side, faces, &view, widest, &dirs[widest], bound_deg, |more, helps| {
+                    block(format!("{why} {more}"), helps)
+                });
+            }
+        }
+    }
+    let lines: Vec<Vec<u32>> = cuts.iter().map(|&b| view.boundaries[b].clone()).collect();
+    if w.try_cut(side, faces, &lines) {
+        return Outcome::Cut;
+    }
+    let mut any = false;
+    for line in &lines {
+        any |= w.try_cut(side, faces, std::slice::from_ref(line));
+    }
+    if any {
+        Outcome::Cut
+    } else {
+        block("no cut between its strips keeps its parts simple stacks".into(), true)
+    }
+}
+
+/// The across cut of strip `s` of the view (module docs).
+#[allow(clippy::too_many_arguments)]
+fn across(
+    w: &mut Work,
+    side: Family,
+    faces: &[u32],
+    view: &View,
+    s: usize,
+    dirs: &FaceDirections,
+    bound_deg: f64,
+    block: impl Fn(String, bool) -> Outcome,
+) -> Outcome {
+    let chain = &view.strips[s];
+    let m = chain.faces.len();
+    // Candidate rung edges between faces, in the order to try.
+    let candidates: Vec<u32> = if chain.closed {
+        chain.edges.clone()
+    } else {
+        let k = longest_run(0, m, |b| fits(&cap_of(dirs[..=b].iter()), bound_deg));
+        if k == 0 && !fits(&cap_of(dirs[..1].iter()), bound_deg) {
+            let tilt = cap_of(dirs[..1].iter()).radius_deg;
+            return block(
+                format!(
+                    "its face {} alone turns the print direction by a cap of {tilt:.1}° (its two rungs)",
+                    chain.faces[0]
+                ),
+                true,
+            );
+        }
+        // Faces 0..=k fit; the rung after face k is edges[k] (when it exists); earlier ones
+        // next. A strip that fits whole (cut across because stack cuts are blocked) is tried
+        // at its middle first, then outwards.
+        if k + 1 >= m {
+            let mid = chain.edges.len() / 2;
+            let mut order: Vec<usize> = (0..chain.edges.len()).collect();
+            order.sort_by_key(|&i| i.abs_diff(mid));
+            order.into_iter().map(|i| chain.edges[i]).collect()
+        } else {
+            (0..=k.min(chain.edges.len().saturating_sub(1))).rev().map(|i| chain.edges[i]).collect()
+        }
+    };
+    for e in candidates {
+        let line = w.rung_line(side, e);
+        if line.blocked {
+            continue;
+        }
+        if w.try_cut(side, faces, std::slice::from_ref(&line.edges)) {
+            return Outcome::Cut;
+        }
+    }
+    block(
+        format!("no free line across its strip with lowest face {} keeps its parts simple stacks", chain.faces[0]),
+        true,
+    )
+}
+
+/// The orientation a patch is printed with: the axis of the smallest cap around its wall print
+/// directions, oriented along its print order (`first` is a face of its first strip), and the
+/// largest tilt from that axis.
+pub(crate) fn patch_orientation(w: &mut Work, side: Family, faces: &[u32], first: u32, offset: f64) -> Cap {
+    let view = w.view(side, faces);
+    let dirs = strip_directions(w, side, &view, offset);
+    let mut cap = cap_of(dirs.iter().flatten());
+    // The view's stack may run the other way round than the print order.
+    if let Some(stack) = &view.stack {
+        let starts_here = view.strips[stack[0] as usize].faces.contains(&first);
+        if !starts_here && stack.len() > 1 {
+            cap.axis = -cap.axis;
+        }
+    }
+    cap
+}
