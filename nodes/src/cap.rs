@@ -97,8 +97,9 @@ fn circumball(support: &[DVec3]) -> Option<Ball> {
             if det.abs() <= 1e-18 {
                 return None;
             }
-            let x = (u.length_squared() * v.cross(w) + v.length_squared() * w.cross(u) + w.length_squared() * u.cross(v))
-                / det;
+            let x =
+                (u.length_squared() * v.cross(w) + v.length_squared() * w.cross(u) + w.length_squared() * u.cross(v))
+                    / det;
             Some(Ball { centre: a + x, r2: x.length_squared() })
         }
         _ => None,

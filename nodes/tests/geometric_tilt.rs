@@ -80,7 +80,11 @@ fn q_unused() {}
 fn costa_debug() {
     use shellflow_nodes::mesh::normals::vertex_normals;
     let dir = common::shared_data().unwrap();
-    let mut mesh = common::load_with(&dir.join("sdq/costa_genus1.obj"), &ImportOptions { fit_mm: Some(300.0), ..Default::default() }).unwrap();
+    let mut mesh = common::load_with(
+        &dir.join("sdq/costa_genus1.obj"),
+        &ImportOptions { fit_mm: Some(300.0), ..Default::default() },
+    )
+    .unwrap();
     for _ in 0..2 {
         let raw = RawMesh { positions: mesh.positions.clone(), faces: mesh.faces.iter().map(|f| f.to_vec()).collect() };
         mesh = SdqMesh::build(generate::refine(&raw).unwrap(), &BuildOptions { u: mesh.u }).unwrap();
@@ -98,16 +102,24 @@ fn costa_debug() {
             let d = (p[2] - p[1]).normalize();
             let ang1 = a.angle_between(b).to_degrees();
             let ang2 = c.angle_between(d).to_degrees();
-            let l = (p[1]-p[0]).length().min((p[3]-p[0]).length());
+            let l = (p[1] - p[0]).length().min((p[3] - p[0]).length());
             worst.push((ang1.max(ang2), f, o, l));
         }
     }
     worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for w in &worst[..20] { eprintln!("{w:?}"); }
+    for w in &worst[..20] {
+        eprintln!("{w:?}");
+    }
     for f in [476u32, 2684] {
         let q = mesh.faces[f as usize];
         for &v in &q {
-            eprintln!("f{f} v{v} pos {:?} dir {:?} |d| {:.3} unit {:?}", mesh.positions[v as usize], n.offset[v as usize], n.offset[v as usize].length(), n.unit[v as usize]);
+            eprintln!(
+                "f{f} v{v} pos {:?} dir {:?} |d| {:.3} unit {:?}",
+                mesh.positions[v as usize],
+                n.offset[v as usize],
+                n.offset[v as usize].length(),
+                n.unit[v as usize]
+            );
         }
         eprintln!("normal {:?}", mesh.face_normal(f));
     }
@@ -120,13 +132,25 @@ fn costa_debug() {
 fn costa_debug2() {
     let dir = common::shared_data().unwrap();
     for fit in [300.0, 1000.0] {
-    let mesh = Arc::new(common::load_with(&dir.join("sdq/costa_genus1.obj"), &ImportOptions { fit_mm: Some(fit), ..Default::default() }).unwrap());
-    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
-    let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
-    for offset in [0.0, 3.75] {
-        let r = angle_cut(&p, &AngleOptions { refine_when_blocked: false, wall_offset_mm: offset, ..Default::default() });
-        match r { Ok((_, r)) => eprintln!("{fit} {offset} ok {:?} {:?}", r.pieces, r.tilt_cuts), Err(e) => eprintln!("{fit} {offset} {e}") }
-    }
+        let mesh = Arc::new(
+            common::load_with(
+                &dir.join("sdq/costa_genus1.obj"),
+                &ImportOptions { fit_mm: Some(fit), ..Default::default() },
+            )
+            .unwrap(),
+        );
+        let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
+        let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
+        for offset in [0.0, 3.75] {
+            let r = angle_cut(
+                &p,
+                &AngleOptions { refine_when_blocked: false, wall_offset_mm: offset, ..Default::default() },
+            );
+            match r {
+                Ok((_, r)) => eprintln!("{fit} {offset} ok {:?} {:?}", r.pieces, r.tilt_cuts),
+                Err(e) => eprintln!("{fit} {offset} {e}"),
+            }
+        }
     }
 }
 
@@ -135,13 +159,23 @@ fn costa_debug2() {
 fn short_rungs() {
     for fit in [300.0] {
         for (name, mesh) in matrix(fit) {
-            let mut lens: Vec<f64> = (0..mesh.num_edges() as u32).map(|e| {
-                let (h, _) = mesh.edge_half_edges(e);
-                mesh.positions[mesh.origin(h) as usize].distance(mesh.positions[mesh.target(h) as usize])
-            }).collect();
+            let mut lens: Vec<f64> = (0..mesh.num_edges() as u32)
+                .map(|e| {
+                    let (h, _) = mesh.edge_half_edges(e);
+                    mesh.positions[mesh.origin(h) as usize].distance(mesh.positions[mesh.target(h) as usize])
+                })
+                .collect();
             lens.sort_by(|a, b| a.total_cmp(b));
             let n = lens.len();
-            eprintln!("{name:34} edges {n} min {:.4} p1 {:.3} p10 {:.2} median {:.2} <0.5mm: {} <1mm: {}", lens[0], lens[n/100], lens[n/10], lens[n/2], lens.iter().filter(|&&l| l < 0.5).count(), lens.iter().filter(|&&l| l < 1.0).count());
+            eprintln!(
+                "{name:34} edges {n} min {:.4} p1 {:.3} p10 {:.2} median {:.2} <0.5mm: {} <1mm: {}",
+                lens[0],
+                lens[n / 100],
+                lens[n / 10],
+                lens[n / 2],
+                lens.iter().filter(|&&l| l < 0.5).count(),
+                lens.iter().filter(|&&l| l < 1.0).count()
+            );
         }
     }
 }
@@ -165,7 +199,11 @@ fn wall_area_ratios() {
                 for o in [3.75, -3.75] {
                     let r = area(o).dot(a0) / a0.length_squared();
                     worst = worst.min(r);
-                    for (k, t) in [0.5, 0.25, 0.1].iter().enumerate() { if r < *t { below[k] += 1; } }
+                    for (k, t) in [0.5, 0.25, 0.1].iter().enumerate() {
+                        if r < *t {
+                            below[k] += 1;
+                        }
+                    }
                 }
             }
             eprintln!("{name:34} {fit} worst area ratio {worst:.3} below .5/.25/.1: {below:?}");

@@ -7,7 +7,8 @@
 //! - [`check_walls`]: where both sides have a wall, the walls are `t − n` apart, U on its side;
 //! - [`check_tolerance`]: faces removed only on the chosen side and only at patch boundaries, no
 //!   face left without a wall on either side;
-//! - [`check_orient`]: the piece in the box, `0.5(h⃗ + m⃗)` vertical, tilt;
+//! - [`check_orient`]: the piece in the box, its print axis vertical, no print direction tilted
+//!   beyond the bound;
 //! - [`check_support`]: the support reaches `z = 0` and the first wall path rests on its top;
 //! - [`check_ribs`]: rib spacing, excursions on every crossed path,
 //!   interruptions at the crossings.
@@ -371,10 +372,12 @@ pub struct OrientCheck {
     pub extent_mm: [f64; 3],
     pub box_mm: [f64; 3],
     pub fits_box: bool,
-    /// Angle between the rotated `0.5(h⃗ + m⃗)` and `+z` (0 up to rounding).
+    /// Angle between the piece's print axis ([`Piece::up`](super::Piece::up)) in the print frame
+    /// and `+z` (0 up to rounding).
     pub up_error_deg: f64,
-    /// Largest angle between a wall point's T and `+z`.
+    /// Largest angle between a wall or rib point's T and `+z`.
     pub max_tilt_deg: f64,
+    /// The tilt bound (the tilt cut's).
     pub max_tilt_allowed_deg: f64,
     /// Whether the first strip's lowest point is the piece's lowest wall point.
     pub first_strip_lowest: bool,
@@ -383,10 +386,10 @@ pub struct OrientCheck {
 }
 
 impl OrientCheck {
-    /// The piece fits the box with `0.5(h⃗ + m⃗)` vertical. The tilt is reported apart
-    /// ([`OrientCheck::tilt_ok`]): it is the angle cut's business to keep it within γ.
+    /// The piece fits the box with its print axis vertical and no print direction beyond the
+    /// tilt bound.
     pub fn ok(&self) -> bool {
-        self.fits_box && self.up_error_deg < 1e-6
+        self.fits_box && self.up_error_deg < 1e-6 && self.tilt_ok()
     }
 
     /// No T tilts more than the allowed angle from the vertical.

@@ -52,7 +52,7 @@ pub use model::{
     SegmentType, StripGeom, Transform, WallMesh,
 };
 pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall};
-pub use orient::{orient, OrientOptions};
+pub use orient::{orient, tilt_bound, up_vector_paper, OrientOptions};
 pub use paths::{choose_n, paths, PathOptions};
 pub use ribs::{rib_depth, ribs, RibOptions};
 pub use support::{support, SupportOptions};

@@ -346,6 +346,9 @@ pub struct Piece {
     pub wall: Option<WallMesh>,
     /// Mesh coordinates → the frame its paths are in (identity before `Orient`).
     pub transform: Transform,
+    /// The direction, in mesh coordinates, that points up in the print frame: the axis `Orient`
+    /// printed it along (`+z` before).
+    pub up: DVec3,
     /// Its ribs (after `Ribs`).
     pub ribs: Vec<RibLine>,
     /// Its screw points (after `Ribs`), as indices into the stage's `screws`.

@@ -1,14 +1,23 @@
-//! Orienting for fabrication (the paper's Section 4.3, Fig. 7a): each piece rotated so that
-//! `0.5(h⃗ + m⃗)` points up, then placed on the build plate.
+//! Orienting for fabrication (the paper's Section 4.3, Fig. 7a): each piece rotated so that its
+//! print axis points up, then placed on the build plate.
 //!
-//! `h⃗` is the mean of the print directions T of all wall points of the piece, `m⃗` the mean of
-//! those of its first strip. The rotation is the shortest one taking `0.5(h⃗ + m⃗)` to `+z`,
-//! followed (with [`OrientOptions::spin_to_principal_axis`], the default) by a turn about `+z`
-//! that lays the principal axis of the piece's footprint along `x` — a turn about the vertical
-//! changes no print angle and makes the axis-aligned box check meaningful. The first strip,
-//! whose T agree best with the vertical, is then at the bottom; whether it is the lowest part of
-//! the piece is reported ([`OrientCheck::first_strip_lowest`], and how far the piece dips below
-//! its first path), not forced.
+//! **The axis.** The paper turns `0.5(h⃗ + m⃗)` up (`h⃗` the mean of all print directions T, `m⃗`
+//! that of the first strip). That leaves the largest tilt of a T from the vertical to chance;
+//! here the axis is the one that makes it smallest: the centre of the smallest cap around the
+//! piece's wall print directions ([`crate::cap`]), which the tilt cut of `AngleCut` computed and
+//! recorded per patch together with the bound it cut to ([`crate::partition::PatchOrientation`]).
+//! Orient uses that record when the piece is still the recorded patch (same lowest face and
+//! face count), pointing it along the piece's print order (a piece `Tolerance` printed the other
+//! way round turns the other way up); otherwise, or when the recorded axis leaves a wall T
+//! beyond the bound (walls farther from the surface than the cut measured), it computes the
+//! same cap from the piece's own wall points. [`up_vector_paper`] is the paper's vector, kept
+//! for comparison. The rotation is the shortest one taking the axis to `+z`, followed (with
+//! [`OrientOptions::spin_to_principal_axis`], the default) by a turn about `+z` that lays the
+//! principal axis of the piece's footprint along `x` — a turn about the vertical changes no print
+//! angle and makes the axis-aligned box check meaningful. The first strip is then at the bottom
+//! (every T points up, so every layer lies above the one it rests on); whether it is the lowest
+//! part of the piece is reported ([`OrientCheck::first_strip_lowest`], and how far the piece dips
+//! below its first path), not forced.
 //!
 //! **Placement.** The support under the piece is planned here with
 //! [`OrientOptions::support`] (see `support`), and the piece is translated so that the build
@@ -16,10 +25,11 @@
 //! `Support` plans again with its own options and moves the piece if they differ.
 //!
 //! **Checks.** The piece (walls, and the support as planned: plate to top, footprint widened by
-//! the scaffold's hatch) must fit the reachable box (default 500³ mm), and no T may tilt more
-//! than `max_tilt_deg` from the vertical (default γ = 90°: beyond it the tool would point
-//! downwards). The largest tilt is reported. This module does not cut pieces that fail; the
-//! partition's size and angle cuts are there for that.
+//! the scaffold's hatch) must fit the reachable box (default 500³ mm), and no T of a wall or rib
+//! point may tilt more than the bound from the vertical (the tilt cut's bound, or
+//! [`crate::geometric::DEFAULT_MAX_TILT_DEG`] when no tilt cut ran). Both are hard checks. This
+//! module does not cut pieces that fail; the partition's size, angle and tilt cuts are there for
+//! that.
 
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
@@ -28,6 +38,8 @@ use super::checks::OrientCheck;
 use super::model::{PathKind, Piece, SegmentType, Transform};
 use super::support::{plan, SupportOptions};
 use super::{FabError, OrientedPieces, Shells};
+use crate::cap::{angle_deg as cap_angle_deg, smallest_cap};
+use crate::partition::CutRecord;
 
 /// Parameters of [`orient()`].
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -35,8 +47,6 @@ use super::{FabError, OrientedPieces, Shells};
 pub struct OrientOptions {
     /// The robot's reachable box (default 500 × 500 × 500 mm, the paper's).
     pub box_mm: [f64; 3],
-    /// Largest angle of T from the vertical (default 90°, the paper's γ).
-    pub max_tilt_deg: f64,
     /// Turn each piece about `+z` so its footprint's principal axis lies along `x`.
     pub spin_to_principal_axis: bool,
     /// The support planned for placing the piece on the plate.
@@ -45,12 +55,7 @@ pub struct OrientOptions {
 
 impl Default for OrientOptions {
     fn default() -> Self {
-        OrientOptions {
-            box_mm: [500.0; 3],
-            max_tilt_deg: 90.0,
-            spin_to_principal_axis: true,
-            support: SupportOptions::default(),
-        }
+        OrientOptions { box_mm: [500.0; 3], spin_to_principal_axis: true, support: SupportOptions::default() }
     }
 }
 
@@ -66,9 +71,6 @@ impl OrientOptions {
                 ));
             }
         }
-        if !(self.max_tilt_deg.is_finite() && self.max_tilt_deg > 0.0 && self.max_tilt_deg <= 180.0) {
-            return Err(FabError::invalid("orient", "max_tilt_deg", "a number in (0, 180]", self.max_tilt_deg));
-        }
         self.support.validate()
     }
 }
@@ -78,8 +80,9 @@ fn layer_points(piece: &Piece) -> impl Iterator<Item = &super::PrintPoint> {
     piece.wall_paths().flat_map(|p| p.points.iter()).filter(|p| p.rung.is_some() && p.segment != SegmentType::Rib)
 }
 
-/// `0.5(h⃗ + m⃗)` of a piece in its current frame.
-pub(crate) fn up_vector(piece: &Piece) -> DVec3 {
+/// The paper's up vector `0.5(h⃗ + m⃗)` of a piece in its current frame (for comparison: the
+/// stage orients by the smallest cap, see the module docs).
+pub fn up_vector_paper(piece: &Piece) -> DVec3 {
     let (mut h, mut nh) = (DVec3::ZERO, 0usize);
     for p in layer_points(piece) {
         h += p.t;
@@ -171,13 +174,46 @@ fn planned_extent(piece: &Piece, opts: &OrientOptions) -> [f64; 3] {
     }
 }
 
-/// Orients and places one piece (module docs); `index` names it in errors.
-pub(crate) fn orient_piece(piece: &mut Piece, index: usize, opts: &OrientOptions) -> Result<(), FabError> {
-    let up = up_vector(piece);
-    if up.length().is_nan() || up.length() <= 1e-9 {
-        return Err(FabError::piece("orient", index, piece, "has print directions that cancel out (0.5(h + m) = 0)"));
+/// The tilt bound of a chain: the tilt cut's, or the default when none ran.
+pub fn tilt_bound(record: &CutRecord) -> f64 {
+    record.max_tilt_deg.unwrap_or(crate::geometric::DEFAULT_MAX_TILT_DEG)
+}
+
+/// The largest angle between `axis` and a wall (or rib) point's T.
+fn largest_tilt(piece: &Piece, axis: DVec3) -> f64 {
+    piece.wall_paths().flat_map(|p| p.points.iter()).map(|p| cap_angle_deg(axis, p.t)).fold(0.0, f64::max)
+}
+
+/// The axis a piece is printed along, in its current frame (module docs).
+pub(crate) fn print_axis(piece: &Piece, record: &CutRecord) -> Option<DVec3> {
+    let mean: DVec3 = piece.wall_paths().flat_map(|p| p.points.iter()).map(|p| p.t).sum();
+    let recorded = record.orientations[piece.side.index()]
+        .get(piece.patch as usize)
+        .filter(|o| o.first_face == piece.faces[0] && o.faces as usize == piece.faces.len())
+        .and_then(|o| piece.transform.apply_vector(DVec3::from_array(o.up)).try_normalize())
+        .map(|u| if u.dot(mean) < 0.0 { -u } else { u });
+    let bound = tilt_bound(record);
+    match recorded {
+        Some(u) if largest_tilt(piece, u) <= bound + crate::cap::ANGLE_EPS_DEG => Some(u),
+        _ => {
+            let cap = smallest_cap(piece.wall_paths().flat_map(|p| p.points.iter()).map(|p| p.t))?;
+            Some(if cap.axis.dot(mean) < 0.0 { -cap.axis } else { cap.axis })
+        }
     }
-    let q = DQuat::from_rotation_arc(up.normalize(), DVec3::Z);
+}
+
+/// Orients and places one piece (module docs); `index` names it in errors.
+pub(crate) fn orient_piece(
+    piece: &mut Piece,
+    index: usize,
+    opts: &OrientOptions,
+    record: &CutRecord,
+) -> Result<(), FabError> {
+    let Some(up) = print_axis(piece, record) else {
+        return Err(FabError::piece("orient", index, piece, "has no wall print directions to orient by"));
+    };
+    piece.up = piece.transform.inverse().apply_vector(up);
+    let q = DQuat::from_rotation_arc(up, DVec3::Z);
     let mut rotation = DMat3::from_quat(q);
     if opts.spin_to_principal_axis {
         let spin = principal_spin(layer_points(piece).map(|p| rotation * p.position));
@@ -198,20 +234,17 @@ pub(crate) fn orient_piece(piece: &mut Piece, index: usize, opts: &OrientOptions
         piece,
         &Transform { rotation: DMat3::IDENTITY, translation: DVec3::new(-centre.x, -centre.y, -planned.z_plate) },
     );
-    piece.checks.orient = Some(check_orient(piece, opts));
+    piece.checks.orient = Some(check_orient(piece, opts, tilt_bound(record)));
     Ok(())
 }
 
-/// The angle between two vectors in degrees (accurate near 0 and 180°).
-pub(crate) fn angle_deg(a: DVec3, b: DVec3) -> f64 {
-    a.cross(b).length().atan2(a.dot(b)).to_degrees()
-}
-
-/// The orientation check of a piece in its print frame (see [`OrientCheck`]).
-pub fn check_orient(piece: &Piece, opts: &OrientOptions) -> OrientCheck {
-    let up = up_vector(piece);
-    let up_error_deg = if up.length() > 0.0 { angle_deg(up, DVec3::Z) } else { 180.0 };
-    let max_tilt_deg = layer_points(piece).map(|p| angle_deg(p.t, DVec3::Z)).fold(0.0, f64::max);
+/// The orientation check of a piece in its print frame (see [`OrientCheck`]), with the tilt
+/// bound `max_tilt_deg`.
+pub fn check_orient(piece: &Piece, opts: &OrientOptions, max_tilt_deg_allowed: f64) -> OrientCheck {
+    let up = piece.transform.apply_vector(piece.up);
+    let up_error_deg = if up.length() > 0.0 { cap_angle_deg(up, DVec3::Z) } else { 180.0 };
+    let max_tilt_deg =
+        piece.wall_paths().flat_map(|p| p.points.iter()).map(|p| cap_angle_deg(p.t, DVec3::Z)).fold(0.0, f64::max);
     let min_all = layer_points(piece).map(|p| p.position.z).fold(f64::INFINITY, f64::min);
     let min_first = piece
         .wall_paths()
@@ -242,7 +275,7 @@ pub fn check_orient(piece: &Piece, opts: &OrientOptions) -> OrientCheck {
         fits_box: (0..3).all(|k| extent_mm[k] <= opts.box_mm[k] + 1e-9),
         up_error_deg,
         max_tilt_deg,
-        max_tilt_allowed_deg: opts.max_tilt_deg,
+        max_tilt_allowed_deg: max_tilt_deg_allowed,
         first_strip_lowest: min_first <= min_all + 1e-9,
         below_first_path_mm: (first_path_min - min_all).max(0.0),
     }
@@ -252,7 +285,8 @@ pub fn check_orient(piece: &Piece, opts: &OrientOptions) -> OrientCheck {
 pub fn orient(shells: &Shells, opts: &OrientOptions) -> Result<OrientedPieces, FabError> {
     opts.validate()?;
     let mut pieces = shells.pieces.clone();
-    pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| orient_piece(piece, i, opts))?;
+    let record = &shells.params.partition;
+    pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| orient_piece(piece, i, opts, record))?;
     let mut params = shells.params.clone();
     params.orient = Some(*opts);
     Ok(OrientedPieces {

@@ -44,8 +44,8 @@ use super::checks;
 use super::layout::{strip_geoms, Layout, SideIndex, StripSpec};
 use super::model::{PathKind, Piece, PieceChecks, PrintPath, PrintPoint, SegmentType, StripGeom, Transform};
 use super::offset::OffsetOptions;
-use crate::mesh::normals::{vertex_normals, VertexNormals};
 use super::{summary, FabError, FabParams, PathSet};
+use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
 
 /// Parameters of [`paths()`]. Units mm and mm/s.
@@ -307,6 +307,7 @@ pub(crate) fn build_piece(
         paths,
         wall: None,
         transform: Transform::default(),
+        up: glam::DVec3::Z,
         ribs: Vec::new(),
         screws: Vec::new(),
         summary: Default::default(),

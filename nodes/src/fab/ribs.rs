@@ -37,8 +37,8 @@ use super::checks::check_layers;
 use super::layout::NONE;
 use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
 use super::offset::OffsetOptions;
-use crate::mesh::normals::{vertex_normals, VertexNormals};
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
+use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::Family;
 
 /// Parameters of [`ribs()`].

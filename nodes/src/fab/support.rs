@@ -32,7 +32,7 @@ use rayon::prelude::*;
 
 use super::checks::check_support;
 use super::model::{PathKind, Piece, PrintPath, PrintPoint, SegmentType, Transform};
-use super::orient::{base_curve, check_orient, transform_piece, OrientOptions};
+use super::orient::{base_curve, check_orient, tilt_bound, transform_piece, OrientOptions};
 use super::paths::link;
 use super::{summary, FabError, OrientedPieces, SupportedPieces};
 
@@ -293,6 +293,7 @@ pub(crate) fn support_piece(
     index: usize,
     opts: &SupportOptions,
     orient: &OrientOptions,
+    max_tilt_deg: f64,
     piece_speed: f64,
 ) -> Result<(), FabError> {
     if piece.paths.iter().any(|p| p.kind != PathKind::Wall) {
@@ -320,7 +321,7 @@ pub(crate) fn support_piece(
     // Exact plate: the first scaffold layer's bottom is z = 0.
     piece.summary = summary::summarize(piece);
     piece.checks.support = Some(check_support(piece, orient.box_mm));
-    piece.checks.orient = Some(check_orient(piece, orient));
+    piece.checks.orient = Some(check_orient(piece, orient, max_tilt_deg));
     Ok(())
 }
 
@@ -329,8 +330,12 @@ pub fn support(oriented: &OrientedPieces, opts: &SupportOptions) -> Result<Suppo
     opts.validate()?;
     let orient = oriented.params.orient.unwrap_or_default();
     let piece_speed = oriented.params.paths.speed_mm_s;
+    let bound = tilt_bound(&oriented.params.partition);
     let mut pieces = oriented.pieces.clone();
-    pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| support_piece(piece, i, opts, &orient, piece_speed))?;
+    pieces
+        .par_iter_mut()
+        .enumerate()
+        .try_for_each(|(i, piece)| support_piece(piece, i, opts, &orient, bound, piece_speed))?;
     let mut params = oriented.params.clone();
     params.support = Some(*opts);
     Ok(SupportedPieces {

@@ -120,8 +120,7 @@ fn leaving_half_edges(w: &Work, chain: &Chain, rung_family: Family) -> Vec<u32> 
 }
 
 fn cap_of<'a>(dirs: impl IntoIterator<Item = &'a [DVec3; 4]>) -> Cap {
-    smallest_cap(dirs.into_iter().flat_map(|d| d.iter().copied()))
-        .unwrap_or(Cap { axis: DVec3::Z, radius_deg: 0.0 })
+    smallest_cap(dirs.into_iter().flat_map(|d| d.iter().copied())).unwrap_or(Cap { axis: DVec3::Z, radius_deg: 0.0 })
 }
 
 fn fits(cap: &Cap, bound_deg: f64) -> bool {
@@ -182,7 +181,8 @@ pub(crate) fn tilt_patch(w: &mut Work, side: Family, faces: &[u32], bound_deg: f
     }
     // Every strip fits alone: cut between strips.
     let n = stack.len();
-    let run_fits = |a: usize, b: usize| fits(&cap_of(stack[a..=b].iter().flat_map(|&s| dirs[s as usize].iter())), bound_deg);
+    let run_fits =
+        |a: usize, b: usize| fits(&cap_of(stack[a..=b].iter().flat_map(|&s| dirs[s as usize].iter())), bound_deg);
     let mut cuts: Vec<usize> = Vec::new();
     let mut a = 0;
     while a < n {

@@ -117,7 +117,6 @@ fn run_orient(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let shells = ctx.input::<Shells>(0)?;
     let opts = OrientOptions {
         box_mm: ctx.params.vec3("box_mm"),
-        max_tilt_deg: ctx.params.f64("max_tilt_deg"),
         spin_to_principal_axis: ctx.params.bool("spin_to_principal_axis"),
         ..OrientOptions::default()
     };
@@ -210,16 +209,10 @@ pub fn register(registry: &mut Registry) {
             KindSpec::new::<OrientedPieces>(
                 "Orient",
                 1,
-                "Rotate each piece so 0.5(h + m) points up, first strip at the bottom, onto the build plate; check the box.",
+                "Rotate each piece so its print axis (recorded by AngleCut's tilt cut) points up, first strip at the bottom, onto the build plate; check the box and the tilt.",
             )
             .input("shells", "Shells", "the walls")
             .param(ParamSpec::vec3("box_mm", orient.box_mm, "the robot's reachable box"))
-            .param(ParamSpec::float(
-                "max_tilt_deg",
-                ParamType::Float { min: 0.0, max: 180.0 },
-                orient.max_tilt_deg,
-                "largest tilt of T from vertical accepted without a warning in the checks",
-            ))
             .param(ParamSpec::bool(
                 "spin_to_principal_axis",
                 orient.spin_to_principal_axis,
