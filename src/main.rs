@@ -262,6 +262,7 @@ fn run(registry: &Registry, args: RunArgs) -> ExitCode {
             let rows = stats_rows(&graph, &finals, &outputs, &model_name(&args.graph.graph));
             if !rows.is_empty() {
                 print!("\n{}", shellflow_nodes::stats::markdown_table(&rows));
+                print!("{}", shellflow_nodes::stats::failures_text(&rows));
             }
         }
     }

@@ -12,6 +12,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 use shellflow_engine::Value;
 
+use crate::fab::checks::{named_failures, CheckFailure};
 use crate::fab::{summary::fab_summary, FabricatedPieces};
 
 pub const STATS_FORMAT: &str = "shellflow.stats/1";
@@ -41,6 +42,10 @@ pub struct Stats {
     /// Singular vertices by valence ("2", "6", "8" always present).
     pub singularities: BTreeMap<String, u32>,
     pub geometric_cuts: GeometricCuts,
+    /// Cuts made so every piece fits the tilt bound once oriented (not among the paper's
+    /// geometric cuts), both sides.
+    #[serde(default)]
+    pub tilt_cuts: u32,
     pub pieces: PerSide<u32>,
     pub print_time_h: f64,
     pub support_share_pct: f64,
@@ -49,6 +54,9 @@ pub struct Stats {
     pub largest_piece_extent_mm: f64,
     /// Global refinements the cut stages made to meet a bound.
     pub refinements: u32,
+    /// Checks the pieces failed (empty unless the export was told `strict: false`).
+    #[serde(default)]
+    pub check_failures: Vec<CheckFailure>,
 }
 
 /// The statistics of a finished chain.
@@ -67,12 +75,14 @@ pub fn stats(pieces: &FabricatedPieces, model: &str) -> Stats {
         dimensions_mm: (hi - lo).to_array(),
         singularities,
         geometric_cuts: GeometricCuts { size: record.size_cuts.iter().sum(), angle: record.angle_cuts.iter().sum() },
+        tilt_cuts: record.tilt_cuts.iter().sum(),
         pieces: PerSide { u: summary.pieces[0], v: summary.pieces[1] },
         print_time_h: summary.print_time_h,
         support_share_pct: summary.support_share_pct,
         max_angle_variation_deg: record.max_angle_variation_deg.map(|[u, v]| PerSide { u, v }),
         largest_piece_extent_mm: summary.largest_piece_extent_mm,
         refinements: record.refinements,
+        check_failures: named_failures(pieces),
     }
 }
 
@@ -85,11 +95,12 @@ pub fn of_value(value: &Value, model: &str) -> Option<Stats> {
 }
 
 /// The columns of the paper's Table 1 as `shellflow` prints them (the first is the variant).
-pub const COLUMNS: [&str; 11] = [
+pub const COLUMNS: [&str; 12] = [
     "variant",
     "dimensions (cm)",
     "#sings",
     "#geometric cuts (size+angle)",
+    "tilt cuts",
     "# pieces U",
     "# pieces V",
     "print time (h)",
@@ -100,7 +111,7 @@ pub const COLUMNS: [&str; 11] = [
 ];
 
 /// One row of the table: `label`, then `s` formatted as in [`COLUMNS`].
-pub fn cells(label: &str, s: &Stats) -> [String; 11] {
+pub fn cells(label: &str, s: &Stats) -> [String; 12] {
     let [x, y, z] = s.dimensions_mm;
     let sings: u32 = s.singularities.values().sum();
     [
@@ -113,6 +124,7 @@ pub fn cells(label: &str, s: &Stats) -> [String; 11] {
             s.geometric_cuts.size,
             s.geometric_cuts.angle
         ),
+        s.tilt_cuts.to_string(),
         s.pieces.u.to_string(),
         s.pieces.v.to_string(),
         format!("{:.2}", s.print_time_h),
@@ -128,6 +140,21 @@ pub fn markdown_table(rows: &[(String, Stats)]) -> String {
     let mut out = format!("| {} |\n|{}\n", COLUMNS.join(" | "), "---|".repeat(COLUMNS.len()));
     for (label, s) in rows {
         let _ = writeln!(out, "| {} |", cells(label, s).join(" | "));
+    }
+    out
+}
+
+/// The failed checks of every row that has any, one line each, or an empty string.
+pub fn failures_text(rows: &[(String, Stats)]) -> String {
+    let mut out = String::new();
+    for (label, s) in rows {
+        if s.check_failures.is_empty() {
+            continue;
+        }
+        let _ = writeln!(out, "\n{label}: pieces that fail their checks (exported because of `strict: false`):");
+        for f in &s.check_failures {
+            let _ = writeln!(out, "  {}: {}", f.piece, f.problem);
+        }
     }
     out
 }

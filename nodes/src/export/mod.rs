@@ -25,6 +25,7 @@
 
 use std::path::PathBuf;
 
+use crate::fab::checks::{named_failures, CheckFailure};
 use crate::fab::{FabricatedPieces, Piece};
 
 pub mod assembly;
@@ -93,11 +94,14 @@ pub struct ExportOptions {
     /// The robot, tool, build plate and program settings (URScript; also the tool frames and
     /// blend radii written into the print points).
     pub robot: RobotOptions,
+    /// Refuse to write anything when a piece fails one of its checks (default). With `false`
+    /// everything is written and the failures are listed in `manifest.json`.
+    pub strict: bool,
 }
 
 impl Default for ExportOptions {
     fn default() -> Self {
-        ExportOptions { formats: Format::ALL.to_vec(), robot: RobotOptions::default() }
+        ExportOptions { formats: Format::ALL.to_vec(), robot: RobotOptions::default(), strict: true }
     }
 }
 
@@ -137,6 +141,12 @@ pub enum ExportError {
     EmptyPiece { piece: String },
     #[error("two pieces are both named {name}")]
     DuplicateName { name: String },
+    #[error(
+        "{} of the pieces fail their checks, so no robot program was written (RobotExport `strict: false` writes them \
+         anyway and lists the failures):{}",
+        pieces_failing(failures), failure_lines(failures)
+    )]
+    ChecksFailed { failures: Vec<CheckFailure> },
 }
 
 impl ExportError {
@@ -145,9 +155,20 @@ impl ExportError {
     }
 }
 
+fn pieces_failing(failures: &[CheckFailure]) -> usize {
+    let mut names: Vec<&str> = failures.iter().map(|f| f.piece.as_str()).collect();
+    names.sort_unstable();
+    names.dedup();
+    names.len()
+}
+
+fn failure_lines(failures: &[CheckFailure]) -> String {
+    failures.iter().map(|f| format!("\n  {}: {}", f.piece, f.problem)).collect()
+}
+
 /// A piece's name in file names and programs: its side and patch, `U00`, `V12`.
 pub fn piece_name(piece: &Piece) -> String {
-    format!("{}{:02}", piece.side.name(), piece.patch)
+    piece.name()
 }
 
 /// Every file of the export (module docs), in a fixed order: per piece (in `pieces` order)
@@ -165,6 +186,10 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Vec<Exp
         if p.points().next().is_none() {
             return Err(ExportError::EmptyPiece { piece: name.clone() });
         }
+    }
+    let failures = named_failures(pieces);
+    if opts.strict && !failures.is_empty() {
+        return Err(ExportError::ChecksFailed { failures });
     }
     let per_piece: Vec<Result<(Vec<ExportFile>, manifest::PieceEntry), ExportError>> = pieces
         .pieces
@@ -211,7 +236,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Vec<Exp
     if opts.wants(Format::Gltf) {
         files.push(ExportFile { path: "assembly.glb".into(), bytes: glb::assembly_glb(pieces, &names) });
     }
-    let manifest = manifest::manifest_json(pieces, opts, &entries, &files);
+    let manifest = manifest::manifest_json(pieces, opts, &entries, &files, &failures);
     files.push(ExportFile { path: "manifest.json".into(), bytes: manifest });
     Ok(files)
 }
@@ -220,7 +245,7 @@ mod manifest {
     //! `manifest.json`: what the export contains (format `shellflow.export/1`).
 
     use super::urscript::RobotProgram;
-    use super::{ExportFile, ExportOptions};
+    use super::{CheckFailure, ExportFile, ExportOptions};
     use crate::fab::{FabricatedPieces, Piece};
 
     #[derive(serde::Serialize)]
@@ -238,6 +263,23 @@ mod manifest {
         pub support_volume_mm3: f64,
         pub max_flow_fraction: f64,
         pub farthest_from_base_m: f64,
+        /// The rigid motion from the piece's print frame (mm, plate at z = 0: the frame of its
+        /// print points and OBJ) back to model coordinates (mm): `p_model = rotation · p +
+        /// translation`, rotation as rows. Assembles the model from the exported files.
+        pub print_to_model: Motion,
+    }
+
+    #[derive(serde::Serialize)]
+    pub struct Motion {
+        pub rotation: [[f64; 3]; 3],
+        pub translation: [f64; 3],
+    }
+
+    impl Motion {
+        fn of(t: &crate::fab::Transform) -> Motion {
+            let r = t.rotation.transpose();
+            Motion { rotation: [r.x_axis.to_array(), r.y_axis.to_array(), r.z_axis.to_array()], translation: t.translation.to_array() }
+        }
     }
 
     pub fn piece_entry(piece: &Piece, name: &str, robot: &RobotProgram, files: &[ExportFile]) -> PieceEntry {
@@ -254,6 +296,7 @@ mod manifest {
             support_volume_mm3: piece.summary.support().volume_mm3,
             max_flow_fraction: robot.max_flow_fraction,
             farthest_from_base_m: robot.farthest_m,
+            print_to_model: Motion::of(&piece.transform.inverse()),
         }
     }
 
@@ -262,6 +305,7 @@ mod manifest {
         opts: &ExportOptions,
         entries: &[PieceEntry],
         files: &[ExportFile],
+        failures: &[CheckFailure],
     ) -> Vec<u8> {
         let doc = serde_json::json!({
             "format": "shellflow.export/1",
@@ -270,6 +314,8 @@ mod manifest {
             "robot": opts.robot,
             "pieces": entries,
             "screws": stage.screws.len(),
+            "strict": opts.strict,
+            "check_failures": failures,
             "files": files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect::<Vec<_>>(),
         });
         let mut s = serde_json::to_string_pretty(&doc).expect("a manifest serializes");

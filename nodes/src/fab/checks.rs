@@ -68,16 +68,39 @@ pub struct LayerCheck {
 
 impl LayerCheck {
     pub fn ok(&self) -> bool {
-        self.nonpositive_h == 0
-            && self.t_not_unit == 0
-            && self.t_reversals == 0
-            && self.max_rest_error_mm <= 1e-6
-            && self.out_of_bounds_unexplained == 0
+        self.problems().is_empty()
     }
 
     /// Share of layer points outside the bounds.
     pub fn out_of_bounds_share(&self) -> f64 {
         self.out_of_bounds as f64 / self.points.max(1) as f64
+    }
+
+    /// What is wrong, in words (empty when [`LayerCheck::ok`]).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.nonpositive_h > 0 {
+            out.push(format!("{} wall points have a layer height of zero or less", self.nonpositive_h));
+        }
+        if self.t_not_unit > 0 {
+            out.push(format!("{} wall points have a print direction that is not a unit vector", self.t_not_unit));
+        }
+        if self.t_reversals > 0 {
+            out.push(format!("the print direction reverses {} times between neighbouring points of a path", self.t_reversals));
+        }
+        if self.max_rest_error_mm > 1e-6 {
+            out.push(format!(
+                "a layer does not rest on the layer below it (its points are up to {:.3} mm off)",
+                self.max_rest_error_mm
+            ));
+        }
+        if self.out_of_bounds_unexplained > 0 {
+            out.push(format!(
+                "{} wall points have a layer height outside the bounds on strips where every layer could be kept inside",
+                self.out_of_bounds_unexplained
+            ));
+        }
+        out
     }
 }
 
@@ -224,10 +247,26 @@ impl WallCheck {
     pub const TOLERANCE: f64 = 0.05;
 
     pub fn ok(&self) -> bool {
-        self.wrong_side == 0
-            && (self.faces_compared == 0
-                || ((self.min_distance_mm - self.expected_mm).abs() <= Self::TOLERANCE * self.expected_mm
-                    && (self.max_distance_mm - self.expected_mm).abs() <= Self::TOLERANCE * self.expected_mm))
+        self.problems().is_empty()
+    }
+
+    /// What is wrong, in words (empty when [`WallCheck::ok`]).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.wrong_side > 0 {
+            out.push(format!("on {} faces the wall lies on the wrong side of the other side's wall", self.wrong_side));
+        }
+        let off = |d: f64| (d - self.expected_mm).abs() > Self::TOLERANCE * self.expected_mm;
+        if self.faces_compared > 0 && (off(self.min_distance_mm) || off(self.max_distance_mm)) {
+            out.push(format!(
+                "the two walls are {:.2}–{:.2} mm apart, not {:.2} mm (± {:.0} %)",
+                self.min_distance_mm,
+                self.max_distance_mm,
+                self.expected_mm,
+                100.0 * Self::TOLERANCE
+            ));
+        }
+        out
     }
 }
 
@@ -389,7 +428,29 @@ impl OrientCheck {
     /// The piece fits the box with its print axis vertical and no print direction beyond the
     /// tilt bound.
     pub fn ok(&self) -> bool {
-        self.fits_box && self.up_error_deg < 1e-6 && self.tilt_ok()
+        self.problems().is_empty()
+    }
+
+    /// What is wrong, in words (empty when [`OrientCheck::ok`]).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if !self.fits_box {
+            let [x, y, z] = self.extent_mm;
+            let [a, b, c] = self.box_mm;
+            out.push(format!(
+                "the piece with its support measures {x:.0} × {y:.0} × {z:.0} mm, larger than the reachable box of {a:.0} × {b:.0} × {c:.0} mm"
+            ));
+        }
+        if self.up_error_deg >= 1e-6 {
+            out.push(format!("its print axis is {:.3}° off the vertical", self.up_error_deg));
+        }
+        if !self.tilt_ok() {
+            out.push(format!(
+                "a print direction tilts {:.1}° from the vertical, more than the bound of {}°",
+                self.max_tilt_deg, self.max_tilt_allowed_deg
+            ));
+        }
+        out
     }
 
     /// No T tilts more than the allowed angle from the vertical.
@@ -428,12 +489,35 @@ impl SupportCheck {
     }
 
     pub fn ok(&self) -> bool {
-        self.reaches_plate()
-            && self.meets_first_path()
-            && self.unsupported == 0
-            && self.min_piece_z_mm > 0.0
-            && self.fits_box
-            && self.min_h > 0.0
+        self.problems().is_empty()
+    }
+
+    /// What is wrong, in words (empty when [`SupportCheck::ok`]).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if !self.reaches_plate() {
+            out.push(format!("the support's lowest bead is {:.2} mm off the build plate", self.min_bottom_z_mm));
+        }
+        if !self.meets_first_path() {
+            out.push(format!(
+                "the first wall path does not rest on the platform (up to {:.2} mm away)",
+                self.max_gap_to_first_path_mm
+            ));
+        }
+        if self.unsupported > 0 {
+            out.push(format!("{} support points do not rest on the support layer below them", self.unsupported));
+        }
+        if self.min_piece_z_mm <= 0.0 {
+            out.push(format!("the piece reaches {:.2} mm, down to or below the build plate", self.min_piece_z_mm));
+        }
+        if !self.fits_box {
+            let [x, y, z] = self.extent_mm;
+            out.push(format!("the piece with its support ({x:.0} × {y:.0} × {z:.0} mm) does not fit the reachable box"));
+        }
+        if self.min_h <= 0.0 {
+            out.push("a support layer has a height of zero or less".to_string());
+        }
+        out
     }
 }
 
@@ -546,35 +630,27 @@ pub(crate) fn distance_to_polyline(q: DVec3, points: &[super::PrintPoint]) -> f6
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Every piece's stored checks, in one list of `(piece, what failed)`, for a quick verdict.
+/// A failed check of a piece, in words.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct CheckFailure {
+    /// The piece's name ([`Piece::name`]).
+    pub piece: String,
+    /// `check: what is wrong`.
+    pub problem: String,
+}
+
+/// [`failures`] with the pieces named.
+pub fn named_failures(stage: &impl PieceStage) -> Vec<CheckFailure> {
+    failures(stage).into_iter().map(|(i, problem)| CheckFailure { piece: stage.pieces()[i].name(), problem }).collect()
+}
+
+/// Every piece's stored checks that failed, as `(piece index, "check: what is wrong")` in plain
+/// words, in piece order. Empty when every piece passes.
 pub fn failures(stage: &impl PieceStage) -> Vec<(usize, String)> {
     let mut out = Vec::new();
     for (i, p) in stage.pieces().iter().enumerate() {
-        let c = &p.checks;
-        if let Some(x) = &c.layers {
-            if !x.ok() {
-                out.push((i, format!("layers: {x:?}")));
-            }
-        }
-        if let Some(x) = &c.walls {
-            if !x.ok() {
-                out.push((i, format!("walls: {x:?}")));
-            }
-        }
-        if let Some(x) = &c.orient {
-            if !x.ok() {
-                out.push((i, format!("orient: {x:?}")));
-            }
-        }
-        if let Some(x) = &c.support {
-            if !x.ok() {
-                out.push((i, format!("support: {x:?}")));
-            }
-        }
-        if let Some(x) = &c.ribs {
-            if !x.ok() {
-                out.push((i, format!("ribs: {x:?}")));
-            }
+        for (check, problem) in p.checks.problems() {
+            out.push((i, format!("{check}: {problem}")));
         }
     }
     out

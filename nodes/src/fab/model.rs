@@ -326,6 +326,22 @@ pub struct PieceChecks {
     pub ribs: Option<RibCheck>,
 }
 
+impl PieceChecks {
+    /// Every failed check, as `(check name, what is wrong)` in plain words.
+    pub fn problems(&self) -> Vec<(&'static str, String)> {
+        let mut out = Vec::new();
+        let mut add = |name: &'static str, problems: Option<Vec<String>>| {
+            out.extend(problems.into_iter().flatten().map(|p| (name, p)));
+        };
+        add("layers", self.layers.as_ref().map(|c| c.problems()));
+        add("walls", self.walls.as_ref().map(|c| c.problems()));
+        add("orient", self.orient.as_ref().map(|c| c.problems()));
+        add("support", self.support.as_ref().map(|c| c.problems()));
+        add("ribs", self.ribs.as_ref().map(|c| c.problems()));
+        out
+    }
+}
+
 /// One piece: a patch of one side with its fabrication data.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Piece {
@@ -358,6 +374,11 @@ pub struct Piece {
 }
 
 impl Piece {
+    /// Its name in files, programs and messages: side and patch, `U00`, `V12`.
+    pub fn name(&self) -> String {
+        format!("{}{:02}", self.side.name(), self.patch)
+    }
+
     /// The faces this piece prints: `faces` minus `removed_faces`.
     pub fn printed_faces(&self) -> Vec<u32> {
         self.faces.iter().copied().filter(|f| self.removed_faces.binary_search(f).is_err()).collect()

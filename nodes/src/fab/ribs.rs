@@ -99,10 +99,28 @@ pub struct RibCheck {
 
 impl RibCheck {
     pub fn ok(&self) -> bool {
-        self.spacing_violations == 0
-            && self.missing_excursions == 0
-            && self.excursions_in_slots == 0
-            && self.misdirected == 0
+        self.problems().is_empty()
+    }
+
+    /// What is wrong, in words (empty when [`RibCheck::ok`]).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.spacing_violations > 0 {
+            out.push(format!("{} pairs of ribs along a strip are not {} rungs apart", self.spacing_violations, self.every));
+        }
+        if self.missing_excursions > 0 {
+            out.push(format!("{} wall points on a rib line make no rib excursion", self.missing_excursions));
+        }
+        if self.excursions_in_slots > 0 {
+            out.push(format!(
+                "{} rib excursions reach into the slot left for the other side's rib",
+                self.excursions_in_slots
+            ));
+        }
+        if self.misdirected > 0 {
+            out.push(format!("{} rib excursions do not reach across the hollow to the other wall", self.misdirected));
+        }
+        out
     }
 }
 

@@ -53,7 +53,7 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         max_moves_per_part: ctx.params.i64("max_moves_per_part") as usize,
         ..RobotOptions::default()
     };
-    let opts = ExportOptions { formats: formats(ctx.params.text("formats"))?, robot };
+    let opts = ExportOptions { formats: formats(ctx.params.text("formats"))?, robot, strict: ctx.params.bool("strict") };
     let files = export::export(&pieces, &opts).map_err(|e| NodeError::new(e.to_string()))?;
     let stats = stats::stats(&pieces, ctx.params.text("model"));
     let mut files: Vec<(PathBuf, Vec<u8>)> = files.into_iter().map(|f| (f.path, f.bytes)).collect();
@@ -86,6 +86,11 @@ pub fn register(registry: &mut Registry) {
             })
             .param(ParamSpec::text("formats", "all", "`all` or a comma list of urscript, printpoints, obj, gltf, assembly"))
             .param(ParamSpec::text("model", "model", "the model name in stats.json"))
+            .param(ParamSpec::bool(
+                "strict",
+                true,
+                "refuse to write anything when a piece fails a check (false: write everything and list the failures)",
+            ))
             .param(ParamSpec::choice("tool_axis", &["AgainstT", "AlongT"], "AgainstT", "tool z axis: −T (default) or +T"))
             .param(ParamSpec::float("tool_length_mm", ParamType::POSITIVE, robot.tool_length_mm, "TCP offset along the tool z axis"))
             .param(ParamSpec::vec3("plate_origin_m", robot.plate_origin_m, "the build plate's origin in robot base coordinates, m"))

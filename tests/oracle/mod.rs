@@ -1,0 +1,573 @@
+//! An outside measurement of a shellflow export folder: is every piece printable?
+//!
+//! It reads only the files a fabricator takes to the robot — `manifest.json`, every piece's
+//! compas_slicer print points and URScript programs, its OBJ walls, `assembly.json` — and measures
+//! them with geometry of its own. It uses nothing of `shellflow-nodes`: the code that made the
+//! files is not the code that judges them. Everything is in the pieces' print frames (mm, build
+//! plate at z = 0) unless a measure assembles the model (then `print_to_model` of the manifest).
+//!
+//! Beads: the move ending at a print point lays a bead whose top runs along the nozzle's path
+//! (the print points) and whose centre line lies half its layer height below, `p − h/2·T`.
+#![allow(dead_code)]
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use glam::{DMat3, DVec3};
+use serde_json::Value;
+
+// ------------------------------------------------------------------------------------------------
+// Reading
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Seg {
+    Start,
+    Wall,
+    Rib,
+    Transition,
+    Platform,
+    Scaffold,
+    SupportTransition,
+    Other,
+}
+
+impl Seg {
+    fn parse(s: &str) -> Seg {
+        match s {
+            "start" => Seg::Start,
+            "wall" => Seg::Wall,
+            "rib" => Seg::Rib,
+            "transition" => Seg::Transition,
+            "platform" => Seg::Platform,
+            "scaffold" => Seg::Scaffold,
+            "support_transition" => Seg::SupportTransition,
+            _ => Seg::Other,
+        }
+    }
+    pub fn is_wall(self) -> bool {
+        matches!(self, Seg::Wall | Seg::Rib)
+    }
+    pub fn is_support(self) -> bool {
+        matches!(self, Seg::Platform | Seg::Scaffold)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Point {
+    pub pos: DVec3,
+    pub t: DVec3,
+    pub h: f64,
+    pub w: f64,
+    pub speed: f64,
+    pub seg: Seg,
+    pub extrudes: bool,
+    pub path: u32,
+    pub strip: Option<u32>,
+    pub layer: u32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MoveKind {
+    MoveJ,
+    MoveL,
+    MoveP,
+}
+
+/// One programmed move, in the print frame (mm): where the tool centre point goes, its frame,
+/// speed (mm/s), blend radius (mm) and the extruder's analog value while it runs.
+#[derive(Clone, Copy, Debug)]
+pub struct Move {
+    pub kind: MoveKind,
+    pub pos: DVec3,
+    pub rot: DMat3,
+    pub speed: f64,
+    pub blend: f64,
+    pub flow: f64,
+}
+
+pub struct Piece {
+    pub name: String,
+    pub side: String,
+    pub points: Vec<Point>,
+    pub moves: Vec<Move>,
+    pub to_model: (DMat3, DVec3),
+    /// The wall surface as triangles, print frame.
+    pub wall: Vec<[DVec3; 3]>,
+}
+
+impl Piece {
+    pub fn model(&self, p: DVec3) -> DVec3 {
+        self.to_model.0 * p + self.to_model.1
+    }
+    pub fn model_vec(&self, v: DVec3) -> DVec3 {
+        self.to_model.0 * v
+    }
+}
+
+pub struct Export {
+    pub folder: PathBuf,
+    pub manifest: Value,
+    pub assembly: Option<Value>,
+    pub pieces: Vec<Piece>,
+}
+
+fn v3(v: &Value) -> DVec3 {
+    DVec3::new(v[0].as_f64().unwrap(), v[1].as_f64().unwrap(), v[2].as_f64().unwrap())
+}
+
+pub fn rotation_of(rv: DVec3) -> DMat3 {
+    let th = rv.length();
+    if th < 1e-300 {
+        DMat3::IDENTITY
+    } else {
+        DMat3::from_axis_angle(rv / th, th)
+    }
+}
+
+/// The angle of the rotation taking frame `a` to frame `b`, degrees.
+pub fn turn_deg(a: &DMat3, b: &DMat3) -> f64 {
+    let m = a.transpose() * *b;
+    let c = ((m.x_axis.x + m.y_axis.y + m.z_axis.z - 1.0) / 2.0).clamp(-1.0, 1.0);
+    c.acos().to_degrees()
+}
+
+fn read_printpoints(path: &Path) -> Vec<Point> {
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let map = doc.as_object().unwrap();
+    let mut out: Vec<(usize, Point)> = map
+        .iter()
+        .map(|(k, p)| {
+            let a = &p["attributes"];
+            (
+                k.parse().unwrap(),
+                Point {
+                    pos: v3(&p["pt"]),
+                    t: v3(&p["up_vector"]).normalize(),
+                    h: p["layer_height"].as_f64().unwrap(),
+                    w: a["width"].as_f64().unwrap(),
+                    speed: p["velocity"].as_f64().unwrap(),
+                    seg: Seg::parse(a["segment_type"].as_str().unwrap()),
+                    extrudes: a["extrudes"].as_bool().unwrap(),
+                    path: a["path"].as_u64().unwrap() as u32,
+                    strip: a["strip"].as_u64().map(|s| s as u32),
+                    layer: a["layer"].as_u64().unwrap() as u32,
+                },
+            )
+        })
+        .collect();
+    out.sort_by_key(|x| x.0);
+    out.into_iter().map(|x| x.1).collect()
+}
+
+fn numbers(text: &str) -> Vec<f64> {
+    text.split(',').map(|x| x.trim().parse::<f64>().unwrap()).collect()
+}
+
+/// The moves of a URScript program, in the print frame given the plate's placement.
+fn read_script(path: &Path, plate: (DMat3, DVec3)) -> Vec<Move> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut flow = 0.0;
+    let mut out = Vec::new();
+    let inv = plate.0.transpose();
+    for line in text.lines() {
+        let line = line.trim();
+        if let Some(rest) = line.strip_prefix("set_standard_analog_out(") {
+            let args = numbers(rest.trim_end_matches(')'));
+            flow = args[1];
+            continue;
+        }
+        let kind = if line.starts_with("movep(") {
+            MoveKind::MoveP
+        } else if line.starts_with("movel(") {
+            MoveKind::MoveL
+        } else if line.starts_with("movej(") {
+            MoveKind::MoveJ
+        } else {
+            continue;
+        };
+        let open = line.find("p[").unwrap() + 2;
+        let close = line[open..].find(']').unwrap() + open;
+        let pose = numbers(&line[open..close]);
+        let mut speed = 0.0;
+        let mut blend = 0.0;
+        for kv in line[close + 1..].trim_end_matches(')').split(',') {
+            let kv = kv.trim();
+            if let Some(v) = kv.strip_prefix("v=") {
+                speed = v.parse::<f64>().unwrap() * 1000.0;
+            } else if let Some(r) = kv.strip_prefix("r=") {
+                blend = r.parse::<f64>().unwrap() * 1000.0;
+            }
+        }
+        let base_pos = DVec3::new(pose[0], pose[1], pose[2]);
+        let base_rot = rotation_of(DVec3::new(pose[3], pose[4], pose[5]));
+        out.push(Move {
+            kind,
+            pos: inv * (base_pos - plate.1) * 1000.0,
+            rot: inv * base_rot,
+            speed,
+            blend,
+            flow,
+        });
+    }
+    out
+}
+
+/// The triangles of the OBJ object `name` (its quads split along a diagonal).
+fn read_obj(path: &Path, name: &str) -> Vec<[DVec3; 3]> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut verts = Vec::new();
+    let mut current = String::new();
+    let mut tris = Vec::new();
+    for line in text.lines() {
+        if let Some(n) = line.strip_prefix("o ").or_else(|| line.strip_prefix("g ")) {
+            current = n.trim().to_string();
+        } else if let Some(v) = line.strip_prefix("v ") {
+            let x = numbers(&v.split_whitespace().collect::<Vec<_>>().join(","));
+            verts.push(DVec3::new(x[0], x[1], x[2]));
+        } else if let Some(f) = line.strip_prefix("f ") {
+            if current != name {
+                continue;
+            }
+            let idx: Vec<usize> =
+                f.split_whitespace().map(|x| x.split('/').next().unwrap().parse::<usize>().unwrap() - 1).collect();
+            for k in 1..idx.len() - 1 {
+                tris.push([verts[idx[0]], verts[idx[k]], verts[idx[k + 1]]]);
+            }
+        }
+    }
+    tris
+}
+
+pub fn plate(manifest: &Value) -> (DMat3, DVec3) {
+    let robot = &manifest["robot"];
+    let rot = robot.get("plate_rotation").map(v3).unwrap_or(DVec3::ZERO);
+    (rotation_of(rot), v3(&robot["plate_origin_m"]))
+}
+
+pub fn load(folder: &Path) -> Export {
+    let manifest: Value = serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap()).unwrap();
+    let plate = plate(&manifest);
+    let mut pieces = Vec::new();
+    for entry in manifest["pieces"].as_array().unwrap() {
+        let name = entry["name"].as_str().unwrap().to_string();
+        let files: Vec<PathBuf> = entry["files"].as_array().unwrap().iter().map(|f| folder.join(f.as_str().unwrap())).collect();
+        let pp = files.iter().find(|f| f.to_string_lossy().ends_with("_printpoints.json")).expect("print points");
+        let mut scripts: Vec<&PathBuf> = files.iter().filter(|f| f.extension().is_some_and(|e| e == "script")).collect();
+        scripts.sort();
+        let mut moves = Vec::new();
+        for s in scripts {
+            moves.extend(read_script(s, plate));
+        }
+        let wall = files.iter().find(|f| f.extension().is_some_and(|e| e == "obj")).map(|f| read_obj(f, "wall")).unwrap_or_default();
+        let tm = &entry["print_to_model"];
+        let r = &tm["rotation"];
+        let rows = [v3(&r[0]), v3(&r[1]), v3(&r[2])];
+        let to_model = (DMat3::from_cols(rows[0], rows[1], rows[2]).transpose(), v3(&tm["translation"]));
+        pieces.push(Piece {
+            name,
+            side: entry["side"].as_str().unwrap().to_string(),
+            points: read_printpoints(pp),
+            moves,
+            to_model,
+            wall,
+        });
+    }
+    let assembly = std::fs::read_to_string(folder.join("assembly.json")).ok().map(|s| serde_json::from_str(&s).unwrap());
+    Export { folder: folder.to_path_buf(), manifest, assembly, pieces }
+}
+
+// ------------------------------------------------------------------------------------------------
+// A uniform grid of points, each with an integer tag
+
+pub struct Grid {
+    cell: f64,
+    cells: HashMap<(i64, i64, i64), Vec<(DVec3, u32)>>,
+}
+
+impl Grid {
+    pub fn new(cell: f64) -> Grid {
+        Grid { cell, cells: HashMap::new() }
+    }
+    fn key(&self, p: DVec3) -> (i64, i64, i64) {
+        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64, (p.z / self.cell).floor() as i64)
+    }
+    pub fn insert(&mut self, p: DVec3, tag: u32) {
+        let k = self.key(p);
+        self.cells.entry(k).or_default().push((p, tag));
+    }
+    /// Every point within `r` of `q` (and its tag).
+    pub fn near(&self, q: DVec3, r: f64, mut f: impl FnMut(DVec3, u32)) {
+        let (lo, hi) = (self.key(q - DVec3::splat(r)), self.key(q + DVec3::splat(r)));
+        for x in lo.0..=hi.0 {
+            for y in lo.1..=hi.1 {
+                for z in lo.2..=hi.2 {
+                    if let Some(v) = self.cells.get(&(x, y, z)) {
+                        for &(p, t) in v {
+                            if p.distance_squared(q) <= r * r {
+                                f(p, t);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    /// Every cell whose box meets the box `lo..hi`.
+    pub fn in_box(&self, lo: DVec3, hi: DVec3, mut f: impl FnMut(&[(DVec3, u32)])) {
+        let (a, b) = (self.key(lo), self.key(hi));
+        for x in a.0..=b.0 {
+            for y in a.1..=b.1 {
+                for z in a.2..=b.2 {
+                    if let Some(v) = self.cells.get(&(x, y, z)) {
+                        f(v);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Samples along the segment `a..b` at most `step` apart (both ends included).
+fn samples(a: DVec3, b: DVec3, step: f64) -> impl Iterator<Item = DVec3> {
+    let n = ((b - a).length() / step).ceil().max(1.0) as usize;
+    (0..=n).map(move |k| a.lerp(b, k as f64 / n as f64))
+}
+
+// ------------------------------------------------------------------------------------------------
+// Measures of the first printable issue: tilt, tool, orientation
+
+/// The largest angle between a wall or rib point's T and +z, and the piece.
+pub fn max_tilt(e: &Export) -> (f64, String) {
+    let mut worst = (0.0f64, String::new());
+    for p in &e.pieces {
+        for q in p.points.iter().filter(|q| q.seg.is_wall()) {
+            let a = q.t.angle_between(DVec3::Z).to_degrees();
+            if a > worst.0 {
+                worst = (a, p.name.clone());
+            }
+        }
+    }
+    worst
+}
+
+/// The tool: a nozzle cone from its tip (radius `tip`) widening at `half_angle` over `nozzle`
+/// mm, then a cylinder of radius `radius` up to the flange at `tcp` mm from the tip; `clearance`
+/// kept from printed material.
+#[derive(Clone, Copy, Debug)]
+pub struct Tool {
+    pub tcp: f64,
+    pub nozzle: f64,
+    pub half_angle_deg: f64,
+    pub tip: f64,
+    pub radius: f64,
+    pub clearance: f64,
+}
+
+impl Tool {
+    pub fn of(manifest: &Value) -> Tool {
+        let robot = &manifest["robot"];
+        let tool = &robot["tool"];
+        let f = |v: &Value, d: f64| v.as_f64().unwrap_or(d);
+        Tool {
+            tcp: f(&robot["tool_length_mm"], 150.0),
+            nozzle: f(&tool["nozzle_length_mm"], 25.0),
+            half_angle_deg: f(&tool["nozzle_half_angle_deg"], 30.0),
+            tip: f(&tool["nozzle_tip_radius_mm"], 2.5),
+            radius: f(&tool["body_radius_mm"], 40.0),
+            clearance: f(&tool["clearance_mm"], 1.0),
+        }
+    }
+
+    /// The radius of the tool `s` mm from its tip along its body.
+    pub fn radius_at(&self, s: f64) -> f64 {
+        if s < self.nozzle {
+            self.tip + s * self.half_angle_deg.to_radians().tan()
+        } else {
+            self.radius
+        }
+    }
+
+    /// The lowest z any part of the tool reaches with its tip at `tip` and its body along `axis`.
+    pub fn lowest_z(&self, tip: DVec3, axis: DVec3) -> f64 {
+        let across = (1.0 - axis.z * axis.z).max(0.0).sqrt();
+        let cone_top = tip + axis * self.nozzle;
+        let flange = tip + axis * self.tcp;
+        [
+            tip.z - self.tip * across,
+            cone_top.z - self.radius_at(self.nozzle - 1e-9) * across,
+            cone_top.z - self.radius * across,
+            flange.z - self.radius * across,
+        ]
+        .into_iter()
+        .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Rotation a fraction `f` of the way from `a` to `b`.
+pub fn slerp(a: &DMat3, b: &DMat3, f: f64) -> DMat3 {
+    let qa = glam::DQuat::from_mat3(a);
+    let qb = glam::DQuat::from_mat3(b);
+    let qb = if qa.dot(qb) < 0.0 { -qb } else { qb };
+    DMat3::from_quat(qa.slerp(qb, f))
+}
+
+/// Poses sampled along every move of a piece's program, at most `max_mm` and `max_deg` apart:
+/// (tip, body axis, index of the move). The tool's z axis points out of the flange towards the
+/// tip (the TCP is `L` along it), so the body runs from the tip along −z.
+pub fn sampled_poses(piece: &Piece, max_mm: f64, max_deg: f64) -> Vec<(DVec3, DVec3, usize)> {
+    let mut out = Vec::new();
+    for (k, mv) in piece.moves.iter().enumerate() {
+        if k == 0 {
+            out.push((mv.pos, -mv.rot.z_axis, k));
+            continue;
+        }
+        let prev = &piece.moves[k - 1];
+        let d = prev.pos.distance(mv.pos);
+        let a = turn_deg(&prev.rot, &mv.rot);
+        let n = (d / max_mm).max(a / max_deg).ceil().max(1.0) as usize;
+        for j in 1..=n {
+            let f = j as f64 / n as f64;
+            out.push((prev.pos.lerp(mv.pos, f), -slerp(&prev.rot, &mv.rot, f).z_axis, k));
+        }
+    }
+    out
+}
+
+/// What the tool does on a piece.
+#[derive(Clone, Debug, Default)]
+pub struct ToolReport {
+    pub samples: usize,
+    pub lowest_z_mm: f64,
+    pub poses_in_material: usize,
+    pub first_hit: Option<String>,
+}
+
+/// The print point each program move ends at (moves in print order: the approach `movej` and
+/// `movel` end at the first point of their part).
+fn move_points(piece: &Piece) -> Vec<usize> {
+    let mut grid = Grid::new(5.0);
+    for (i, p) in piece.points.iter().enumerate() {
+        grid.insert(p.pos, i as u32);
+    }
+    let mut done = 0usize;
+    piece
+        .moves
+        .iter()
+        .map(|mv| {
+            // The nearest print point at or after the last one reached.
+            let mut best: Option<(f64, usize)> = None;
+            grid.near(mv.pos, 1e-3, |_, t| {
+                let t = t as usize;
+                if t >= done && best.is_none_or(|b| t < b.1) {
+                    best = Some((0.0, t));
+                }
+            });
+            if let Some((_, t)) = best {
+                if mv.kind == MoveKind::MoveP {
+                    done = t;
+                }
+                t
+            } else {
+                done
+            }
+        })
+        .collect()
+}
+
+/// The tool at poses sampled along every move (at most 5 mm and 5° apart): how low it reaches
+/// and whether printed material (the bead centres of every extruding move before the one being
+/// made, support included) lies within the tool plus its clearance, more than a layer height
+/// above the tip (the nozzle tip itself touches the layer being laid).
+pub fn tool_check(e: &Export) -> ToolReport {
+    let tool = Tool::of(&e.manifest);
+    let mut rep = ToolReport { lowest_z_mm: f64::INFINITY, ..Default::default() };
+    for piece in &e.pieces {
+        let mut grid = Grid::new(10.0);
+        for (i, p) in piece.points.iter().enumerate().skip(1) {
+            if !p.extrudes {
+                continue;
+            }
+            let a = piece.points[i - 1].pos - p.t * (0.5 * p.h);
+            let b = p.pos - p.t * (0.5 * p.h);
+            for q in samples(a, b, 1.0) {
+                grid.insert(q, i as u32);
+            }
+        }
+        let h_layer = piece.points.iter().map(|p| p.h).fold(0.0, f64::max);
+        let reached = move_points(piece);
+        for (tip, axis, k) in sampled_poses(piece, 5.0, 5.0) {
+            rep.samples += 1;
+            rep.lowest_z_mm = rep.lowest_z_mm.min(tool.lowest_z(tip, axis));
+            let printed_before = reached[k] as u32; // beads of moves ending before the move's end
+            let far = tip + axis * tool.tcp;
+            let r = tool.radius + tool.clearance;
+            let lo = tip.min(far) - DVec3::splat(r);
+            let hi = tip.max(far) + DVec3::splat(r);
+            let mut hit = None;
+            grid.in_box(lo, hi, |cell| {
+                if hit.is_some() {
+                    return;
+                }
+                for &(q, owner) in cell {
+                    if owner >= printed_before {
+                        continue;
+                    }
+                    let d = q - tip;
+                    let s = d.dot(axis);
+                    if s <= h_layer || s > tool.tcp {
+                        continue;
+                    }
+                    if (d - axis * s).length() < tool.radius_at(s) + tool.clearance {
+                        hit = Some((owner, s));
+                        return;
+                    }
+                }
+            });
+            if let Some((owner, s)) = hit {
+                rep.poses_in_material += 1;
+                if rep.first_hit.is_none() {
+                    rep.first_hit = Some(format!(
+                        "{} move {k}: material of point {owner} ({:?}) {s:.1} mm up the tool",
+                        piece.name, piece.points[owner as usize].seg
+                    ));
+                }
+            }
+        }
+    }
+    rep
+}
+
+/// The largest turn of the tool frame between consecutive extruding poses (degrees), the
+/// largest turn rate while extruding (degrees per second at the programmed speed), and the moves
+/// that stop (`r = 0`) with the extruder on.
+#[derive(Clone, Debug, Default)]
+pub struct MotionReport {
+    pub max_extruding_step_deg: f64,
+    pub max_rate_deg_s: f64,
+    pub stops_with_flow: usize,
+    pub worst: String,
+}
+
+pub fn motion(e: &Export) -> MotionReport {
+    let mut rep = MotionReport::default();
+    for piece in &e.pieces {
+        for (k, mv) in piece.moves.iter().enumerate() {
+            if mv.kind != MoveKind::MoveJ && mv.blend == 0.0 && mv.flow > 0.0 {
+                rep.stops_with_flow += 1;
+            }
+            if k == 0 || mv.kind != MoveKind::MoveP || mv.flow <= 0.0 {
+                continue;
+            }
+            let prev = &piece.moves[k - 1];
+            let a = turn_deg(&prev.rot, &mv.rot);
+            let len = prev.pos.distance(mv.pos);
+            let rate = if a <= 1e-9 { 0.0 } else if len > 0.0 { a * mv.speed / len } else { f64::INFINITY };
+            if a > rep.max_extruding_step_deg {
+                rep.max_extruding_step_deg = a;
+                rep.worst = format!("{} move {k}", piece.name);
+            }
+            rep.max_rate_deg_s = rep.max_rate_deg_s.max(rate);
+        }
+    }
+    rep
+}
