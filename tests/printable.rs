@@ -8,7 +8,11 @@ use std::process::Command;
 
 fn run_graph(dir: &Path, graph: &str) -> std::process::Output {
     std::fs::write(dir.join("g.ron"), graph).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_shellflow")).current_dir(dir).args(["run", "g.ron", "--no-cache"]).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_shellflow"))
+        .current_dir(dir)
+        .args(["run", "g.ron", "--no-cache"])
+        .output()
+        .unwrap()
 }
 
 #[test]

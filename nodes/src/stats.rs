@@ -100,7 +100,6 @@ pub const COLUMNS: [&str; 12] = [
     "dimensions (cm)",
     "#sings",
     "#geometric cuts (size+angle)",
-    "tilt cuts",
     "# pieces U",
     "# pieces V",
     "print time (h)",
@@ -108,6 +107,7 @@ pub const COLUMNS: [&str; 12] = [
     "A_max U/V (°)",
     "largest piece (mm)",
     "refinements",
+    "tilt cuts",
 ];
 
 /// One row of the table: `label`, then `s` formatted as in [`COLUMNS`].
@@ -124,7 +124,6 @@ pub fn cells(label: &str, s: &Stats) -> [String; 12] {
             s.geometric_cuts.size,
             s.geometric_cuts.angle
         ),
-        s.tilt_cuts.to_string(),
         s.pieces.u.to_string(),
         s.pieces.v.to_string(),
         format!("{:.2}", s.print_time_h),
@@ -132,6 +131,7 @@ pub fn cells(label: &str, s: &Stats) -> [String; 12] {
         s.max_angle_variation_deg.map(|a| format!("{:.0}/{:.0}", a.u, a.v)).unwrap_or_else(|| "-".into()),
         format!("{:.0}", s.largest_piece_extent_mm),
         s.refinements.to_string(),
+        s.tilt_cuts.to_string(),
     ]
 }
 

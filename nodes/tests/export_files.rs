@@ -302,6 +302,7 @@ fn print_point_frames_follow_the_tool_axis_option() {
     let opts = ExportOptions {
         formats: vec![Format::PrintPoints],
         robot: RobotOptions { tool_axis: ToolAxis::AlongT, ..Default::default() },
+        ..Default::default()
     };
     let files = export(stage, &opts).unwrap();
     let piece = &stage.pieces[0];

@@ -48,7 +48,7 @@ fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
 }
 
 fn urscript_only(robot: RobotOptions) -> ExportOptions {
-    ExportOptions { formats: vec![Format::UrScript], robot }
+    ExportOptions { formats: vec![Format::UrScript], robot, ..Default::default() }
 }
 
 /// The moves of a part.

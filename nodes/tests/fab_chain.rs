@@ -14,8 +14,8 @@ use shellflow_engine::{Data, DataType, Value};
 use shellflow_nodes::fab::checks::{self, check_tolerance, check_walls};
 use shellflow_nodes::fab::summary::fab_summary;
 use shellflow_nodes::fab::{
-    self, choose_n, FabError, FabricatedPieces, Layout, OffsetOptions, OrientOptions, PatchSpec, PathKind, PathOptions,
-    RibOptions, SegmentType, StripSpec, SupportOptions, ToleranceOptions, UWall,
+    self, choose_n, layer_counts, FabError, FabricatedPieces, Layout, OffsetOptions, OrientOptions, PatchSpec,
+    PathKind, PathMode, PathOptions, RibOptions, SegmentType, StripSpec, SupportOptions, ToleranceOptions, UWall,
 };
 use shellflow_nodes::generate::{self, HeightShape};
 use shellflow_nodes::mesh::{Family, SdqMesh};
@@ -81,7 +81,7 @@ fn every_real_mesh_and_generator_passes_every_fabrication_check() {
 
 #[test]
 fn layer_count_keeps_every_layer_within_the_bounds_when_one_n_can() {
-    let o = PathOptions::default(); // target 2, bounds [1, 3]
+    let o = PathOptions { max_layer_height_mm: Some(3.0), mode: PathMode::Uniform, ..Default::default() }; // target 2, bounds [1, 3]
     assert_eq!(choose_n(&[10.0, 10.0], &o), (5, 0));
     // 4..12 mm rungs: N in [4, 4] is the only N with every h in [1, 3].
     assert_eq!(choose_n(&[4.0, 8.0, 12.0], &o), (4, 0));
@@ -90,6 +90,57 @@ fn layer_count_keeps_every_layer_within_the_bounds_when_one_n_can() {
     assert_eq!(choose_n(&[4.0, 24.0, 14.0], &o), (8, 1));
     // A strip narrower than the minimum layer: one path, counted out of bounds, h never zero.
     assert_eq!(choose_n(&[0.5, 0.6], &o), (1, 2));
+}
+
+#[test]
+fn adaptive_layers_keep_every_rung_within_the_bounds_and_change_count_rarely() {
+    let o = PathOptions::default(); // target 2, bounds [1, 2.5]
+    assert_eq!((o.min_h(), o.max_h()), (1.0, 2.5), "the largest layer is the bead width");
+    // A strip widening from 4 to 24 mm: no single N keeps [1, 2.5] (the paper's N would leave
+    // 4 mm rungs at 0.4 mm or 24 mm rungs at 4 mm), per-rung counts do.
+    let widening: Vec<f64> = (0..=20).map(|i| 4.0 + i as f64).collect();
+    let (n, out) = layer_counts(&widening, &o);
+    assert_eq!(out, 0);
+    for (l, k) in widening.iter().zip(&n) {
+        let h = l / *k as f64;
+        assert!((1.0..=2.5).contains(&h), "{l} mm in {k} layers: h = {h}");
+    }
+    // The count moves one at a time and only when h leaves the band around the target.
+    assert!(n.windows(2).all(|w| w[1] >= w[0] && w[1] - w[0] <= 1), "{n:?}");
+    assert!(n.windows(2).filter(|w| w[1] != w[0]).count() <= 10, "{n:?}");
+    // Uniform keeps the paper's one N per strip.
+    let (u, _) = layer_counts(&widening, &PathOptions { mode: PathMode::Uniform, ..o });
+    assert!(u.iter().all(|&k| k == u[0]));
+}
+
+#[test]
+fn a_widening_strip_gets_partial_paths_that_start_inside_it_with_every_height_in_bounds() {
+    // One strip, one quad wide, whose rungs grow from 6 to 18 mm: a trapezoid strip.
+    let mut positions = Vec::new();
+    let n = 12;
+    for i in 0..=n {
+        let x = 10.0 * i as f64;
+        positions.push(DVec3::new(x, 0.0, 0.0));
+        positions.push(DVec3::new(x, 6.0 + i as f64, 0.0));
+    }
+    let faces = (0..n).map(|i| vec![2 * i, 2 * i + 2, 2 * i + 3, 2 * i + 1]).collect();
+    let mesh = Arc::new(build(shellflow_nodes::mesh::RawMesh { positions, faces }));
+    let layout =
+        Layout::from_partition(&shellflow_nodes::partition::topological_cut(&mesh, &Default::default()).unwrap());
+    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
+    let piece = set
+        .pieces
+        .iter()
+        .find(|p| p.strips.len() == 1 && p.strips[0].faces.len() == n as usize)
+        .expect("the piece printed along the long strip");
+    let walls: Vec<_> = piece.wall_paths().collect();
+    let full = walls.iter().filter(|p| p.points.iter().filter(|q| q.rung.is_some()).count() == n as usize + 1).count();
+    assert!(walls.len() > full, "partial paths exist: {} paths, {full} full", walls.len());
+    for p in walls.iter().flat_map(|p| p.points.iter()) {
+        assert!(p.h >= 1.0 - 1e-9 && p.h <= 2.5 + 1e-9, "h = {}", p.h);
+    }
+    let c = piece.checks.layers.as_ref().unwrap();
+    assert!(c.ok() && c.out_of_bounds_length_share() == 0.0, "{c:?}");
 }
 
 /// A flat grid `nx × ny` of `size`-mm quads, as one patch per side with strips in row order.
@@ -148,7 +199,6 @@ fn a_piece_is_one_sequence_joined_by_transitions_and_closed_strips_print_closed_
     let mut starts = 0;
     for (k, path) in piece.paths.iter().enumerate() {
         let first = &path.points[0];
-        assert_eq!(first.flow, 0.0, "no extrusion on the move into a path");
         match first.segment {
             SegmentType::Start => {
                 starts += 1;
@@ -156,7 +206,16 @@ fn a_piece_is_one_sequence_joined_by_transitions_and_closed_strips_print_closed_
             }
             SegmentType::Transition => assert_eq!(path.kind, PathKind::Wall),
             SegmentType::SupportTransition => assert_ne!(path.kind, PathKind::Wall),
+            // The step up to the next layer is printed: it keeps the orientation and the flow.
+            SegmentType::Wall => {
+                let prev = piece.paths[k - 1].points.last().unwrap();
+                assert!(fab::is_layer_step(prev, first), "path {k} starts printing without a layer step");
+                assert_eq!(first.flow, first.h * first.w * first.speed);
+            }
             other => panic!("path {k} starts with {other:?}"),
+        }
+        if first.segment != SegmentType::Wall {
+            assert_eq!(first.flow, 0.0, "no extrusion on a move into a path that is not a layer step");
         }
         if path.kind == PathKind::Wall {
             assert!(path.closed);

@@ -210,3 +210,119 @@ fn wall_area_ratios() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn taper_debug() {
+    use shellflow_nodes::fab::{self, OffsetOptions, PathOptions};
+    let mesh = Arc::new(fitted(generate::enneper(2, 300.0, 8).unwrap(), 300.0));
+    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
+    let layout = fab::Layout::from_partition(&p);
+    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
+    let piece = &set.pieces[0];
+    for (k, s) in piece.strips.iter().enumerate().take(3) {
+        eprintln!("strip {k} layers {:?}", s.layers);
+    }
+    for path in piece.wall_paths().take(40) {
+        let n_none = path.points.iter().filter(|p| p.rung.is_none()).count();
+        if n_none > 0 {
+            eprintln!("strip {:?} layer {} pts {} none {}", path.strip, path.layer, path.points.len(), n_none);
+            for q in path.points.iter().filter(|p| p.rung.is_none()) {
+                // nearest point on layer-1 paths of same strip
+                let rest = q.position - q.t * q.h;
+                let best = piece
+                    .wall_paths()
+                    .filter(|x| x.strip == path.strip && x.layer + 1 == path.layer)
+                    .flat_map(|x| x.points.windows(2))
+                    .map(|w| {
+                        let (a, b) = (w[0].position, w[1].position);
+                        let ab = b - a;
+                        let t = ((rest - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+                        rest.distance(a + ab * t)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                eprintln!("   h {:.3} rest err {:.3}", q.h, best);
+            }
+        }
+    }
+    let _ = OffsetOptions::default();
+}
+
+#[test]
+#[ignore]
+fn taper_debug2() {
+    use shellflow_nodes::fab::{self, PathOptions};
+    let mesh = Arc::new(
+        SdqMesh::build(generate::ellipsoid_umbilic([3.0, 2.0, 1.0], 0.7, 8, 250.0).unwrap(), &BuildOptions::default())
+            .unwrap(),
+    );
+    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
+    let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
+    let (p, _) = angle_cut(&p, &AngleOptions { gamma_deg: 90.0, ..Default::default() }).unwrap();
+    let layout = fab::Layout::from_partition(&p);
+    fn strip_ribs(pts: &[fab::PrintPoint]) -> Vec<glam::DVec3> {
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < pts.len() {
+            let p = pts[i];
+            if p.segment != fab::SegmentType::Rib && pts.get(i + 1).is_some_and(|q| q.segment == fab::SegmentType::Rib)
+            {
+                let mut k = i + 1;
+                while k + 1 < pts.len() && pts[k + 1].segment == fab::SegmentType::Rib {
+                    k += 1;
+                }
+                out.push(0.5 * (p.position + pts[k].position));
+                i = k + 1;
+                continue;
+            }
+            out.push(p.position);
+            i += 1;
+        }
+        out
+    }
+    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
+    let set = fab::offset(&set, &Default::default()).unwrap();
+    let set = fab::tolerance(&set, &Default::default()).unwrap();
+    let set = fab::orient(&set, &Default::default()).unwrap();
+    let set = fab::support(&set, &Default::default()).unwrap();
+    let set = fab::ribs(&set, &Default::default()).unwrap();
+    for (pi, piece) in set.pieces.iter().enumerate() {
+        let c = piece.checks.layers.as_ref().unwrap();
+        if c.max_rest_error_between_rungs_mm > 0.3 {
+            eprintln!("piece {pi} max_h {:.3} rest {:.3}", c.max_h, c.max_rest_error_between_rungs_mm);
+            for path in piece.wall_paths() {
+                let k = path.strip.unwrap() as usize;
+                for (i, q) in path.points.iter().enumerate() {
+                    if q.h > 12.5 {
+                        eprintln!(
+                            "  strip {k} layer {} pt {i}/{} rung {:?} h {:.3} layers {:?}",
+                            path.layer,
+                            path.points.len(),
+                            q.rung,
+                            q.h,
+                            piece.strips[k].layers
+                        );
+                    }
+                    let leaves = path.points.get(i + 1).is_some_and(|x| x.segment == fab::SegmentType::Rib);
+                    if q.rung.is_none() && q.segment != fab::SegmentType::Rib && !leaves && pi == 0 {
+                        let rest = q.position - q.t * q.h;
+                        let best = piece
+                            .wall_paths()
+                            .filter(|x| x.strip == path.strip && x.layer + 1 == path.layer)
+                            .map(|x| strip_ribs(&x.points))
+                            .flat_map(|v| v.windows(2).map(|w| (w[0], w[1])).collect::<Vec<_>>())
+                            .map(|(a, b)| {
+                                let ab = b - a;
+                                let t = ((rest - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+                                rest.distance(a + ab * t)
+                            })
+                            .fold(f64::INFINITY, f64::min);
+                        if best > 0.3 {
+                            eprintln!("  strip {k} layer {} pt {i}/{} h {:.3} rest {:.3} seg {:?} prev {:?} next {:?} layers {:?}", path.layer, path.points.len(), q.h, best, q.segment, path.points.get(i.wrapping_sub(1)).map(|x| (x.segment, x.rung)), path.points.get(i+1).map(|x| (x.segment, x.rung)), piece.strips[k].layers);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -200,14 +200,7 @@ fn read_script(path: &Path, plate: (DMat3, DVec3)) -> Vec<Move> {
         }
         let base_pos = DVec3::new(pose[0], pose[1], pose[2]);
         let base_rot = rotation_of(DVec3::new(pose[3], pose[4], pose[5]));
-        out.push(Move {
-            kind,
-            pos: inv * (base_pos - plate.1) * 1000.0,
-            rot: inv * base_rot,
-            speed,
-            blend,
-            flow,
-        });
+        out.push(Move { kind, pos: inv * (base_pos - plate.1) * 1000.0, rot: inv * base_rot, speed, blend, flow });
     }
     out
 }
@@ -245,20 +238,27 @@ pub fn plate(manifest: &Value) -> (DMat3, DVec3) {
 }
 
 pub fn load(folder: &Path) -> Export {
-    let manifest: Value = serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap()).unwrap();
+    let manifest: Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("manifest.json")).unwrap()).unwrap();
     let plate = plate(&manifest);
     let mut pieces = Vec::new();
     for entry in manifest["pieces"].as_array().unwrap() {
         let name = entry["name"].as_str().unwrap().to_string();
-        let files: Vec<PathBuf> = entry["files"].as_array().unwrap().iter().map(|f| folder.join(f.as_str().unwrap())).collect();
+        let files: Vec<PathBuf> =
+            entry["files"].as_array().unwrap().iter().map(|f| folder.join(f.as_str().unwrap())).collect();
         let pp = files.iter().find(|f| f.to_string_lossy().ends_with("_printpoints.json")).expect("print points");
-        let mut scripts: Vec<&PathBuf> = files.iter().filter(|f| f.extension().is_some_and(|e| e == "script")).collect();
+        let mut scripts: Vec<&PathBuf> =
+            files.iter().filter(|f| f.extension().is_some_and(|e| e == "script")).collect();
         scripts.sort();
         let mut moves = Vec::new();
         for s in scripts {
             moves.extend(read_script(s, plate));
         }
-        let wall = files.iter().find(|f| f.extension().is_some_and(|e| e == "obj")).map(|f| read_obj(f, "wall")).unwrap_or_default();
+        let wall = files
+            .iter()
+            .find(|f| f.extension().is_some_and(|e| e == "obj"))
+            .map(|f| read_obj(f, "wall"))
+            .unwrap_or_default();
         let tm = &entry["print_to_model"];
         let r = &tm["rotation"];
         let rows = [v3(&r[0]), v3(&r[1]), v3(&r[2])];
@@ -272,7 +272,8 @@ pub fn load(folder: &Path) -> Export {
             wall,
         });
     }
-    let assembly = std::fs::read_to_string(folder.join("assembly.json")).ok().map(|s| serde_json::from_str(&s).unwrap());
+    let assembly =
+        std::fs::read_to_string(folder.join("assembly.json")).ok().map(|s| serde_json::from_str(&s).unwrap());
     Export { folder: folder.to_path_buf(), manifest, assembly, pieces }
 }
 
@@ -561,7 +562,13 @@ pub fn motion(e: &Export) -> MotionReport {
             let prev = &piece.moves[k - 1];
             let a = turn_deg(&prev.rot, &mv.rot);
             let len = prev.pos.distance(mv.pos);
-            let rate = if a <= 1e-9 { 0.0 } else if len > 0.0 { a * mv.speed / len } else { f64::INFINITY };
+            let rate = if a <= 1e-9 {
+                0.0
+            } else if len > 0.0 {
+                a * mv.speed / len
+            } else {
+                f64::INFINITY
+            };
             if a > rep.max_extruding_step_deg {
                 rep.max_extruding_step_deg = a;
                 rep.worst = format!("{} move {k}", piece.name);

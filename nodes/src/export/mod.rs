@@ -144,7 +144,8 @@ pub enum ExportError {
     #[error(
         "{} of the pieces fail their checks, so no robot program was written (RobotExport `strict: false` writes them \
          anyway and lists the failures):{}",
-        pieces_failing(failures), failure_lines(failures)
+        pieces_failing(failures),
+        failure_lines(failures)
     )]
     ChecksFailed { failures: Vec<CheckFailure> },
 }
@@ -278,7 +279,10 @@ mod manifest {
     impl Motion {
         fn of(t: &crate::fab::Transform) -> Motion {
             let r = t.rotation.transpose();
-            Motion { rotation: [r.x_axis.to_array(), r.y_axis.to_array(), r.z_axis.to_array()], translation: t.translation.to_array() }
+            Motion {
+                rotation: [r.x_axis.to_array(), r.y_axis.to_array(), r.z_axis.to_array()],
+                translation: t.translation.to_array(),
+            }
         }
     }
 

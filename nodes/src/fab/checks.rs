@@ -15,6 +15,8 @@
 //!
 //! A check never fails: it returns numbers and an `ok()` verdict. This module does not repair.
 
+use std::collections::HashMap;
+
 use glam::DVec3;
 
 use super::model::{PathKind, Piece, SegmentType};
@@ -32,26 +34,34 @@ pub const EPS_MM: f64 = 1e-6;
 /// What [`check_layers`] found on one piece's wall paths.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LayerCheck {
-    /// Wall points on rungs (rib excursion points are not layer points).
+    /// Wall points (rib excursion points are not layer points).
     pub points: u64,
-    /// Of those, points of the piece's first path (they rest on the support, see
+    /// Of those, points of the first strip's first layer (they rest on the support, see
     /// [`check_support`]).
     pub first_path_points: u64,
     pub min_h: f64,
     pub max_h: f64,
+    /// The bounds the layer heights were traced for.
+    pub min_allowed_h: f64,
+    pub max_allowed_h: f64,
     /// Points with `h ≤ 0` or not finite (never expected).
     pub nonpositive_h: u64,
     /// Points with `h` outside the layer-height bounds.
     pub out_of_bounds: u64,
-    /// Rungs (over all strips) on which no N kept `h` in bounds (see `paths`).
+    /// Length of the wall beads (extruding wall moves), and of those whose layer height (the
+    /// height of the point each move ends at) is outside the bounds, mm.
+    pub bead_length_mm: f64,
+    pub out_of_bounds_length_mm: f64,
+    /// Rungs (over all strips) narrower than the smallest layer (see `paths`).
     pub out_of_bounds_rungs: u64,
-    /// Points out of bounds on a strip where every rung could be kept in bounds (never
-    /// expected: the paths are not as `paths` traced them).
-    pub out_of_bounds_unexplained: u64,
     /// Points whose rung is not supported by the previous strip (printed on air).
     pub unsupported: u64,
-    /// Largest distance between `p − h·T` and the point below it on the previous path.
+    /// Largest distance between `p − h·T` and the layer below it (the point of the layer below
+    /// on the same rung, or the nearest point of that layer's paths for points between rungs).
     pub max_rest_error_mm: f64,
+    /// The same for points between rungs (the ends of partial paths, paths stopped short of a
+    /// cut): the layer below is a polyline there, the point a straight-line estimate.
+    pub max_rest_error_between_rungs_mm: f64,
     /// Points with `|T| ≠ 1`.
     pub t_not_unit: u64,
     /// Largest angle between consecutive T along a path (away from singular vertices).
@@ -66,6 +76,15 @@ pub struct LayerCheck {
     pub t_reversals_at_singularities: u64,
 }
 
+/// Largest share of a piece's wall bead length with a layer height outside the bounds (the
+/// rungs of strips narrower than the smallest layer: adaptive paths keep every other layer in
+/// bounds). Beyond it the piece is refused; the goal, checked on every shared mesh and
+/// generator, is 5 % of a model's bead length.
+pub const MAX_OUT_OF_BOUNDS_SHARE: f64 = 0.15;
+
+/// Largest rest error between rungs, as a share of the layer height.
+pub const MAX_REST_ERROR_BETWEEN_RUNGS: f64 = 0.25;
+
 impl LayerCheck {
     pub fn ok(&self) -> bool {
         self.problems().is_empty()
@@ -74,6 +93,15 @@ impl LayerCheck {
     /// Share of layer points outside the bounds.
     pub fn out_of_bounds_share(&self) -> f64 {
         self.out_of_bounds as f64 / self.points.max(1) as f64
+    }
+
+    /// Share of wall bead length with a layer height outside the bounds.
+    pub fn out_of_bounds_length_share(&self) -> f64 {
+        if self.bead_length_mm > 0.0 {
+            self.out_of_bounds_length_mm / self.bead_length_mm
+        } else {
+            0.0
+        }
     }
 
     /// What is wrong, in words (empty when [`LayerCheck::ok`]).
@@ -86,7 +114,10 @@ impl LayerCheck {
             out.push(format!("{} wall points have a print direction that is not a unit vector", self.t_not_unit));
         }
         if self.t_reversals > 0 {
-            out.push(format!("the print direction reverses {} times between neighbouring points of a path", self.t_reversals));
+            out.push(format!(
+                "the print direction reverses {} times between neighbouring points of a path",
+                self.t_reversals
+            ));
         }
         if self.max_rest_error_mm > 1e-6 {
             out.push(format!(
@@ -94,135 +125,204 @@ impl LayerCheck {
                 self.max_rest_error_mm
             ));
         }
-        if self.out_of_bounds_unexplained > 0 {
+        if self.max_rest_error_between_rungs_mm > MAX_REST_ERROR_BETWEEN_RUNGS * self.max_allowed_h {
             out.push(format!(
-                "{} wall points have a layer height outside the bounds on strips where every layer could be kept inside",
-                self.out_of_bounds_unexplained
+                "the end of a partial layer does not rest on the layer below it (up to {:.2} mm off)",
+                self.max_rest_error_between_rungs_mm
+            ));
+        }
+        if self.out_of_bounds_length_share() > MAX_OUT_OF_BOUNDS_SHARE {
+            out.push(format!(
+                "{:.1} % of the wall bead length has a layer height outside [{}, {}] mm (at most {:.0} % allowed; the narrowest rungs are narrower than the smallest layer)",
+                100.0 * self.out_of_bounds_length_share(),
+                self.min_allowed_h,
+                self.max_allowed_h,
+                100.0 * MAX_OUT_OF_BOUNDS_SHARE
             ));
         }
         out
     }
 }
 
-/// Per rung of a strip, where one path crosses it.
-type RungPoints = Vec<Option<DVec3>>;
+/// The distance from `q` to the nearest of the layer polylines: the paths with each rib
+/// excursion put back as the wall point it replaced (halfway between where it leaves the wall
+/// and where it returns), since the layer above stands on the wall path through the rung.
+fn distance_to_paths<'a>(q: DVec3, polylines: impl Iterator<Item = &'a [super::PrintPoint]>) -> f64 {
+    polylines.map(|pts| distance_to_polyline(q, &without_excursions(pts))).fold(f64::INFINITY, f64::min)
+}
+
+/// A path's points with every rib excursion (a wall point off its rung followed by rib points)
+/// replaced by the wall point halfway between where it leaves and where it returns.
+pub(crate) fn without_excursions(pts: &[super::PrintPoint]) -> Vec<super::PrintPoint> {
+    let mut out = Vec::with_capacity(pts.len());
+    let mut i = 0;
+    while i < pts.len() {
+        let p = pts[i];
+        if p.segment != SegmentType::Rib && pts.get(i + 1).is_some_and(|q| q.segment == SegmentType::Rib) {
+            let mut k = i + 1;
+            while k + 1 < pts.len() && pts[k + 1].segment == SegmentType::Rib {
+                k += 1;
+            }
+            out.push(super::PrintPoint { position: 0.5 * (p.position + pts[k].position), ..p });
+            i = k + 1;
+            continue;
+        }
+        out.push(p);
+        i += 1;
+    }
+    out
+}
 
 /// Checks a piece's wall paths (module docs) against the layer-height bounds of `opts`. Works in
 /// any frame (it only compares points of the piece with each other).
 pub fn check_layers(piece: &Piece, opts: &PathOptions) -> LayerCheck {
-    let mut c = LayerCheck { min_h: f64::INFINITY, max_h: 0.0, ..Default::default() };
-    // Per strip, its paths by layer.
-    let mut by_strip: Vec<Vec<usize>> = vec![Vec::new(); piece.strips.len()];
-    for (i, p) in piece.paths.iter().enumerate() {
-        if let (PathKind::Wall, Some(s)) = (p.kind, p.strip) {
-            if let Some(v) = by_strip.get_mut(s as usize) {
-                v.push(i);
-            }
-        }
-    }
-    for v in &mut by_strip {
-        v.sort_by_key(|&i| piece.paths[i].layer);
-    }
-    let first_wall = piece.first_wall_path();
-    // Per rung, where a path crosses it: its point there, or the centre of its rib excursion
-    // there (halfway between where it leaves the wall and where it returns).
-    let rung_index = |path: usize, rungs: usize| -> RungPoints {
-        let pts = &piece.paths[path].points;
-        let mut at = vec![None; rungs];
+    let mut c = LayerCheck {
+        min_h: f64::INFINITY,
+        max_h: 0.0,
+        min_allowed_h: opts.min_h(),
+        max_allowed_h: opts.max_h(),
+        ..Default::default()
+    };
+    // Per strip, per (layer, rung), where the layer crosses the rung: its point there, or the
+    // centre of its rib excursion there (halfway between where it leaves the wall and where it
+    // returns); and per strip, per layer, its paths.
+    let n_strips = piece.strips.len();
+    let mut at: Vec<HashMap<(u32, u32), DVec3>> = vec![HashMap::new(); n_strips];
+    let mut layer_paths: Vec<HashMap<u32, Vec<usize>>> = vec![HashMap::new(); n_strips];
+    for (i, path) in piece.paths.iter().enumerate() {
+        let (PathKind::Wall, Some(s)) = (path.kind, path.strip) else { continue };
+        let Some(map) = at.get_mut(s as usize) else { continue };
+        layer_paths[s as usize].entry(path.layer).or_default().push(i);
+        let pts = &path.points;
         for (k, p) in pts.iter().enumerate() {
             let Some(r) = p.rung else { continue };
-            if (r as usize) >= rungs || at[r as usize].is_some() {
+            let key = (path.layer, r);
+            if map.contains_key(&key) {
                 continue;
             }
             if p.segment != SegmentType::Rib {
-                at[r as usize] = Some(p.position);
+                map.insert(key, p.position);
             } else if k >= 3 && pts.get(k + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
-                at[r as usize] = Some(0.5 * (p.position + pts[k - 3].position));
+                map.insert(key, 0.5 * (p.position + pts[k - 3].position));
             }
-        }
-        at
-    };
-    for (k, strip) in piece.strips.iter().enumerate() {
-        c.out_of_bounds_rungs += strip.out_of_bounds_rungs as u64;
-        // The previous strip's last path and a lookup from its rungs' b vertices.
-        let below_strip: Option<(RungPoints, Vec<(u32, u32)>)> = if k > 0 {
-            by_strip[k - 1].last().map(|&pi| {
-                let prev = &piece.strips[k - 1];
-                let at = rung_index(pi, prev.rungs.len());
-                let mut bs: Vec<(u32, u32)> = prev.rungs.iter().enumerate().map(|(i, r)| (r.b, i as u32)).collect();
-                bs.sort_unstable();
-                (at, bs)
-            })
-        } else {
-            None
-        };
-        let mut below: Option<RungPoints> = None;
-        for &pi in &by_strip[k] {
-            let path = &piece.paths[pi];
-            let at_here = rung_index(pi, strip.rungs.len());
-            let mut prev_t: Option<(DVec3, bool)> = None;
-            for p in &path.points {
-                if p.segment == SegmentType::Rib || p.rung.is_none() {
-                    continue;
-                }
-                let r = p.rung.unwrap() as usize;
-                c.points += 1;
-                if !(p.h.is_finite() && p.h > 0.0) {
-                    c.nonpositive_h += 1;
-                } else {
-                    c.min_h = c.min_h.min(p.h);
-                    c.max_h = c.max_h.max(p.h);
-                }
-                if !in_bounds(p.h, opts) {
-                    c.out_of_bounds += 1;
-                    if strip.out_of_bounds_rungs == 0 {
-                        c.out_of_bounds_unexplained += 1;
-                    }
-                }
-                if (p.t.length() - 1.0).abs() > 1e-9 {
-                    c.t_not_unit += 1;
-                }
-                let singular = strip.rungs.get(r).is_some_and(|x| x.singular);
-                if let Some((q, q_singular)) = prev_t {
-                    let d: f64 = DVec3::dot(q, p.t);
-                    let turn = d.clamp(-1.0, 1.0).acos().to_degrees();
-                    if singular || q_singular {
-                        c.t_reversals_at_singularities += (d <= 0.0) as u64;
-                        c.max_t_turn_at_singularities_deg = c.max_t_turn_at_singularities_deg.max(turn);
-                    } else {
-                        c.t_reversals += (d <= 0.0) as u64;
-                        c.max_t_turn_deg = c.max_t_turn_deg.max(turn);
-                    }
-                }
-                prev_t = Some((p.t, singular));
-                if Some(pi) == first_wall {
-                    c.first_path_points += 1;
-                    continue;
-                }
-                let rest = p.position - p.t * p.h;
-                let under: Option<DVec3> = match &below {
-                    Some(at) => at.get(r).copied().flatten(),
-                    None => {
-                        if !strip.rungs.get(r).is_some_and(|x| x.supported) {
-                            None
-                        } else {
-                            below_strip.as_ref().and_then(|(at, bs)| {
-                                let a = strip.rungs[r].a;
-                                bs.binary_search_by_key(&a, |&(v, _)| v)
-                                    .ok()
-                                    .and_then(|j| at.get(bs[j].1 as usize).copied().flatten())
-                            })
-                        }
-                    }
-                };
-                match under {
-                    Some(u) => c.max_rest_error_mm = c.max_rest_error_mm.max(rest.distance(u)),
-                    None => c.unsupported += 1,
-                }
-            }
-            below = Some(at_here);
         }
     }
+    // The top of each strip at each of its rungs' far vertices, for the strip above.
+    let top_at: Vec<HashMap<u32, DVec3>> = piece
+        .strips
+        .iter()
+        .enumerate()
+        .map(|(k, strip)| {
+            strip
+                .rungs
+                .iter()
+                .enumerate()
+                .filter_map(|(r, rung)| {
+                    let n = strip.layers.get(r).copied().unwrap_or(strip.n_paths);
+                    at[k].get(&(n, r as u32)).map(|&p| (rung.b, p))
+                })
+                .collect()
+        })
+        .collect();
+    let mut prev_pos: Option<DVec3> = None;
+    for path in &piece.paths {
+        let (PathKind::Wall, Some(k)) = (path.kind, path.strip) else {
+            prev_pos = path.points.last().map(|p| p.position);
+            continue;
+        };
+        let k = k as usize;
+        let Some(strip) = piece.strips.get(k) else { continue };
+        let j = path.layer;
+        let mut prev_t: Option<(DVec3, bool)> = None;
+        for (idx, p) in path.points.iter().enumerate() {
+            let from = prev_pos.replace(p.position);
+            if p.segment == SegmentType::Wall {
+                if let Some(q) = from {
+                    let len = q.distance(p.position);
+                    c.bead_length_mm += len;
+                    if !in_bounds(p.h, opts) {
+                        c.out_of_bounds_length_mm += len;
+                    }
+                }
+            }
+            // Rib excursions (the point leaving the wall and the rib points) are not layer points.
+            let leaves = p.rung.is_none() && path.points.get(idx + 1).is_some_and(|q| q.segment == SegmentType::Rib);
+            if p.segment == SegmentType::Rib || leaves {
+                continue;
+            }
+            c.points += 1;
+            if !(p.h.is_finite() && p.h > 0.0) {
+                c.nonpositive_h += 1;
+            } else {
+                c.min_h = c.min_h.min(p.h);
+                c.max_h = c.max_h.max(p.h);
+            }
+            if !in_bounds(p.h, opts) {
+                c.out_of_bounds += 1;
+            }
+            if (p.t.length() - 1.0).abs() > 1e-9 {
+                c.t_not_unit += 1;
+            }
+            let singular = p.rung.and_then(|r| strip.rungs.get(r as usize)).is_some_and(|x| x.singular);
+            if let Some((q, q_singular)) = prev_t {
+                let d: f64 = DVec3::dot(q, p.t);
+                let turn = d.clamp(-1.0, 1.0).acos().to_degrees();
+                if singular || q_singular {
+                    c.t_reversals_at_singularities += (d <= 0.0) as u64;
+                    c.max_t_turn_at_singularities_deg = c.max_t_turn_at_singularities_deg.max(turn);
+                } else {
+                    c.t_reversals += (d <= 0.0) as u64;
+                    c.max_t_turn_deg = c.max_t_turn_deg.max(turn);
+                }
+            }
+            prev_t = Some((p.t, singular));
+            if k == 0 && j == 1 {
+                c.first_path_points += 1;
+                continue;
+            }
+            let rest = p.position - p.t * p.h;
+            match p.rung {
+                Some(r) => {
+                    let under = if j > 1 {
+                        at[k].get(&(j - 1, r)).copied()
+                    } else if strip.rungs.get(r as usize).is_some_and(|x| x.supported) {
+                        top_at[k - 1].get(&strip.rungs[r as usize].a).copied()
+                    } else {
+                        None
+                    };
+                    match under {
+                        Some(u) => c.max_rest_error_mm = c.max_rest_error_mm.max(rest.distance(u)),
+                        None => c.unsupported += 1,
+                    }
+                }
+                None => {
+                    // Between rungs: the nearest point of the layer below's paths (for a first
+                    // layer, the paths of the strip below).
+                    let below: Vec<&[super::PrintPoint]> = if j > 1 {
+                        layer_paths[k]
+                            .get(&(j - 1))
+                            .into_iter()
+                            .flatten()
+                            .map(|&i| &piece.paths[i].points[..])
+                            .collect()
+                    } else {
+                        layer_paths[k - 1].values().flatten().map(|&i| &piece.paths[i].points[..]).collect()
+                    };
+                    let d = distance_to_paths(rest, below.into_iter());
+                    // A first layer over a stretch the strip below does not reach (where
+                    // the strip's base is not the strip below's top) is printed on air, as
+                    // its unsupported rungs are.
+                    let on_air = !d.is_finite() || (j == 1 && d > MAX_REST_ERROR_BETWEEN_RUNGS * p.h);
+                    if on_air {
+                        c.unsupported += 1;
+                    } else {
+                        c.max_rest_error_between_rungs_mm = c.max_rest_error_between_rungs_mm.max(d);
+                    }
+                }
+            }
+        }
+    }
+    c.out_of_bounds_rungs = piece.strips.iter().map(|s| s.out_of_bounds_rungs as u64).sum();
     if c.min_h == f64::INFINITY {
         c.min_h = 0.0;
     }
@@ -512,7 +612,9 @@ impl SupportCheck {
         }
         if !self.fits_box {
             let [x, y, z] = self.extent_mm;
-            out.push(format!("the piece with its support ({x:.0} × {y:.0} × {z:.0} mm) does not fit the reachable box"));
+            out.push(format!(
+                "the piece with its support ({x:.0} × {y:.0} × {z:.0} mm) does not fit the reachable box"
+            ));
         }
         if self.min_h <= 0.0 {
             out.push("a support layer has a height of zero or less".to_string());
@@ -594,9 +696,7 @@ pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
     }
     c.max_gap_to_first_path_mm = match (last_platform, piece.first_wall_path()) {
         (Some(t), Some(w)) => piece.paths[w]
-            .points
-            .iter()
-            .filter(|p| p.segment != SegmentType::Rib && p.rung.is_some())
+            .layer_points()
             .map(|p| distance_to_polyline(p.position - p.t * p.h, &piece.paths[t].points))
             .fold(0.0, f64::max),
         _ => f64::INFINITY,

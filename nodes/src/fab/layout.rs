@@ -239,6 +239,7 @@ pub(crate) fn strip_geoms(
             closed: spec.closed,
             rungs,
             n_paths: 0,
+            layers: Vec::new(),
             out_of_bounds_rungs: 0,
             orientation_guessed: guessed,
             rung_coord: Vec::new(),

@@ -53,7 +53,7 @@ pub use model::{
 };
 pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall};
 pub use orient::{orient, tilt_bound, up_vector_paper, OrientOptions};
-pub use paths::{choose_n, paths, PathOptions};
+pub use paths::{choose_n, is_layer_step, layer_counts, paths, PathMode, PathOptions};
 pub use ribs::{rib_depth, ribs, RibOptions};
 pub use support::{support, SupportOptions};
 pub use tolerance::{tolerance, RemovedStrip, ToleranceOptions, ToleranceReport};

@@ -123,6 +123,18 @@ impl PrintPath {
     pub fn length(&self) -> f64 {
         self.points.windows(2).map(|w| w[0].position.distance(w[1].position)).sum()
     }
+
+    /// Its layer points: every point but those of rib excursions (the rib points and the wall
+    /// point where an excursion leaves the wall).
+    pub fn layer_points(&self) -> impl Iterator<Item = &PrintPoint> {
+        let pts = &self.points;
+        pts.iter()
+            .enumerate()
+            .filter(move |&(i, p)| {
+                p.segment != SegmentType::Rib && !pts.get(i + 1).is_some_and(|q| q.segment == SegmentType::Rib)
+            })
+            .map(|(_, p)| p)
+    }
 }
 
 /// A rung of a strip: the edge of the other family's colour a strip crosses, oriented from the
@@ -153,8 +165,11 @@ pub struct StripGeom {
     /// `faces.len() + 1` rungs for an open strip (rung `i` before face `i`), `faces.len()` for
     /// a closed one (rung 0 between the last face and the first).
     pub rungs: Vec<Rung>,
-    /// Number of paths the strip is subdivided into (on the surface it was last traced on).
+    /// The most layers any rung of the strip is divided into (on the surface it was last traced
+    /// on): the number of its layers, some of them partial (see `paths`).
     pub n_paths: u32,
+    /// Per rung, the number of layers it is divided into (all equal in `PathMode::Uniform`).
+    pub layers: Vec<u32>,
     /// Rungs on which no N kept `h` within the layer-height bounds (see `paths`).
     pub out_of_bounds_rungs: u32,
     /// Whether no side edge of this strip touches the previous strip (or, for the first strip,

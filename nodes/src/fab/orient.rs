@@ -35,7 +35,7 @@ use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 
 use super::checks::OrientCheck;
-use super::model::{PathKind, Piece, SegmentType, Transform};
+use super::model::{PathKind, Piece, Transform};
 use super::support::{plan, SupportOptions};
 use super::{FabError, OrientedPieces, Shells};
 use crate::cap::{angle_deg as cap_angle_deg, smallest_cap};
@@ -77,7 +77,7 @@ impl OrientOptions {
 
 /// Wall points on rungs (not rib excursions).
 fn layer_points(piece: &Piece) -> impl Iterator<Item = &super::PrintPoint> {
-    piece.wall_paths().flat_map(|p| p.points.iter()).filter(|p| p.rung.is_some() && p.segment != SegmentType::Rib)
+    piece.wall_paths().flat_map(|p| p.layer_points())
 }
 
 /// The paper's up vector `0.5(h⃗ + m⃗)` of a piece in its current frame (for comparison: the
@@ -89,11 +89,9 @@ pub fn up_vector_paper(piece: &Piece) -> DVec3 {
         nh += 1;
     }
     let (mut m, mut nm) = (DVec3::ZERO, 0usize);
-    for p in piece.wall_paths().filter(|p| p.strip == Some(0)).flat_map(|p| p.points.iter()) {
-        if p.rung.is_some() && p.segment != SegmentType::Rib {
-            m += p.t;
-            nm += 1;
-        }
+    for p in piece.wall_paths().filter(|p| p.strip == Some(0)).flat_map(|p| p.layer_points()) {
+        m += p.t;
+        nm += 1;
     }
     0.5 * (h / nh.max(1) as f64 + m / nm.max(1) as f64)
 }
@@ -102,14 +100,7 @@ pub fn up_vector_paper(piece: &Piece) -> DVec3 {
 pub(crate) fn base_curve(piece: &Piece) -> Vec<(DVec3, DVec3)> {
     piece
         .first_wall_path()
-        .map(|i| {
-            piece.paths[i]
-                .points
-                .iter()
-                .filter(|p| p.rung.is_some() && p.segment != SegmentType::Rib)
-                .map(|p| (p.position - p.t * p.h, p.normal))
-                .collect()
-        })
+        .map(|i| piece.paths[i].layer_points().map(|p| (p.position - p.t * p.h, p.normal)).collect())
         .unwrap_or_default()
 }
 
@@ -249,8 +240,7 @@ pub fn check_orient(piece: &Piece, opts: &OrientOptions, max_tilt_deg_allowed: f
     let min_first = piece
         .wall_paths()
         .filter(|p| p.strip == Some(0))
-        .flat_map(|p| p.points.iter())
-        .filter(|p| p.rung.is_some())
+        .flat_map(|p| p.layer_points())
         .map(|p| p.position.z)
         .fold(f64::INFINITY, f64::min);
     let first_path_min = piece

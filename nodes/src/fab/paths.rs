@@ -48,6 +48,19 @@ use super::{summary, FabError, FabParams, PathSet};
 use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
 
+/// How strips are divided into layers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum PathMode {
+    /// Each rung gets the number of layers that keeps its layer height nearest the target
+    /// within the bounds; where a strip widens or narrows, layers start and end inside it
+    /// (partial paths), so every layer height stays within the bounds.
+    #[default]
+    Adaptive,
+    /// The paper's subdivision: every strip into N paths (N per strip), whatever its rungs'
+    /// lengths do along it.
+    Uniform,
+}
+
 /// Parameters of [`paths()`]. Units mm and mm/s.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
@@ -56,8 +69,11 @@ pub struct PathOptions {
     pub layer_height_mm: f64,
     /// Smallest layer height wanted; `None` is half the target (1.0 mm by default).
     pub min_layer_height_mm: Option<f64>,
-    /// Largest layer height allowed; `None` is 1.5 × the target (3.0 mm by default).
+    /// Largest layer height allowed; `None` is the layer width (a bead is not laid taller than
+    /// it is wide: 2.5 mm by default).
     pub max_layer_height_mm: Option<f64>,
+    /// How strips are divided (default [`PathMode::Adaptive`]).
+    pub mode: PathMode,
     /// Layer width before `Offset` sets it to the nozzle diameter (default 2.5 mm).
     pub width_mm: f64,
     /// Tool speed on the piece (default 15 mm/s, the paper's).
@@ -72,6 +88,7 @@ impl Default for PathOptions {
             max_layer_height_mm: None,
             width_mm: 2.5,
             speed_mm_s: 15.0,
+            mode: PathMode::Adaptive,
         }
     }
 }
@@ -84,7 +101,7 @@ impl PathOptions {
 
     /// The largest layer height allowed.
     pub fn max_h(&self) -> f64 {
-        self.max_layer_height_mm.unwrap_or(1.5 * self.layer_height_mm)
+        self.max_layer_height_mm.unwrap_or(self.width_mm)
     }
 
     pub fn validate(&self) -> Result<(), FabError> {
@@ -162,8 +179,236 @@ impl Surface<'_> {
     }
 }
 
+/// Per rung of a strip, how many layers it is divided into (module docs), and how many rungs
+/// no count keeps within the bounds.
+pub fn layer_counts(lengths: &[f64], opts: &PathOptions) -> (Vec<u32>, u32) {
+    let out_of_bounds =
+        |n: &[u32]| lengths.iter().zip(n).filter(|(&l, &n)| !in_bounds(l / n as f64, opts)).count() as u32;
+    if opts.mode == PathMode::Uniform || lengths.is_empty() {
+        let (n, out) = choose_n(lengths, opts);
+        return (vec![n; lengths.len()], out);
+    }
+    let (lo, hi, target) = (opts.min_h(), opts.max_h(), opts.layer_height_mm);
+    // The count nearest the target that keeps h in the bounds (or, on a rung narrower than the
+    // smallest layer, one layer).
+    let best = |l: f64| -> u32 {
+        let n_lo = ((l / hi) * (1.0 - BOUND_SLACK)).ceil().max(1.0);
+        let n_hi = ((l / lo) * (1.0 + BOUND_SLACK)).floor().max(1.0);
+        let t = (l / target).round().max(1.0);
+        (if n_lo <= n_hi { t.clamp(n_lo, n_hi) } else { n_lo }).min(u32::MAX as f64) as u32
+    };
+    // Keep the previous rung's count while its layers stay within halfway between the target
+    // and the bounds: fewer changes, fewer partial paths.
+    let (keep_lo, keep_hi) = (0.5 * (lo + target), 0.5 * (target + hi));
+    let feasible = |l: f64, k: u32| in_bounds(l / k as f64, opts);
+    let mut n: Vec<u32> = Vec::with_capacity(lengths.len());
+    for (i, &l) in lengths.iter().enumerate() {
+        let goal = best(l);
+        let next = match i.checked_sub(1).map(|k| n[k]) {
+            // One count at a time towards the target, until h is back in the band.
+            Some(prev) => {
+                let mut k = prev;
+                while k < goal && l / k as f64 > keep_hi {
+                    k += 1;
+                }
+                while k > goal && l / (k as f64) < keep_lo {
+                    k -= 1;
+                }
+                if feasible(l, k) {
+                    k
+                } else {
+                    goal
+                }
+            }
+            None => goal,
+        };
+        n.push(next);
+    }
+    let out = out_of_bounds(&n);
+    (n, out)
+}
+
+/// One strip's rungs on the traced surface.
+struct StripFrame<'a> {
+    strip: &'a StripGeom,
+    ends: Vec<(DVec3, DVec3)>,
+    lengths: Vec<f64>,
+    layers: Vec<u32>,
+    normals: Vec<(DVec3, DVec3)>,
+}
+
+impl StripFrame<'_> {
+    fn rungs(&self) -> usize {
+        self.ends.len()
+    }
+
+    /// The rung after `i` along the strip (closed strips wrap).
+    fn next(&self, i: usize) -> Option<usize> {
+        if i + 1 < self.rungs() {
+            Some(i + 1)
+        } else if self.strip.closed {
+            Some(0)
+        } else {
+            None
+        }
+    }
+
+    fn prev(&self, i: usize) -> Option<usize> {
+        if i > 0 {
+            Some(i - 1)
+        } else if self.strip.closed {
+            Some(self.rungs() - 1)
+        } else {
+            None
+        }
+    }
+
+    /// The fraction of rung `i`'s length at which layer `j` lies (0 is the side the strip rests
+    /// on, 1 the side the next strip rests on); beyond 1 where the rung has fewer layers.
+    fn fraction(&self, i: usize, j: u32) -> f64 {
+        j as f64 / self.layers[i] as f64
+    }
+
+    /// The surface point between rungs `i` (σ = 0) and `k` (σ = 1) at fraction `u` across.
+    fn at(&self, i: usize, k: usize, sigma: f64, u: f64) -> (DVec3, DVec3, f64, DVec3) {
+        let (a0, b0) = self.ends[i];
+        let (a1, b1) = self.ends[k];
+        let a = a0.lerp(a1, sigma);
+        let b = b0.lerp(b1, sigma);
+        let l = a.distance(b);
+        let t = (b - a) / l;
+        let n =
+            self.normals[i].0.lerp(self.normals[k].0, sigma).lerp(self.normals[i].1.lerp(self.normals[k].1, sigma), u);
+        (a.lerp(b, u), t, l, n.normalize_or_zero())
+    }
+}
+
+/// Where the line `p − t·dir` (t ≥ 0) comes closest to the polyline: that `t` (the distance
+/// along `dir` down to it) and how far off it passes.
+fn down_to_polyline(p: DVec3, dir: DVec3, polyline: &[DVec3]) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None;
+    for w in polyline.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let u = b - a;
+        // Closest points of the line p − t·dir and the segment a + s·u.
+        let r = p - a;
+        let (dd, du, uu) = (dir.dot(dir), dir.dot(u), u.dot(u));
+        let (rd, ru) = (r.dot(dir), r.dot(u));
+        let det = dd * uu - du * du;
+        let mut sgm = if det.abs() > 1e-18 { (dd * ru - du * rd) / det } else { 0.0 };
+        sgm = sgm.clamp(0.0, 1.0);
+        let q = a + u * sgm;
+        let t = (p - q).dot(dir) / dd;
+        let off = (p - dir * t).distance(q);
+        if t >= 0.0 && best.is_none_or(|(_, o)| off < o) {
+            best = Some((t, off));
+        }
+    }
+    best
+}
+
+/// The points a partial layer `j` adds past its last rung `e` towards the rung `k` beyond it
+/// that has fewer layers (module docs): it crosses to the strip's far side, then follows that
+/// side while the layer below it rises, until its height — the distance along T down to the
+/// layer below — falls to the smallest layer height. In order away from `e`; each with its
+/// layer height.
+fn taper(f: &StripFrame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(DVec3, DVec3, f64, DVec3)> {
+    let (ue, uk) = (f.fraction(e, j), f.fraction(k, j));
+    if uk <= 1.0 || ue > 1.0 {
+        return Vec::new();
+    }
+    let crossing = |j: u32| -> f64 {
+        let (ue, uk) = (f.fraction(e, j), f.fraction(k, j));
+        if uk <= 1.0 {
+            1.0
+        } else {
+            ((1.0 - ue) / (uk - ue)).clamp(0.0, 1.0)
+        }
+    };
+    let cross = crossing(j);
+    // The layer below in this face, as printed: from its point on rung e to its point on rung k,
+    // or to where it reaches the far side itself.
+    let below: Vec<DVec3> = if j == 1 {
+        vec![f.ends[e].0, f.ends[k].0]
+    } else {
+        let start = f.at(e, e, 0.0, f.fraction(e, j - 1)).0;
+        if f.fraction(k, j - 1) <= 1.0 {
+            vec![start, f.at(k, k, 0.0, f.fraction(k, j - 1)).0]
+        } else {
+            vec![start, f.at(e, k, crossing(j - 1), 1.0).0]
+        }
+    };
+    let meet = if j == 1 { 1.0 } else { crossing(j - 1) };
+    let h_at = |sigma: f64| -> f64 {
+        let (p, t, _, _) = f.at(e, k, sigma, 1.0);
+        down_to_polyline(p, t, &below).map(|x| x.0).unwrap_or(0.0)
+    };
+    let min_h = opts.min_h();
+    let mut out = Vec::new();
+    if h_at(cross) < min_h {
+        return out;
+    }
+    // The end: where h falls to the smallest layer height (bisection; h falls from `cross` on).
+    let (mut a, mut b) = (cross, meet.max(cross));
+    if h_at(b) >= min_h {
+        a = b;
+    } else {
+        for _ in 0..50 {
+            let m = 0.5 * (a + b);
+            if h_at(m) >= min_h {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+    }
+    let end = a;
+    if cross > 0.0 {
+        let (p, t, _, n) = f.at(e, k, cross, 1.0);
+        out.push((p, t, h_at(cross), n));
+    }
+    // Along the far side, at most 2 mm apart, so the flow follows h.
+    let (p0, _, _, _) = f.at(e, k, cross, 1.0);
+    let (p1, _, _, _) = f.at(e, k, end, 1.0);
+    let steps = (p0.distance(p1) / TAPER_STEP_MM).ceil() as usize;
+    for s in 1..=steps {
+        let sigma = cross + (end - cross) * s as f64 / steps as f64;
+        let (p, t, _, n) = f.at(e, k, sigma, 1.0);
+        out.push((p, t, h_at(sigma), n));
+    }
+    out
+}
+
+/// Largest distance between the points of a partial path's taper, mm.
+const TAPER_STEP_MM: f64 = 2.0;
+
+/// A layer's runs: maximal ranges of consecutive rungs that have the layer, as rung indices
+/// in strip order (a closed strip's run may wrap; `None` when the layer goes all round).
+fn runs(f: &StripFrame<'_>, j: u32) -> Option<Vec<Vec<usize>>> {
+    let m = f.rungs();
+    let has = |i: usize| f.layers[i] >= j;
+    if f.strip.closed && (0..m).all(has) {
+        return None;
+    }
+    let start = if f.strip.closed { (0..m).position(|i| !has(i)).map(|i| (i + 1) % m).unwrap_or(0) } else { 0 };
+    let mut out = Vec::new();
+    let mut cur = Vec::new();
+    for s in 0..m {
+        let i = (start + s) % m;
+        if has(i) {
+            cur.push(i);
+        } else if !cur.is_empty() {
+            out.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    Some(out)
+}
+
 /// Traces the wall paths of a piece's strips on `surface` (module docs), setting each strip's
-/// `n_paths` and `out_of_bounds_rungs`.
+/// layer counts.
 pub(crate) fn trace_walls(
     strips: &mut [StripGeom],
     surface: &Surface<'_>,
@@ -171,13 +416,13 @@ pub(crate) fn trace_walls(
 ) -> Result<Vec<PrintPath>, FabError> {
     let w = opts.width_mm;
     let v = opts.speed_mm_s;
+    let mesh = surface.mesh;
     let mut paths: Vec<PrintPath> = Vec::new();
     let mut cursor: Option<DVec3> = None;
-    let mut lengths: Vec<f64> = Vec::new();
-    let mut ends: Vec<(DVec3, DVec3)> = Vec::new();
     for (k, strip) in strips.iter_mut().enumerate() {
-        lengths.clear();
-        ends.clear();
+        let mut ends = Vec::with_capacity(strip.rungs.len());
+        let mut lengths = Vec::with_capacity(strip.rungs.len());
+        let mut normals = Vec::with_capacity(strip.rungs.len());
         for r in &strip.rungs {
             let (pa, pb) = (surface.pos(r.a), surface.pos(r.b));
             let l = pa.distance(pb);
@@ -186,70 +431,117 @@ pub(crate) fn trace_walls(
             }
             lengths.push(l);
             ends.push((pa, pb));
+            normals.push((surface.normals.unit[r.a as usize], surface.normals.unit[r.b as usize]));
         }
-        let (n, out) = choose_n(&lengths, opts);
-        strip.n_paths = n;
+        let (layers, out) = layer_counts(&lengths, opts);
+        strip.n_paths = layers.iter().copied().max().unwrap_or(0);
         strip.out_of_bounds_rungs = out;
-        let m = strip.rungs.len();
-        let normal_at = |i: usize, f: f64| -> DVec3 {
-            let r = &strip.rungs[i];
-            let (na, nb) = (surface.normals.unit[r.a as usize], surface.normals.unit[r.b as usize]);
-            na.lerp(nb, f).normalize_or_zero()
+        strip.layers = layers.clone();
+        let frame = StripFrame { strip, ends, lengths, layers, normals };
+        let m = frame.rungs();
+        let point = |position: DVec3, t: DVec3, h: f64, normal: DVec3, rung: Option<u32>| PrintPoint {
+            position,
+            t,
+            normal,
+            h,
+            w,
+            speed: v,
+            flow: h * w * v,
+            segment: SegmentType::Wall,
+            rung,
         };
-        let point_at = |i: usize, f: f64| -> PrintPoint {
-            let (pa, pb) = ends[i];
-            let l = lengths[i];
-            let h = l / n as f64;
-            PrintPoint {
-                position: pa.lerp(pb, f),
-                t: (pb - pa) / l,
-                normal: normal_at(i, f),
-                h,
-                w,
-                speed: v,
-                flow: h * w * v,
-                segment: SegmentType::Wall,
-                rung: Some(i as u32),
-            }
+        let rung_point = |i: usize, j: u32| -> PrintPoint {
+            let (pa, pb) = frame.ends[i];
+            let l = frame.lengths[i];
+            let u = frame.fraction(i, j);
+            let n = frame.normals[i].0.lerp(frame.normals[i].1, u).normalize_or_zero();
+            point(pa.lerp(pb, u), (pb - pa) / l, l / frame.layers[i] as f64, n, Some(i as u32))
         };
-        // Where the strip's first path starts.
-        let (mut forward, seam) = if strip.closed {
-            let seam = match cursor {
-                Some(c) => {
-                    (0..m).min_by(|&x, &y| c.distance_squared(ends[x].0).total_cmp(&c.distance_squared(ends[y].0)))
+        // A strip end on a rung the mesh continues across (a cut): paths stop half a bead short,
+        // every layer by the same shift (towards the next rung, across T), so they still stack.
+        let cut_end = |i: usize| {
+            !frame.strip.closed && m >= 2 && (i == 0 || i + 1 == m) && !mesh.is_boundary_edge(frame.strip.rungs[i].edge)
+        };
+        let retract = |i: usize| -> DVec3 {
+            let inner = if i == 0 { 1 } else { m - 2 };
+            let mid = |r: usize| 0.5 * (frame.ends[r].0 + frame.ends[r].1);
+            let (pa, pb) = frame.ends[i];
+            let t = (pb - pa) / frame.lengths[i];
+            let d = mid(inner) - mid(i);
+            let across = d - t * d.dot(t);
+            across.normalize_or_zero() * (0.5 * w).min(0.5 * across.length())
+        };
+        for j in 1..=frame.strip.n_paths {
+            match runs(&frame, j) {
+                None => {
+                    // A closed layer all round: a loop from the rung nearest the cursor.
+                    let seam = cursor
+                        .and_then(|c| {
+                            (0..m).min_by(|&x, &y| {
+                                c.distance_squared(frame.ends[x].0).total_cmp(&c.distance_squared(frame.ends[y].0))
+                            })
+                        })
+                        .unwrap_or(0);
+                    let points: Vec<PrintPoint> = (0..=m).map(|s| rung_point((seam + s) % m, j)).collect();
+                    cursor = points.last().map(|p| p.position);
+                    paths.push(PrintPath {
+                        kind: PathKind::Wall,
+                        strip: Some(k as u32),
+                        layer: j,
+                        closed: true,
+                        points,
+                    });
                 }
-                None => Some(0),
-            };
-            (true, seam.unwrap_or(0))
-        } else {
-            let fwd = match cursor {
-                Some(c) => c.distance_squared(ends[0].0) <= c.distance_squared(ends[m - 1].0),
-                None => true,
-            };
-            (fwd, 0)
-        };
-        for j in 1..=n {
-            let f = j as f64 / n as f64;
-            let mut points = Vec::with_capacity(m + 1);
-            if strip.closed {
-                for s in 0..=m {
-                    points.push(point_at((seam + s) % m, f));
+                Some(list) => {
+                    let mut pending: Vec<Vec<PrintPoint>> = list
+                        .iter()
+                        .map(|run| {
+                            let (s, e) = (run[0], *run.last().expect("a run has rungs"));
+                            let mut pts: Vec<PrintPoint> = Vec::with_capacity(run.len() + 8);
+                            if let Some(before) = frame.prev(s).filter(|&b| frame.layers[b] < j) {
+                                let t = taper(&frame, s, before, j, opts);
+                                pts.extend(t.into_iter().rev().map(|(p, t, h, n)| point(p, t, h, n, None)));
+                            }
+                            pts.extend(run.iter().map(|&i| rung_point(i, j)));
+                            if let Some(after) = frame.next(e).filter(|&a| frame.layers[a] < j) {
+                                pts.extend(
+                                    taper(&frame, e, after, j, opts)
+                                        .into_iter()
+                                        .map(|(p, t, h, n)| point(p, t, h, n, None)),
+                                );
+                            }
+                            for end in [0, pts.len() - 1] {
+                                if let Some(i) = pts[end].rung.map(|r| r as usize).filter(|&i| cut_end(i)) {
+                                    pts[end].position += retract(i);
+                                    pts[end].rung = None;
+                                }
+                            }
+                            pts
+                        })
+                        .collect();
+                    // Print the runs nearest first, each from its end nearest the cursor.
+                    while !pending.is_empty() {
+                        let c = cursor.unwrap_or(pending[0][0].position);
+                        let dist = |pts: &Vec<PrintPoint>| {
+                            c.distance_squared(pts[0].position).min(c.distance_squared(pts[pts.len() - 1].position))
+                        };
+                        let next = (0..pending.len())
+                            .min_by(|&x, &y| dist(&pending[x]).total_cmp(&dist(&pending[y])))
+                            .unwrap_or(0);
+                        let mut pts = pending.swap_remove(next);
+                        if c.distance_squared(pts[pts.len() - 1].position) < c.distance_squared(pts[0].position) {
+                            pts.reverse();
+                        }
+                        cursor = pts.last().map(|p| p.position);
+                        paths.push(PrintPath {
+                            kind: PathKind::Wall,
+                            strip: Some(k as u32),
+                            layer: j,
+                            closed: false,
+                            points: pts,
+                        });
+                    }
                 }
-            } else if forward {
-                points.extend((0..m).map(|i| point_at(i, f)));
-            } else {
-                points.extend((0..m).rev().map(|i| point_at(i, f)));
-            }
-            cursor = points.last().map(|p| p.position);
-            paths.push(PrintPath {
-                kind: PathKind::Wall,
-                strip: Some(k as u32),
-                layer: j,
-                closed: strip.closed,
-                points,
-            });
-            if !strip.closed {
-                forward = !forward;
             }
         }
     }
@@ -257,26 +549,51 @@ pub(crate) fn trace_walls(
     Ok(paths)
 }
 
-/// Marks the first point of every path as the move from the previous path (a transition
-/// without extrusion; [`SegmentType::Start`] for the very first point), at `piece_speed` into
-/// wall paths and `support_speed` into support paths.
+/// Marks the first point of every path as the move from the previous path: a transition
+/// without extrusion ([`SegmentType::Start`] for the very first point), at `piece_speed` into
+/// wall paths and `support_speed` into support paths — except the step from one wall layer to
+/// the next at a strip's end or a closed strip's seam, which is printed: a short move (at most
+/// [`STEP_LAYERS`] layer heights) along the print direction, which keeps the same orientation,
+/// so the robot goes on without stopping and the flow with it.
 pub(crate) fn link(paths: &mut [PrintPath], piece_speed: f64, support_speed: f64) {
+    let mut last: Option<PrintPoint> = None;
     for (k, path) in paths.iter_mut().enumerate() {
         let support = path.kind != PathKind::Wall;
+        let end = path.points.last().copied();
         if let Some(p) = path.points.first_mut() {
-            p.flow = 0.0;
             if k == 0 {
                 p.segment = SegmentType::Start;
+                p.flow = 0.0;
                 p.speed = if support { support_speed } else { piece_speed };
             } else if support {
                 p.segment = SegmentType::SupportTransition;
+                p.flow = 0.0;
                 p.speed = support_speed;
+            } else if last.is_some_and(|q| q.segment.extrudes() && !q.segment.is_support() && is_layer_step(&q, p)) {
+                p.segment = SegmentType::Wall;
+                p.speed = piece_speed;
+                p.flow = p.h * p.w * piece_speed;
             } else {
                 p.segment = SegmentType::Transition;
+                p.flow = 0.0;
                 p.speed = piece_speed;
             }
         }
+        last = end;
     }
+}
+
+/// The longest move between two wall paths that is printed as a layer step, in layer heights.
+pub const STEP_LAYERS: f64 = 1.5;
+
+/// Whether the move from `from` to `to` steps one layer up along the print direction.
+pub fn is_layer_step(from: &PrintPoint, to: &PrintPoint) -> bool {
+    let d = to.position - from.position;
+    let len = d.length();
+    len > 0.0
+        && len <= STEP_LAYERS * to.h.max(from.h)
+        && d.dot(to.t) >= 0.9 * len
+        && from.t.dot(to.t) >= (5.0f64).to_radians().cos()
 }
 
 /// Builds one piece's strips and wall paths on the surface offset by `offset` (signed; 0 on the

@@ -106,7 +106,10 @@ impl RibCheck {
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
         if self.spacing_violations > 0 {
-            out.push(format!("{} pairs of ribs along a strip are not {} rungs apart", self.spacing_violations, self.every));
+            out.push(format!(
+                "{} pairs of ribs along a strip are not {} rungs apart",
+                self.spacing_violations, self.every
+            ));
         }
         if self.missing_excursions > 0 {
             out.push(format!("{} wall points on a rib line make no rib excursion", self.missing_excursions));

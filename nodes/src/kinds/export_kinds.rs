@@ -53,7 +53,8 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         max_moves_per_part: ctx.params.i64("max_moves_per_part") as usize,
         ..RobotOptions::default()
     };
-    let opts = ExportOptions { formats: formats(ctx.params.text("formats"))?, robot, strict: ctx.params.bool("strict") };
+    let opts =
+        ExportOptions { formats: formats(ctx.params.text("formats"))?, robot, strict: ctx.params.bool("strict") };
     let files = export::export(&pieces, &opts).map_err(|e| NodeError::new(e.to_string()))?;
     let stats = stats::stats(&pieces, ctx.params.text("model"));
     let mut files: Vec<(PathBuf, Vec<u8>)> = files.into_iter().map(|f| (f.path, f.bytes)).collect();

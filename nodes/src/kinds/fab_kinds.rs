@@ -83,6 +83,7 @@ fn run_paths(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         max_layer_height_mm: ctx.params.opt_f64("max_layer_height_mm"),
         width_mm: ctx.params.f64("width_mm"),
         speed_mm_s: ctx.params.f64("speed_mm_s"),
+        mode: if ctx.params.text("mode") == "Uniform" { fab::PathMode::Uniform } else { fab::PathMode::Adaptive },
     };
     value(fab::paths(&layout, &opts).map_err(fab_error)?)
 }
@@ -145,7 +146,7 @@ pub fn register(registry: &mut Registry) {
             KindSpec::new::<PathSet>(
                 "Paths",
                 1,
-                "Subdivide every strip into print paths (position, print direction T, layer height, width, flow).",
+                "Subdivide every strip into print paths (position, print direction T, layer height, width, flow), every layer height within the bounds.",
             )
             .input("partition", "Partition", "the partitioned mesh")
             .param(ParamSpec::float(
@@ -155,7 +156,13 @@ pub fn register(registry: &mut Registry) {
                 "target layer height",
             ))
             .param(opt_positive("min_layer_height_mm", "lowest layer height allowed (default half the target)"))
-            .param(opt_positive("max_layer_height_mm", "highest layer height allowed (default 1.5 × the target)"))
+            .param(opt_positive("max_layer_height_mm", "highest layer height allowed (default the layer width)"))
+            .param(ParamSpec::choice(
+                "mode",
+                &["Adaptive", "Uniform"],
+                "Adaptive",
+                "Adaptive: layers per rung, partial paths where a strip widens or narrows; Uniform: the paper's N paths per strip",
+            ))
             .param(ParamSpec::float("width_mm", ParamType::POSITIVE, paths.width_mm, "layer width before Offset"))
             .param(ParamSpec::float(
                 "speed_mm_s",

@@ -27,7 +27,7 @@ pub fn tube() -> &'static FabricatedPieces {
     static P: OnceLock<FabricatedPieces> = OnceLock::new();
     P.get_or_init(|| {
         let mesh = fab_util::build(shellflow_nodes::generate::cylinder(60.0, 200.0, 360.0, 32, 16).unwrap());
-        fab_util::run(mesh, &fab_util::Options::default()).fab
+        fab_util::run_cut(mesh, 90.0, &fab_util::Options::default()).fab
     })
 }
 
