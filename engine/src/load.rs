@@ -6,7 +6,7 @@
 //! here too, so an override is checked exactly like a value in the file. Loading runs nothing
 //! and reads no input files.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -165,7 +165,8 @@ pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Overr
         inputs_of.push(inputs);
     }
 
-    // Cycles, each named once.
+    // Cycles, each named once. Both petgraph algorithms used here are iterative, so a graph's
+    // depth costs no stack.
     let mut dag: DiGraph<usize, ()> = DiGraph::with_capacity(pending.len(), pending.len());
     let indices: Vec<NodeIndex> = (0..pending.len()).map(|i| dag.add_node(i)).collect();
     for (i, inputs) in inputs_of.iter().enumerate() {
@@ -173,7 +174,7 @@ pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Overr
             dag.add_edge(indices[*source], indices[i], ());
         }
     }
-    for component in petgraph::algo::tarjan_scc(&dag) {
+    for component in petgraph::algo::kosaraju_scc(&dag) {
         let members: Vec<usize> = component.iter().map(|n| dag[*n]).collect();
         let self_loop = members.len() == 1 && inputs_of[members[0]].contains(&Some(members[0]));
         if members.len() < 2 && !self_loop {
@@ -470,12 +471,15 @@ fn parse_number(text: &str) -> Option<f64> {
 
 /// Follows in-cycle inputs from the smallest member until a node repeats; returns that loop.
 fn name_cycle(members: &[usize], inputs_of: &[Vec<Option<usize>>]) -> Vec<usize> {
-    let in_component = |i: usize| members.contains(&i);
-    let mut path = vec![*members.iter().min().expect("non-empty component")];
+    let in_component: HashSet<usize> = members.iter().copied().collect();
+    let start = *members.iter().min().expect("non-empty component");
+    let mut path = vec![start];
+    let mut position_in_path: HashMap<usize, usize> = HashMap::from([(start, 0)]);
     loop {
         let last = *path.last().expect("non-empty path");
-        let next = inputs_of[last].iter().flatten().copied().find(|&i| in_component(i)).expect("strongly connected");
-        if let Some(pos) = path.iter().position(|&p| p == next) {
+        let next =
+            inputs_of[last].iter().flatten().copied().find(|i| in_component.contains(i)).expect("strongly connected");
+        if let Some(&pos) = position_in_path.get(&next) {
             // Inputs point upstream; reverse so the cycle reads in the direction data flows, and
             // start it at the node declared first.
             let mut cycle: Vec<usize> = path[pos..].to_vec();
@@ -484,6 +488,7 @@ fn name_cycle(members: &[usize], inputs_of: &[Vec<Option<usize>>]) -> Vec<usize>
             cycle.rotate_left(start);
             return cycle;
         }
+        position_in_path.insert(next, path.len());
         path.push(next);
     }
 }

@@ -331,28 +331,33 @@ fn resolve(shared: &Shared<'_>, i: usize) -> Outcome {
 }
 
 /// The node's value: in its slot, in the cache, or recomputed when the cached copy turns out
-/// to be unreadable.
+/// to be unreadable. Recomputing a node may need its inputs recomputed too, and so on up the
+/// graph; that walk keeps its own stack, so a long chain costs no call depth.
 fn value_of(shared: &Shared<'_>, i: usize) -> Result<Value, NodeError> {
-    let (key, existing) = {
-        let slot = shared.slots[i].lock().unwrap();
-        (slot.key, slot.value.clone())
-    };
-    if let Some(value) = existing {
-        return Ok(value);
+    // (node, whether the values of its inputs are in their slots by now)
+    let mut pending = vec![(i, false)];
+    while let Some((j, inputs_ready)) = pending.pop() {
+        let key = {
+            let slot = shared.slots[j].lock().unwrap();
+            if slot.value.is_some() {
+                continue;
+            }
+            slot.key.expect("a node is resolved before its value is asked for")
+        };
+        let value = if inputs_ready {
+            shared.cache.store(key, compute(shared, j))?
+        } else if let Some(value) = shared.cache.load(key, shared.graph.nodes[j].kind.spec().output) {
+            value
+        } else {
+            pending.push((j, true));
+            pending.extend(shared.graph.nodes[j].inputs.iter().map(|&input| (input, false)));
+            continue;
+        };
+        let mut slot = shared.slots[j].lock().unwrap();
+        slot.output = Some(value.hash());
+        slot.value = Some(value);
     }
-    let ty = shared.graph.nodes[i].kind.spec().output;
-    let key = key.expect("a node is resolved before its value is asked for");
-    let value = match shared.cache.load(key, ty) {
-        Some(value) => value,
-        None => {
-            let result = compute(shared, i);
-            shared.cache.store(key, result)?
-        }
-    };
-    let mut slot = shared.slots[i].lock().unwrap();
-    slot.output = Some(value.hash());
-    slot.value = Some(value.clone());
-    Ok(value)
+    Ok(shared.slots[i].lock().unwrap().value.clone().expect("the walk above gave it a value"))
 }
 
 /// Runs the node's kind on its inputs, turning a panic into an error.
