@@ -122,6 +122,10 @@ struct ExecArgs {
     /// Bound of the disk cache in MiB; least recently used entries are evicted past it.
     #[arg(long, value_name = "MIB", default_value_t = 2048)]
     cache_size_mb: u64,
+    /// Bound of the memory cache in MiB (what `watch` keeps between reruns, counted as the
+    /// values' encoded size); least recently used values are evicted past it.
+    #[arg(long, value_name = "MIB", default_value_t = 1024)]
+    memory_cache_mb: u64,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -215,13 +219,25 @@ fn print_diagnostics(diagnostics: &Diagnostics) {
 }
 
 fn engine_for(graph: &Path, exec: &ExecArgs) -> Engine {
-    let memory_limit = 4usize << 30;
+    let memory_limit = usize::try_from(exec.memory_cache_mb.saturating_mul(1 << 20)).unwrap_or(usize::MAX);
     if exec.no_cache {
         return Engine::new(Cache::in_memory(memory_limit));
     }
     let folder = exec.cache_dir.clone().unwrap_or_else(|| DiskCache::folder_for(graph));
-    match DiskCache::open(folder.clone(), exec.cache_size_mb << 20) {
-        Ok(disk) => Engine::new(Cache::with_disk(memory_limit, disk)),
+    match DiskCache::open(folder.clone(), exec.cache_size_mb.saturating_mul(1 << 20)) {
+        Ok(disk) => {
+            let swept = disk.swept();
+            if !swept.files.is_empty() {
+                eprintln!(
+                    "note: removed {} temporary file{} ({:.1} MiB) left in `{}` by a writer that stopped mid-write",
+                    swept.files.len(),
+                    if swept.files.len() == 1 { "" } else { "s" },
+                    swept.bytes as f64 / (1 << 20) as f64,
+                    folder.display()
+                );
+            }
+            Engine::new(Cache::with_disk(memory_limit, disk))
+        }
         Err(err) => {
             eprintln!(
                 "warning: cannot use the cache folder `{}` ({err}); running without a disk cache",
@@ -510,7 +526,7 @@ fn watch_loop(mut watch: Watch<'_>, viewer: Option<(&viewer::Shared, usize)>, la
         if let Some((shared, source)) = viewer {
             publish_watch_state(shared, source, &watch, &event, label, &mut last);
         }
-        print_watch_event(event, prefix);
+        print_watch_event(event, prefix, watch.engine().cache());
         event = loop {
             if let Some(event) = watch.next(Duration::from_secs(3600)) {
                 break event;
@@ -803,11 +819,17 @@ fn snapshot(registry: &Registry, args: SnapshotArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn print_watch_event(event: WatchEvent, prefix: &str) {
+fn print_watch_event(event: WatchEvent, prefix: &str, cache: &Cache) {
     let now = time_of_day();
     match event {
         WatchEvent::Ran(report) => {
-            println!("[{now}] {prefix}{}", report.summary());
+            let mib = |bytes: usize| bytes as f64 / (1 << 20) as f64;
+            println!(
+                "[{now}] {prefix}{} · memory cache {:.1} of {:.0} MiB",
+                report.summary(),
+                mib(cache.memory_bytes()),
+                mib(cache.memory_limit())
+            );
             eprint!("{}", report.errors());
         }
         WatchEvent::LoadFailed(diagnostics) => {

@@ -12,16 +12,21 @@
 //!   without rendering them again.
 //!
 //! Entries are evicted least recently used first (a hit touches the file's mtime) when the
-//! folder grows past its bound. Writes go to a temporary file and are renamed into place.
+//! folder grows past its bound. Writes go to a locked temporary file and are renamed into place
+//! (see `atomic`); opening the folder sweeps the temporary files of writers that died, never a
+//! live one's, so `run`, `watch`, `compare` and other tools can share one cache at the same time.
+//!
+//! The memory half is bounded by the encoded size of the values it holds (the caller's choice,
+//! `--memory-cache-mb` on the command line), least recently used evicted first.
 
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::SystemTime;
 
 use serde::{Deserialize, Serialize};
 
+use crate::atomic::{sweep_stale_temp_files, write_atomically, Swept, STALE_AFTER};
 use crate::kind::NodeError;
 use crate::value::{DataType, Hash, Value};
 
@@ -168,6 +173,11 @@ impl Cache {
         }
     }
 
+    /// The bound of the memory half, in bytes of encoded values.
+    pub fn memory_limit(&self) -> usize {
+        self.memory_limit
+    }
+
     /// Bytes of values held in memory.
     pub fn memory_bytes(&self) -> usize {
         self.memory.lock().unwrap().bytes
@@ -197,6 +207,8 @@ impl Cache {
 pub struct DiskCache {
     root: PathBuf,
     limit_bytes: u64,
+    /// The dead writers' temporary files removed when the folder was opened.
+    swept: Swept,
     /// Bytes of entries as last scanned plus what was written since (an upper bound), so a run
     /// lists the folder only when it may have outgrown its bound. `None` until the first scan.
     size_estimate: Mutex<Option<u64>>,
@@ -208,11 +220,20 @@ impl DiskCache {
         graph_path.parent().unwrap_or(Path::new(".")).join(".shellflow-cache")
     }
 
+    /// Opens (creating) the folder and sweeps the temporary files that writers which died
+    /// mid-write left in it.
     pub fn open(root: PathBuf, limit_bytes: u64) -> std::io::Result<DiskCache> {
+        let mut swept = Swept::default();
         for sub in ["entries", "index", "writes"] {
             std::fs::create_dir_all(root.join(sub))?;
+            swept.add(sweep_stale_temp_files(&root.join(sub), STALE_AFTER));
         }
-        Ok(DiskCache { root, limit_bytes, size_estimate: Mutex::new(None) })
+        Ok(DiskCache { root, limit_bytes, swept, size_estimate: Mutex::new(None) })
+    }
+
+    /// What opening the folder swept.
+    pub fn swept(&self) -> &Swept {
+        &self.swept
     }
 
     pub fn root(&self) -> &Path {
@@ -399,35 +420,4 @@ fn parse_entry(bytes: &[u8]) -> Option<(Header, usize)> {
     let header_end = 12usize.checked_add(header_len)?;
     let header: Header = serde_json::from_slice(bytes.get(12..header_end)?).ok()?;
     Some((header, header_end))
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
-/// reader never sees a half-written file. Creates missing parent folders.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir)?;
-    let mut file = tempfile::Builder::new().prefix(".shellflow-").suffix(".tmp").tempfile_in(dir)?;
-    file.write_all(bytes)?;
-    // Temporary files are private; the result should look like any other file the user saves.
-    let permissions = match std::fs::metadata(path) {
-        Ok(meta) => meta.permissions(),
-        Err(_) => default_permissions(),
-    };
-    file.as_file().set_permissions(permissions)?;
-    file.persist(path).map_err(|e| e.error)?;
-    Ok(())
-}
-
-#[cfg(unix)]
-fn default_permissions() -> std::fs::Permissions {
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::Permissions::from_mode(0o644)
-}
-
-#[cfg(not(unix))]
-fn default_permissions() -> std::fs::Permissions {
-    tempfile::tempfile().and_then(|f| f.metadata()).map(|m| m.permissions()).expect("a temporary file")
 }

@@ -18,7 +18,8 @@ use std::time::Instant;
 
 use crossbeam::channel;
 
-use crate::cache::{write_atomically, Cache, Head, WriteRecord};
+use crate::atomic::write_atomically;
+use crate::cache::{Cache, Head, WriteRecord};
 use crate::graph::Graph;
 use crate::identity::{definition_id, execution_key, read_files};
 use crate::kind::{Artifact, InputFile, NodeError, ParamType, ParamValue, PathRole, RunContext};
