@@ -395,7 +395,7 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
                 report.with_status(Status::Cached).len(),
                 report.total_ms
             );
-            eprint!("{}", report.errors());
+            eprint!("{}{}", report.notes(), report.errors());
             failed |= report.failed();
             let found = stats_rows(&graph, &finals, &outputs, &label);
             if found.is_empty() && !report.failed() {
@@ -425,6 +425,12 @@ fn node_table(report: &RunReport) -> String {
         out.push_str(&format!("{:width$}  {:kind_width$}  {:8}  {:>9.1}\n", n.id, n.kind, status, n.ms));
         for path in &n.wrote {
             out.push_str(&format!("{:width$}  wrote {}\n", "", path.display()));
+        }
+        for path in &n.removed {
+            out.push_str(&format!("{:width$}  removed {}\n", "", path.display()));
+        }
+        for note in &n.notes {
+            out.push_str(&format!("{:width$}  note: {note}\n", ""));
         }
     }
     out.push_str(&format!("{}\n", report.summary()));
@@ -830,7 +836,7 @@ fn print_watch_event(event: WatchEvent, prefix: &str, cache: &Cache) {
                 mib(cache.memory_bytes()),
                 mib(cache.memory_limit())
             );
-            eprint!("{}", report.errors());
+            eprint!("{}{}", report.notes(), report.errors());
         }
         WatchEvent::LoadFailed(diagnostics) => {
             eprintln!("[{now}] {prefix}the graph does not load; keeping the last good graph:");

@@ -18,6 +18,7 @@
 //! What it does not do: command-line parsing and printing (the `shellflow` binary), and any
 //! node kind (the `shellflow-nodes` crate).
 
+pub mod artifacts;
 pub mod atomic;
 pub mod cache;
 pub mod diagnostic;

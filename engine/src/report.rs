@@ -33,6 +33,11 @@ pub struct NodeReport {
     pub from_cache: bool,
     /// Files this run (re)wrote for the node; unchanged files are not rewritten and not listed.
     pub wrote: Vec<PathBuf>,
+    /// Files of earlier runs this run removed from the node's artifact folders (they are no
+    /// longer part of its output, or it has no current output).
+    pub removed: Vec<PathBuf>,
+    /// Things to tell the user about the node's files (kept files, what was cleared and why).
+    pub notes: Vec<String>,
     /// Short content hash of the output.
     pub output: Option<String>,
 }
@@ -80,6 +85,17 @@ impl RunReport {
         let blocked = self.with_status(Status::Blocked);
         if !blocked.is_empty() {
             let _ = write!(out, " · blocked: {}", blocked.join(", "));
+        }
+        out
+    }
+
+    /// The notes about nodes' files, one line each, after the node's id.
+    pub fn notes(&self) -> String {
+        let mut out = String::new();
+        for node in &self.nodes {
+            for note in &node.notes {
+                let _ = writeln!(out, "note for node \"{}\": {note}", node.id);
+            }
         }
         out
     }

@@ -12,17 +12,18 @@
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use crossbeam::channel;
 
+use crate::artifacts::{self, relative_inside, ArtifactError, FolderChange, FolderRecord};
 use crate::atomic::write_atomically;
 use crate::cache::{Cache, Head, WriteRecord};
-use crate::graph::Graph;
+use crate::graph::{Graph, Node};
 use crate::identity::{definition_id, execution_key, read_files};
-use crate::kind::{Artifact, InputFile, NodeError, ParamType, ParamValue, PathRole, RunContext};
+use crate::kind::{InputFile, NodeError, ParamType, PathRole, RunContext};
 use crate::report::{NodeReport, RunReport, Status};
 use crate::value::{Hash, Value};
 
@@ -68,7 +69,7 @@ struct Shared<'a> {
 }
 
 enum Outcome {
-    Done { status: Status, wrote: Vec<PathBuf> },
+    Done { status: Status, written: Written },
     Failed { error: NodeError, from_cache: bool },
 }
 
@@ -157,10 +158,10 @@ impl Engine {
                 }
                 let node = &graph.nodes[i];
                 let output = shared.slots[i].lock().unwrap().output.map(|h| h.short());
-                let (st, error, from_cache, wrote) = match outcome {
-                    Outcome::Done { status, wrote } => (status, None, false, wrote),
+                let (st, error, from_cache, written) = match outcome {
+                    Outcome::Done { status, written } => (status, None, false, written),
                     Outcome::Failed { error, from_cache } => {
-                        (Status::Failed, Some(error.message), from_cache, Vec::new())
+                        (Status::Failed, Some(error.message), from_cache, Written::default())
                     }
                 };
                 status[i] = Some(st);
@@ -171,7 +172,9 @@ impl Engine {
                     ms,
                     error,
                     from_cache,
-                    wrote,
+                    wrote: written.wrote,
+                    removed: written.removed,
+                    notes: written.notes,
                     output,
                 });
                 if st == Status::Failed {
@@ -204,7 +207,7 @@ impl Engine {
             .collect();
         self.cache.evict();
 
-        let nodes = (0..n)
+        let mut nodes: Vec<NodeReport> = (0..n)
             .map(|i| {
                 reports[i].take().unwrap_or_else(|| {
                     let node = &graph.nodes[i];
@@ -216,11 +219,18 @@ impl Engine {
                         error: None,
                         from_cache: false,
                         wrote: Vec::new(),
+                        removed: Vec::new(),
+                        notes: Vec::new(),
                         output: None,
                     }
                 })
             })
             .collect();
+        for (node, report) in graph.nodes.iter().zip(&mut nodes) {
+            if matches!(report.status, Status::Failed | Status::Blocked) {
+                retire_outputs(graph, node, report);
+            }
+        }
         let report = RunReport {
             graph: graph.path.display().to_string(),
             nodes,
@@ -228,6 +238,30 @@ impl Engine {
             threads,
         };
         (report, outputs)
+    }
+}
+
+/// A node without a current output (failed, or blocked by an input that failed) leaves no file
+/// of an earlier run in its artifact folders looking current.
+fn retire_outputs(graph: &Graph, node: &Node, report: &mut NodeReport) {
+    for folder in artifact_folders(graph, node) {
+        match artifacts::retire(&folder, &node.id) {
+            Ok(change) => {
+                if !change.removed.is_empty() {
+                    report.notes.push(format!(
+                        "removed {} file{} of an earlier run from `{}`: without a current result, none may look current",
+                        change.removed.len(),
+                        if change.removed.len() == 1 { "" } else { "s" },
+                        folder.display()
+                    ));
+                }
+                report.removed.extend(change.removed);
+                report.notes.extend(change.notes);
+            }
+            Err(err) => {
+                report.notes.push(format!("cannot clear `{}` of an earlier run's files: {err}", folder.display()))
+            }
+        }
     }
 }
 
@@ -326,7 +360,7 @@ fn resolve(shared: &Shared<'_>, i: usize) -> Outcome {
         }
     };
     match write_outputs(shared, i, key) {
-        Ok(wrote) => Outcome::Done { status, wrote },
+        Ok(written) => Outcome::Done { status, written },
         Err(error) => Outcome::Failed { error, from_cache: false },
     }
 }
@@ -391,51 +425,114 @@ fn compute(shared: &Shared<'_>, i: usize) -> Result<Value, NodeError> {
     Ok(value)
 }
 
-/// Writes the node's `save` file and artifacts when they are missing or differ; returns the
-/// files actually written.
-fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Vec<PathBuf>, NodeError> {
+/// What writing a node's files did.
+#[derive(Default)]
+struct Written {
+    wrote: Vec<PathBuf>,
+    removed: Vec<PathBuf>,
+    notes: Vec<String>,
+}
+
+impl Written {
+    fn add(&mut self, change: FolderChange) {
+        self.wrote.extend(change.wrote);
+        self.removed.extend(change.removed);
+        self.notes.extend(change.notes);
+    }
+}
+
+/// The folders a node's artifacts go to: the values of its `PathRole::Write` parameters,
+/// resolved against the graph's folder.
+pub(crate) fn artifact_folders(graph: &Graph, node: &Node) -> Vec<PathBuf> {
+    node.kind
+        .spec()
+        .params
+        .iter()
+        .filter(|p| p.ty == ParamType::Path(PathRole::Write))
+        .filter_map(|p| node.params.opt_text(p.name))
+        .map(|dir| graph.base_dir.join(dir))
+        .collect()
+}
+
+/// Writes the node's `save` file and artifacts when they are missing or differ, and removes
+/// the files of its earlier runs that this one no longer has (see `artifacts`).
+fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Written, NodeError> {
     let graph = shared.graph;
     let node = &graph.nodes[i];
-    let writes_artifacts =
-        node.kind.spec().params.iter().any(|p| {
-            p.ty == ParamType::Path(PathRole::Write) && !matches!(node.params.get(p.name), ParamValue::Absent)
-        });
-    if node.save.is_none() && !writes_artifacts {
-        return Ok(Vec::new());
+    let folders = artifact_folders(graph, node);
+    let mut written = Written::default();
+    if node.save.is_none() && folders.is_empty() {
+        return Ok(written);
+    }
+    for folder in &folders {
+        written.add(artifacts::finish_pending(folder).map_err(|e| NodeError::new(e.to_string()))?);
     }
     let save_path = node.save.as_ref().map(|(_, resolved)| resolved.clone());
     if let Some(record) = shared.cache.writes(key) {
-        let covers_save = save_path.as_ref().is_none_or(|p| record.iter().any(|(r, _)| r == p));
-        let intact = record
-            .iter()
-            .all(|(path, hash)| std::fs::read(path).map(|bytes| Hash::of_bytes(&bytes) == *hash).unwrap_or(false));
-        if covers_save && intact && !record.is_empty() {
-            return Ok(Vec::new());
+        if !record.is_empty() && outputs_intact(&record, save_path.as_deref(), &folders) {
+            return Ok(written);
         }
     }
     let value = value_of(shared, i)?;
-    let mut files: Vec<Artifact> = Vec::new();
+    let mut record: WriteRecord = Vec::new();
     if let Some(path) = &save_path {
         let bytes = node.kind.save(&value, path)?;
-        files.push(Artifact { path: path.clone(), bytes });
-    }
-    if writes_artifacts {
-        for artifact in node.kind.artifacts(&value, &node.params)? {
-            files.push(Artifact { path: graph.base_dir.join(&artifact.path), bytes: artifact.bytes });
-        }
-    }
-    let mut wrote = Vec::new();
-    let mut record: WriteRecord = Vec::new();
-    for file in files {
-        let hash = Hash::of_bytes(&file.bytes);
-        let unchanged = std::fs::read(&file.path).map(|old| Hash::of_bytes(&old) == hash).unwrap_or(false);
+        let hash = Hash::of_bytes(&bytes);
+        let unchanged = std::fs::read(path).map(|old| Hash::of_bytes(&old) == hash).unwrap_or(false);
         if !unchanged {
-            write_atomically(&file.path, &file.bytes)
-                .map_err(|err| NodeError::new(format!("cannot write `{}`: {err}", file.path.display())))?;
-            wrote.push(file.path.clone());
+            write_atomically(path, &bytes)
+                .map_err(|err| NodeError::new(format!("cannot write `{}`: {err}", path.display())))?;
+            written.wrote.push(path.clone());
         }
-        record.push((file.path, hash));
+        record.push((path.clone(), hash));
+    }
+    if !folders.is_empty() {
+        let mut by_folder: Vec<Vec<(String, Vec<u8>)>> = vec![Vec::new(); folders.len()];
+        for artifact in node.kind.artifacts(&value, &node.params)? {
+            let path = graph.base_dir.join(&artifact.path);
+            let placed = folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, &path).map(|rel| (k, rel)));
+            let Some((k, rel)) = placed else {
+                let folder = folders[0].clone();
+                return Err(NodeError::new(ArtifactError::OutsideFolder { path, folder }.to_string()));
+            };
+            record.push((path, Hash::of_bytes(&artifact.bytes)));
+            by_folder[k].push((rel, artifact.bytes));
+        }
+        for (folder, files) in folders.iter().zip(&by_folder) {
+            written.add(artifacts::replace(folder, &node.id, files).map_err(|e| NodeError::new(e.to_string()))?);
+        }
     }
     shared.cache.record_writes(key, record);
-    Ok(wrote)
+    Ok(written)
+}
+
+/// Whether the files a cached result was written to are all still there, unchanged, and are
+/// exactly what each artifact folder's record lists (another graph writing the same folder
+/// since would have changed that). Files the folder's record vouches for (same size and
+/// modification time as when written) are not read back.
+fn outputs_intact(record: &WriteRecord, save: Option<&Path>, folders: &[PathBuf]) -> bool {
+    if save.is_some_and(|p| !record.iter().any(|(r, _)| r == p)) {
+        return false;
+    }
+    let recorded: Vec<FolderRecord> = folders.iter().map(|f| artifacts::recorded(f)).collect();
+    let mut expected: Vec<BTreeMap<String, String>> = vec![BTreeMap::new(); folders.len()];
+    for (path, hash) in record {
+        let placed = folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, path).map(|rel| (k, rel)));
+        let vouched = match placed {
+            Some((k, rel)) => {
+                let entry = recorded[k].files.iter().find(|w| w.path == rel && w.blake3 == hash.to_hex());
+                expected[k].insert(rel, hash.to_hex());
+                entry.is_some_and(|w| artifacts::still_as_written(path, w))
+            }
+            None => false,
+        };
+        if !vouched && !std::fs::read(path).is_ok_and(|bytes| Hash::of_bytes(&bytes) == *hash) {
+            return false;
+        }
+    }
+    recorded.iter().zip(&expected).all(|(folder_record, expected)| {
+        folder_record.pending_removal.is_empty()
+            && folder_record.files.len() == expected.len()
+            && folder_record.files.iter().all(|w| expected.get(&w.path) == Some(&w.blake3))
+    })
 }
