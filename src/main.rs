@@ -14,8 +14,8 @@ use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use shellflow_engine::{
-    load_file, Cache, Diagnostics, DiskCache, Engine, Override, Registry, RunOptions, RunReport, Status, Watch,
-    WatchEvent, WatchOptions,
+    load_file_with, Cache, Diagnostics, DiskCache, Engine, LoadOptions, Override, Registry, RunOptions, RunReport,
+    Status, Watch, WatchEvent, WatchOptions,
 };
 
 #[derive(Parser)]
@@ -95,6 +95,9 @@ struct CompareArgs {
     /// Print CSV instead of a markdown table.
     #[arg(long)]
     csv: bool,
+    /// Let the graphs write outside their folders (as `allow_outside: true` in a graph file).
+    #[arg(long)]
+    allow_outside: bool,
     #[command(flatten)]
     exec: ExecArgs,
 }
@@ -106,6 +109,9 @@ struct GraphArgs {
     /// Override a parameter: NODE.PARAM=VALUE, VALUE in RON syntax (repeatable).
     #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
     set: Vec<String>,
+    /// Let the graph write outside its folder (as `allow_outside: true` in the graph file).
+    #[arg(long)]
+    allow_outside: bool,
 }
 
 #[derive(Args)]
@@ -205,8 +211,8 @@ fn overrides(args: &GraphArgs) -> Result<Vec<Override>, ExitCode> {
 
 /// Loads and checks the graph with its `--set` overrides, printing problems (exit status 2).
 fn load_graph(registry: &Registry, args: &GraphArgs) -> Result<shellflow_engine::Graph, ExitCode> {
-    let overrides = overrides(args)?;
-    load_file(&args.graph, registry, &overrides).map_err(|diagnostics| {
+    let options = LoadOptions { overrides: overrides(args)?, allow_outside: args.allow_outside, outputs_under: None };
+    load_file_with(&args.graph, registry, &options).map_err(|diagnostics| {
         print_diagnostics(&diagnostics);
         ExitCode::from(2)
     })
@@ -367,6 +373,7 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
     let engine = engine_for(&args.graphs[0], &args.exec);
     let options = run_options(&args.exec, None);
     let mut rows = Vec::new();
+    let mut folders: Vec<(String, PathBuf)> = Vec::new();
     let mut failed = false;
     for graph_path in &args.graphs {
         for overrides in &grid {
@@ -374,7 +381,17 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
             for o in overrides {
                 label.push_str(&format!(" {}.{}={}", o.node, o.param, o.value));
             }
-            let graph = match load_file(graph_path, registry, overrides) {
+            // Variants of --set values would all write the same paths: each gets its own folder.
+            let outputs_under = (!args.set.is_empty()).then(|| {
+                let taken: Vec<&PathBuf> = folders.iter().map(|(_, f)| f).collect();
+                variant_folder(graph_path, overrides, &taken)
+            });
+            let load = LoadOptions {
+                overrides: overrides.clone(),
+                allow_outside: args.allow_outside,
+                outputs_under: outputs_under.clone(),
+            };
+            let graph = match load_file_with(graph_path, registry, &load) {
                 Ok(graph) => graph,
                 Err(diagnostics) => {
                     print_diagnostics(&diagnostics);
@@ -389,8 +406,16 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
             }
             let finals = final_nodes(&graph, &args.nodes);
             let (report, outputs) = engine.run_with_outputs(&graph, &options, &finals);
+            let written_to = match &outputs_under {
+                Some(folder) => {
+                    let shown = graph.base_dir.join(folder);
+                    folders.push((label.clone(), folder.clone()));
+                    format!("; its outputs are in {}/", shown.display())
+                }
+                None => String::new(),
+            };
             eprintln!(
-                "{label}: ran {} nodes, {} from the cache ({:.0} ms)",
+                "{label}: ran {} nodes, {} from the cache ({:.0} ms){written_to}",
                 report.with_status(Status::Ran).len(),
                 report.with_status(Status::Cached).len(),
                 report.total_ms
@@ -408,12 +433,45 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
         print!("{}", shellflow_nodes::stats::csv_table(&rows));
     } else {
         print!("{}", shellflow_nodes::stats::markdown_table(&rows));
+        if !folders.is_empty() {
+            println!("\nEach variant's outputs (below the graph's folder):\n");
+            for (label, folder) in &folders {
+                println!("- {label}: `{}/`", folder.display());
+            }
+        }
     }
     if failed {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// The folder (relative to the graph's) where a `compare` variant writes its outputs:
+/// `out/variants/STEM-SETTINGS`, SETTINGS its overrides `NODE.PARAM=VALUE` joined by `_`, with
+/// every character but letters, digits and `.=-+` made `_` (runs of them one `_`), and `-2`,
+/// `-3`, … added when that name is `taken` already.
+fn variant_folder(graph: &Path, overrides: &[Override], taken: &[&PathBuf]) -> PathBuf {
+    let settings: Vec<String> = overrides.iter().map(|o| format!("{}.{}={}", o.node, o.param, o.value)).collect();
+    let raw = format!("{}-{}", model_name(graph), settings.join("_"));
+    let mut name = String::with_capacity(raw.len());
+    for c in raw.chars() {
+        let keep = c.is_ascii_alphanumeric() || ".=-+".contains(c);
+        if keep {
+            name.push(c);
+        } else if !name.ends_with('_') {
+            name.push('_');
+        }
+    }
+    let name = name.trim_matches('_').to_string();
+    let base = PathBuf::from("out").join("variants");
+    let mut folder = base.join(&name);
+    let mut k = 2;
+    while taken.contains(&&folder) {
+        folder = base.join(format!("{name}-{k}"));
+        k += 1;
+    }
+    folder
 }
 
 fn node_table(report: &RunReport) -> String {
@@ -472,7 +530,12 @@ fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
         let engine = engine_for(&path, &args.exec);
         let mut run = run_options(&args.exec, None);
         run.progress = std::io::stderr().is_terminal() && args.beside.is_empty();
-        let options = WatchOptions { debounce: Duration::from_millis(args.debounce_ms), run, overrides };
+        let options = WatchOptions {
+            debounce: Duration::from_millis(args.debounce_ms),
+            run,
+            overrides,
+            allow_outside: args.graph.allow_outside,
+        };
         match Watch::new(&path, registry, engine, options) {
             Ok(w) => watches.push((path, w)),
             Err(err) => {
@@ -488,7 +551,9 @@ fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
             .enumerate()
             .filter_map(|(i, (p, _))| {
                 let set = if i == 0 { overrides.clone() } else { Vec::new() };
-                load_file(p, registry, &set).ok().map(|g| (p.clone(), g))
+                let options =
+                    LoadOptions { overrides: set, allow_outside: args.graph.allow_outside, outputs_under: None };
+                load_file_with(p, registry, &options).ok().map(|g| (p.clone(), g))
             })
             .collect();
         warn_shared_outputs(&loaded.iter().map(|(p, g)| (p.clone(), g)).collect::<Vec<_>>());
@@ -699,9 +764,11 @@ fn publish_watch_state(
 
 fn view(registry: &Registry, args: ViewArgs) -> ExitCode {
     let mut graphs = Vec::new();
-    let beside = args.beside.iter().map(|g| GraphArgs { graph: g.clone(), set: Vec::new() });
+    let allow_outside = args.graph.allow_outside;
+    let beside = args.beside.iter().map(|g| GraphArgs { graph: g.clone(), set: Vec::new(), allow_outside });
     for graph_args in
-        std::iter::once(GraphArgs { graph: args.graph.graph.clone(), set: args.graph.set.clone() }).chain(beside)
+        std::iter::once(GraphArgs { graph: args.graph.graph.clone(), set: args.graph.set.clone(), allow_outside })
+            .chain(beside)
     {
         match load_graph(registry, &graph_args) {
             Ok(graph) => graphs.push((graph_args.graph, graph)),

@@ -387,7 +387,7 @@ fn bench_watch(cfg: &Config, registry: &Registry) {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let path: PathBuf = dir.path().join("graph.ron");
     std::fs::write(&path, graph_text(NODES, 0.0)).expect("write the graph");
-    let options = WatchOptions { debounce: watch::DEFAULT_DEBOUNCE, run: run_options(), overrides: Vec::new() };
+    let options = WatchOptions { debounce: watch::DEFAULT_DEBOUNCE, run: run_options(), ..WatchOptions::default() };
     // As `shellflow watch` does: one engine with a disk cache beside the graph.
     let engine = disk_engine(&DiskCache::folder_for(&path));
     let mut watch = Watch::new(&path, registry, engine, options).expect("start watching");

@@ -25,6 +25,14 @@ pub enum Code {
     InputType,
     Cycle,
     BadOverride,
+    /// A parameter value the kind refuses in combination with the others.
+    InvalidParam,
+    /// A write onto the graph file or onto a file the graph reads.
+    WritesInput,
+    /// A path written by two nodes (or twice by one).
+    TwoWriters,
+    /// A path written outside the graph's folder without the graph's opt-in.
+    OutsideGraphFolder,
 }
 
 impl Code {
@@ -43,6 +51,10 @@ impl Code {
             Code::InputType => "input-type",
             Code::Cycle => "cycle",
             Code::BadOverride => "bad-override",
+            Code::InvalidParam => "invalid-param",
+            Code::WritesInput => "writes-input",
+            Code::TwoWriters => "two-writers",
+            Code::OutsideGraphFolder => "outside-graph-folder",
         }
     }
 }

@@ -8,6 +8,7 @@
 //!         "surface": Enneper(order: 2, size_mm: 300.0),
 //!         "topo":    TopologicalCut(mesh: "surface", d_q: 3),
 //!     },
+//!     allow_outside: false, // optional: true lets saves and export folders leave the graph's folder
 //! )
 //! ```
 //!
@@ -31,6 +32,9 @@ pub struct GraphDecl<'a> {
     pub version: &'a RawValue,
     #[serde(borrow)]
     pub nodes: NodeList<'a>,
+    /// Lets the graph write outside its own folder (off unless set).
+    #[serde(default)]
+    pub allow_outside: bool,
 }
 
 /// Node declarations in file order (a plain map would hide duplicate ids).

@@ -8,18 +8,19 @@
 //!   inputs' *outputs*. A node whose inputs were recomputed but came out equal has an unchanged
 //!   execution key and is not rerun: that is early cut-off.
 //!
-//! A file is identified by its content, never by its time stamp. `save` paths are not part of
-//! any identity (writing a file elsewhere does not change the output).
+//! A file is identified by its content, never by its time stamp. `save` paths and the folders
+//! a node writes (`PathRole::Write` parameters) are not part of any identity: writing a file
+//! elsewhere does not change the output.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use crate::graph::{Graph, Node};
-use crate::kind::{InputFile, NodeError, ParamValue};
+use crate::kind::{InputFile, NodeError, ParamType, ParamValue, PathRole};
 use crate::value::Hash;
 
 /// Bump when the identity scheme or the cache entry layout changes.
-pub const IDENTITY_SCHEME: u32 = 1;
+pub const IDENTITY_SCHEME: u32 = 2;
 
 /// The files a node reads (by parameter), or why they could not be read.
 pub type NodeFiles = Result<BTreeMap<&'static str, InputFile>, NodeError>;
@@ -47,6 +48,9 @@ fn common(hasher: &mut blake3::Hasher, tag: &[u8], node: &Node, files: &BTreeMap
     update_str(hasher, spec.name);
     hasher.update(&spec.version.to_le_bytes());
     for (name, value) in node.params.iter() {
+        if spec.param_spec(name).is_some_and(|p| p.ty == ParamType::Path(PathRole::Write)) {
+            continue;
+        }
         update_str(hasher, name);
         update_param(hasher, value);
     }

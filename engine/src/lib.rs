@@ -33,6 +33,7 @@ pub mod report;
 pub mod run;
 pub mod value;
 pub mod watch;
+pub mod write_rules;
 
 pub use cache::{Cache, DiskCache};
 pub use diagnostic::{Code, Diagnostic, Diagnostics};
@@ -41,7 +42,7 @@ pub use kind::{
     Artifact, Default, FnKind, KindSpec, NodeError, NodeKind, ParamSpec, ParamType, ParamValue, Params, PathRole,
     PortSpec, RunContext,
 };
-pub use load::{load_file, load_str, Override};
+pub use load::{load_file, load_file_with, load_str, load_str_with, LoadOptions, Override};
 pub use registry::Registry;
 pub use report::{NodeReport, RunReport, Status};
 pub use run::{Engine, RunOptions};

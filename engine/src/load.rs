@@ -1,12 +1,14 @@
 //! From graph file text to a checked [`Graph`], or every problem in it at once.
 //!
 //! Checks, each reported with file:line:column and the node: RON syntax, format version,
-//! duplicate ids, unknown kinds, unknown, mistyped, out-of-range and missing parameters, inputs
-//! naming missing nodes or of the wrong type, and cycles (named). `--set` overrides are applied
-//! here too, so an override is checked exactly like a value in the file. Loading runs nothing
-//! and reads no input files.
+//! duplicate ids, unknown kinds, unknown, mistyped, out-of-range and missing parameters,
+//! parameter combinations a kind refuses, inputs naming missing nodes or of the wrong type,
+//! cycles (named), and where the graph writes (`write_rules`: not onto its own inputs, one
+//! writer per path, inside its folder unless it opts out). `--set` overrides are applied here
+//! too, so an override is checked exactly like a value in the file. Loading runs nothing and
+//! reads no input files.
 
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -18,6 +20,7 @@ use crate::graph_file::{self, NodeDecl, FORMAT_VERSION};
 use crate::kind::{Default, ParamSpec, ParamType, ParamValue, Params, PathRole};
 use crate::registry::{closest, Registry};
 use crate::value::Hash;
+use crate::write_rules::{self, Verdict, Writer};
 
 /// The parameter every node accepts: write the output to this file in its natural format.
 pub const SAVE_PARAM: &str = "save";
@@ -43,10 +46,40 @@ impl Override {
     }
 }
 
+/// How to load a graph besides its text.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// `--set` overrides.
+    pub overrides: Vec<Override>,
+    /// Lets the graph write outside its folder, as `allow_outside: true` in the file does.
+    pub allow_outside: bool,
+    /// Writes every output under this folder (relative to the graph's) instead of where the
+    /// graph says, as a variant of it: see [`relocated`].
+    pub outputs_under: Option<PathBuf>,
+}
+
+/// Where a path the graph writes goes when its outputs are put under `root` (see
+/// [`LoadOptions::outputs_under`]): a path inside the graph's folder keeps its place relative to
+/// it below `root`, without a leading `out/` (`out/export` → `root/export`, `res/a.obj` →
+/// `root/res/a.obj`); a path outside keeps only its last name (`/tmp/x.obj` → `root/x.obj`).
+pub fn relocated(graph_dir: &Path, written: &Path, root: &Path) -> PathBuf {
+    let dir = crate::write_rules::lexical(graph_dir);
+    let path = crate::write_rules::lexical(&graph_dir.join(written));
+    match path.strip_prefix(&dir) {
+        Ok(rel) => root.join(rel.strip_prefix("out").unwrap_or(rel)),
+        Err(_) => root.join(path.file_name().unwrap_or_default()),
+    }
+}
+
 /// Reads and checks the graph file at `path`.
 pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Result<Graph, Diagnostics> {
+    load_file_with(path, registry, &LoadOptions { overrides: overrides.to_vec(), ..LoadOptions::default() })
+}
+
+/// [`load_file`] with every option.
+pub fn load_file_with(path: &Path, registry: &Registry, options: &LoadOptions) -> Result<Graph, Diagnostics> {
     match std::fs::read_to_string(path) {
-        Ok(text) => load_str(path, &text, registry, overrides),
+        Ok(text) => load_str_with(path, &text, registry, options),
         Err(err) => Err(Diagnostics(vec![Diagnostic {
             code: Code::Io,
             file: path.to_path_buf(),
@@ -62,6 +95,17 @@ pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Re
 /// Checks graph text that was read from `path` (which names the file in messages and anchors
 /// relative paths).
 pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Override]) -> Result<Graph, Diagnostics> {
+    load_str_with(path, text, registry, &LoadOptions { overrides: overrides.to_vec(), ..LoadOptions::default() })
+}
+
+/// [`load_str`] with every option.
+pub fn load_str_with(
+    path: &Path,
+    text: &str,
+    registry: &Registry,
+    options: &LoadOptions,
+) -> Result<Graph, Diagnostics> {
+    let overrides = &options.overrides;
     let map = SourceMap::new(path, text);
     let mut problems = Vec::new();
     let decl = match graph_file::parse(text) {
@@ -198,6 +242,12 @@ pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Overr
         ));
     }
 
+    let allow_outside = options.allow_outside || decl.allow_outside;
+    check_writes(&map, path, &base_dir, &pending, allow_outside, &mut problems);
+    if let Some(root) = &options.outputs_under {
+        relocate_writes(&map, path, &base_dir, root, &mut pending, &mut problems);
+    }
+
     if !problems.is_empty() {
         problems.sort_by_key(|d| (d.line == 0, d.line, d.column));
         return Err(Diagnostics(problems));
@@ -232,7 +282,176 @@ struct PendingNode {
     params: Params,
     input_refs: BTreeMap<&'static str, InputRef>,
     save: Option<String>,
+    /// Where each parameter's value (and `save`'s) is in the file; an override has none.
+    value_offsets: BTreeMap<&'static str, usize>,
+    /// Parameters given by `--set`.
+    overridden: BTreeSet<&'static str>,
     source: NodeSource,
+}
+
+/// Every path the pending nodes write, with the files they read.
+fn writers_and_reads(base_dir: &Path, pending: &[PendingNode]) -> (Vec<Writer>, Vec<(usize, PathBuf)>) {
+    let mut writers = Vec::new();
+    let mut reads = Vec::new();
+    for (node, p) in pending.iter().enumerate() {
+        if let Some(save) = &p.save {
+            writers.push(Writer { node, param: SAVE_PARAM, path: base_dir.join(save), folder: false });
+        }
+        let Some(kind) = &p.kind else { continue };
+        for param in &kind.spec().params {
+            let ParamType::Path(role) = param.ty else { continue };
+            let Some(written) = p.params.opt_text(param.name) else { continue };
+            match role {
+                PathRole::Write => {
+                    writers.push(Writer { node, param: param.name, path: base_dir.join(written), folder: true })
+                }
+                PathRole::Read => reads.push((node, base_dir.join(written))),
+            }
+        }
+    }
+    (writers, reads)
+}
+
+/// A diagnostic about the value of `param` of `node`: at the value in the file, or naming the
+/// `--set` that gave it.
+fn at_value(
+    map: &SourceMap<'_>,
+    graph_path: &Path,
+    code: Code,
+    node: &PendingNode,
+    param: &str,
+    message: String,
+) -> Diagnostic {
+    match node.value_offsets.get(param) {
+        Some(&offset) => map.diagnostic(code, offset, Some(&node.id), message),
+        None if node.overridden.contains(param) => Diagnostic {
+            code,
+            file: graph_path.to_path_buf(),
+            line: 0,
+            column: 0,
+            node: Some(node.id.clone()),
+            message: format!("--set {}.{param}: {message}", node.id),
+            hint: None,
+        },
+        None => map.diagnostic(code, node.kind_offset, Some(&node.id), message),
+    }
+}
+
+/// The rules of `write_rules`, as diagnostics at each offending value.
+fn check_writes(
+    map: &SourceMap<'_>,
+    graph_path: &Path,
+    base_dir: &Path,
+    pending: &[PendingNode],
+    allow_outside: bool,
+    problems: &mut Vec<Diagnostic>,
+) {
+    let (writers, reads) = writers_and_reads(base_dir, pending);
+    let shown = |w: &Writer| {
+        let node = &pending[w.node];
+        let written = if w.param == SAVE_PARAM {
+            node.save.clone().unwrap_or_default()
+        } else {
+            node.params.text(w.param).to_string()
+        };
+        written
+    };
+    for (k, verdict) in write_rules::check(graph_path, base_dir, &reads, &writers, allow_outside) {
+        let writer = &writers[k];
+        let node = &pending[writer.node];
+        let what = if writer.folder {
+            format!("folder `{}` ({})", shown(writer), writer.param)
+        } else {
+            format!("`save: \"{}\"`", shown(writer))
+        };
+        let (code, message, hint) = match verdict {
+            Verdict::GraphFile => (
+                Code::WritesInput,
+                if writer.folder {
+                    format!("{what} holds the graph file `{}`: the node's files would land beside it and could replace it", graph_path.display())
+                } else {
+                    format!("{what} would write onto the graph file itself")
+                },
+                None,
+            ),
+            Verdict::ReadFile { reader, path } => (
+                Code::WritesInput,
+                if writer.folder {
+                    format!("{what} holds `{}`, which node \"{}\" reads", path.display(), pending[reader].id)
+                } else {
+                    format!("{what} would write onto `{}`, which node \"{}\" reads", path.display(), pending[reader].id)
+                },
+                None,
+            ),
+            Verdict::SecondWriter { first } => {
+                let other = &writers[first];
+                let other_node = &pending[other.node];
+                let place = match other_node.value_offsets.get(other.param) {
+                    Some(&offset) => {
+                        let (line, column) = map.line_column(offset);
+                        format!(" (line {line}, column {column})")
+                    }
+                    None => String::new(),
+                };
+                let theirs = if other.folder { format!("folder `{}` ({})", shown(other), other.param) } else { format!("`save: \"{}\"`", shown(other)) };
+                (
+                    Code::TwoWriters,
+                    format!("{what} overlaps {theirs} of node \"{}\"{place}: one path, two writers, and the last to run would win", other_node.id),
+                    Some("give each node its own file or folder".to_string()),
+                )
+            }
+            Verdict::Outside { resolved } => (
+                Code::OutsideGraphFolder,
+                format!("{what} is outside the graph's folder (it resolves to `{}`)", resolved.display()),
+                Some("write below the graph's folder, or allow it with `allow_outside: true` in the graph or --allow-outside".to_string()),
+            ),
+        };
+        let mut d = at_value(map, graph_path, code, node, writer.param, message);
+        d.hint = hint;
+        problems.push(d);
+    }
+}
+
+/// Puts every written path under `root` ([`relocated`]) and checks that the variant's paths
+/// still have one writer each.
+fn relocate_writes(
+    map: &SourceMap<'_>,
+    graph_path: &Path,
+    base_dir: &Path,
+    root: &Path,
+    pending: &mut [PendingNode],
+    problems: &mut Vec<Diagnostic>,
+) {
+    for node in pending.iter_mut() {
+        if let Some(save) = &node.save {
+            node.save = Some(relocated(base_dir, Path::new(save), root).to_string_lossy().to_string());
+        }
+        let Some(kind) = node.kind.clone() else { continue };
+        for param in &kind.spec().params {
+            if param.ty != ParamType::Path(PathRole::Write) {
+                continue;
+            }
+            if let Some(written) = node.params.opt_text(param.name) {
+                let moved = relocated(base_dir, Path::new(written), root).to_string_lossy().to_string();
+                node.params.set(param.name, ParamValue::Path(moved));
+            }
+        }
+    }
+    let (writers, _) = writers_and_reads(base_dir, pending);
+    let paths: Vec<PathBuf> = writers.iter().map(|w| write_rules::on_disk(&w.path)).collect();
+    for (k, first) in write_rules::second_writers(&writers, &paths) {
+        let (writer, other) = (&writers[k], &writers[first]);
+        let message = format!(
+            "under `{}`, `{}` ({}) and node \"{}\"'s `{}` ({}) would be one path",
+            root.display(),
+            writer.path.display(),
+            writer.param,
+            pending[other.node].id,
+            other.path.display(),
+            other.param
+        );
+        problems.push(at_value(map, graph_path, Code::TwoWriters, &pending[writer.node], writer.param, message));
+    }
 }
 
 fn check_node(
@@ -251,6 +470,8 @@ fn check_node(
         params: Params::default(),
         input_refs: BTreeMap::new(),
         save: None,
+        value_offsets: BTreeMap::new(),
+        overridden: BTreeSet::new(),
         source,
     };
     let Some(kind) = registry.get(decl.kind) else {
@@ -299,7 +520,10 @@ fn check_node(
         }
         if *name == SAVE_PARAM {
             match ron::from_str::<String>(raw_text) {
-                Ok(path) => node.save = Some(path),
+                Ok(path) => {
+                    node.save = Some(path);
+                    node.value_offsets.insert(SAVE_PARAM, value_offset);
+                }
                 Err(_) => problems.push(map.diagnostic(
                     Code::MistypedParam,
                     value_offset,
@@ -325,7 +549,10 @@ fn check_node(
             continue;
         };
         match parse_param(param, raw_text) {
-            Ok(value) => node.params.set(param.name, value),
+            Ok(value) => {
+                node.params.set(param.name, value);
+                node.value_offsets.insert(param.name, value_offset);
+            }
             Err(message) => problems.push(map.diagnostic(Code::MistypedParam, value_offset, Some(id), message)),
         }
     }
@@ -397,7 +624,11 @@ fn apply_override(
         return;
     };
     match parse_param(param, &ov.value) {
-        Ok(value) => node.params.set(param.name, value),
+        Ok(value) => {
+            node.params.set(param.name, value);
+            node.value_offsets.remove(param.name);
+            node.overridden.insert(param.name);
+        }
         Err(message) => problems.push(problem(format!("--set {}.{}: {message}", ov.node, ov.param), Some(&ov.node))),
     }
 }

@@ -18,7 +18,7 @@ use notify_debouncer_full::{new_debouncer, DebounceEventResult, Debouncer, Recom
 
 use crate::diagnostic::Diagnostics;
 use crate::graph::Graph;
-use crate::load::{load_file, Override};
+use crate::load::{load_file_with, LoadOptions, Override};
 use crate::registry::Registry;
 use crate::report::RunReport;
 use crate::run::{Engine, RunOptions};
@@ -34,11 +34,18 @@ pub struct WatchOptions {
     pub debounce: Duration,
     pub run: RunOptions,
     pub overrides: Vec<Override>,
+    /// Lets the graph write outside its folder (`--allow-outside`).
+    pub allow_outside: bool,
 }
 
 impl Default for WatchOptions {
     fn default() -> WatchOptions {
-        WatchOptions { debounce: DEFAULT_DEBOUNCE, run: RunOptions::default(), overrides: Vec::new() }
+        WatchOptions {
+            debounce: DEFAULT_DEBOUNCE,
+            run: RunOptions::default(),
+            overrides: Vec::new(),
+            allow_outside: false,
+        }
     }
 }
 
@@ -131,7 +138,12 @@ impl<'r> Watch<'r> {
 
     /// Loads and runs the graph as it is now (the first evaluation, or after a change).
     pub fn evaluate(&mut self) -> WatchEvent {
-        let graph = match load_file(&self.graph_path, self.registry, &self.options.overrides) {
+        let load = LoadOptions {
+            overrides: self.options.overrides.clone(),
+            allow_outside: self.options.allow_outside,
+            outputs_under: None,
+        };
+        let graph = match load_file_with(&self.graph_path, self.registry, &load) {
             Ok(graph) => graph,
             Err(diagnostics) => {
                 self.fingerprint = None;

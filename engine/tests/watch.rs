@@ -17,7 +17,7 @@ fn options() -> WatchOptions {
     WatchOptions {
         debounce: Duration::from_millis(50),
         run: RunOptions { threads: 2, ..RunOptions::default() },
-        overrides: Vec::new(),
+        ..WatchOptions::default()
     }
 }
 
