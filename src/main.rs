@@ -934,6 +934,7 @@ fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
                     "params": spec.params.iter().map(|p| serde_json::json!({
                         "name": p.name, "type": p.ty.describe(), "default": default_text(&p.default), "doc": p.doc
                     })).collect::<Vec<_>>(),
+                    "checks": spec.checks.iter().map(|c| c.doc).collect::<Vec<_>>(),
                 })
             })
             .collect();
@@ -949,6 +950,9 @@ fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
             println!("    {:18} {:28} = {:10}  {}", p.name, p.ty.describe(), default_text(&p.default), p.doc);
         }
         println!("    {:18} {:28} = {:10}  write the output to this file", "save", "a path to write", "None");
+        for check in &spec.checks {
+            println!("    checked together: {}", check.doc);
+        }
         println!();
     }
     ExitCode::SUCCESS

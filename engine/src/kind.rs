@@ -47,8 +47,11 @@ pub enum ParamType {
     Text,
     /// One of a fixed set of bare identifiers, e.g. `side: V`.
     Choice(&'static [&'static str]),
-    /// A tuple of three numbers, e.g. `box_mm: (500.0, 500.0, 500.0)`.
-    Vec3,
+    /// A tuple of three numbers, e.g. `box_mm: (500.0, 500.0, 500.0)`, each in `min..=max`.
+    Vec3 {
+        min: f64,
+        max: f64,
+    },
     Path(PathRole),
 }
 
@@ -59,6 +62,8 @@ impl ParamType {
     pub const FLOAT: ParamType = ParamType::Float { min: f64::NEG_INFINITY, max: f64::INFINITY };
     pub const POSITIVE: ParamType = ParamType::Float { min: f64::MIN_POSITIVE, max: f64::INFINITY };
     pub const NON_NEGATIVE: ParamType = ParamType::Float { min: 0.0, max: f64::INFINITY };
+    pub const VEC3: ParamType = ParamType::Vec3 { min: f64::NEG_INFINITY, max: f64::INFINITY };
+    pub const POSITIVE_VEC3: ParamType = ParamType::Vec3 { min: f64::MIN_POSITIVE, max: f64::INFINITY };
 
     /// A short description with its article, for messages and `shellflow nodes`: "a number ≥ 0",
     /// "an integer", "one of U, V".
@@ -71,7 +76,10 @@ impl ParamType {
             ParamType::Bool => "true or false".into(),
             ParamType::Text => "a string".into(),
             ParamType::Choice(options) => format!("one of {}", options.join(", ")),
-            ParamType::Vec3 => "a triple (x, y, z)".into(),
+            ParamType::Vec3 { min, max } => match range_text("", *min, *max, f64::NEG_INFINITY, f64::INFINITY).trim() {
+                "" => "a triple (x, y, z)".into(),
+                range => format!("a triple (x, y, z) of numbers {range}"),
+            },
             ParamType::Path(PathRole::Read) => "a path to read".into(),
             ParamType::Path(PathRole::Write) => "a path to write".into(),
         }
@@ -84,6 +92,7 @@ fn range_text(name: &str, min: f64, max: f64, lowest: f64, highest: f64) -> Stri
         (true, false) if min == f64::MIN_POSITIVE => format!("{name} > 0"),
         (true, false) => format!("{name} ≥ {min}"),
         (false, true) => format!("{name} ≤ {max}"),
+        (true, true) if min == f64::MIN_POSITIVE => format!("{name} in (0, {max}]"),
         (true, true) => format!("{name} in {min}..={max}"),
     }
 }
@@ -160,9 +169,31 @@ impl ParamSpec {
             doc,
         }
     }
+    /// A triple of any finite numbers.
     pub fn vec3(name: &'static str, default: [f64; 3], doc: &'static str) -> ParamSpec {
-        ParamSpec { name, ty: ParamType::Vec3, default: Default::Value(ParamValue::Vec3(default)), doc }
+        ParamSpec::vec3_in(name, ParamType::VEC3, default, doc)
     }
+    /// A triple whose numbers lie in the range of `ty` (a [`ParamType::Vec3`]).
+    pub fn vec3_in(name: &'static str, ty: ParamType, default: [f64; 3], doc: &'static str) -> ParamSpec {
+        ParamSpec { name, ty, default: Default::Value(ParamValue::Vec3(default)), doc }
+    }
+}
+
+/// A parameter value a kind refuses given the others (beyond each parameter's own range).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParamProblem {
+    /// The parameter to point at.
+    pub param: String,
+    pub message: String,
+}
+
+/// A rule over several parameters of a kind: `doc` says it in words (for `shellflow nodes`),
+/// `check` is the very function the kind's run applies, so a graph that loads is a graph the
+/// kind accepts.
+#[derive(Clone, Debug)]
+pub struct ParamCheck {
+    pub doc: &'static str,
+    pub check: fn(&Params) -> Result<(), ParamProblem>,
 }
 
 /// Everything the engine needs to know about a kind before running it.
@@ -175,11 +206,25 @@ pub struct KindSpec {
     pub inputs: Vec<PortSpec>,
     pub output: DataType,
     pub params: Vec<ParamSpec>,
+    /// Rules over several parameters, checked at load after every parameter passed its range.
+    pub checks: Vec<ParamCheck>,
 }
 
 impl KindSpec {
     pub fn new<T: Data>(name: &'static str, version: u32, doc: &'static str) -> KindSpec {
-        KindSpec { name, version, doc, inputs: Vec::new(), output: DataType::of::<T>(), params: Vec::new() }
+        KindSpec {
+            name,
+            version,
+            doc,
+            inputs: Vec::new(),
+            output: DataType::of::<T>(),
+            params: Vec::new(),
+            checks: Vec::new(),
+        }
+    }
+    pub fn check(mut self, doc: &'static str, check: fn(&Params) -> Result<(), ParamProblem>) -> KindSpec {
+        self.checks.push(ParamCheck { doc, check });
+        self
     }
     pub fn input(mut self, name: &'static str, ty: &'static str, doc: &'static str) -> KindSpec {
         self.inputs.push(PortSpec { name, ty, doc });

@@ -159,6 +159,19 @@ pub fn load_str_with(
         apply_override(path, registry, ov, &index_of, &mut pending, &mut problems);
     }
 
+    // Rules over several parameters, for nodes whose parameters each passed.
+    let with_problems: HashSet<String> = problems.iter().filter_map(|d| d.node.clone()).collect();
+    for node in pending.iter().filter(|p| !with_problems.contains(&p.id)) {
+        let Some(kind) = &node.kind else { continue };
+        for rule in &kind.spec().checks {
+            if let Err(problem) = (rule.check)(&node.params) {
+                let param = kind.spec().param_spec(&problem.param).map(|p| p.name).unwrap_or("");
+                let message = format!("{} refuses this: {}", kind.spec().name, problem.message);
+                problems.push(at_value(&map, path, Code::InvalidParam, node, param, message));
+            }
+        }
+    }
+
     // Second pass: inputs name existing nodes of the right type.
     let mut inputs_of: Vec<Vec<Option<usize>>> = Vec::with_capacity(pending.len());
     for node in &pending {
@@ -677,7 +690,7 @@ fn parse_plain(spec: &ParamSpec, text: &str) -> Result<ParamValue, String> {
                 None => Err(mistyped()),
             }
         }
-        ParamType::Vec3 => {
+        ParamType::Vec3 { min, max } => {
             let inner = text
                 .strip_prefix('(')
                 .and_then(|t| t.strip_suffix(')'))
@@ -690,6 +703,14 @@ fn parse_plain(spec: &ParamSpec, text: &str) -> Result<ParamValue, String> {
             let mut v = [0.0; 3];
             for (slot, part) in v.iter_mut().zip(&parts) {
                 *slot = parse_number(part).filter(|x| x.is_finite()).ok_or_else(mistyped)?;
+            }
+            if v.iter().any(|x| x < min || x > max) {
+                return Err(format!(
+                    "parameter `{}` must be {}, found {}",
+                    spec.name,
+                    spec.ty.describe(),
+                    ParamValue::Vec3(v)
+                ));
             }
             Ok(ParamValue::Vec3(v))
         }

@@ -27,22 +27,16 @@ use crate::mesh::RawMesh;
 use glam::DVec3;
 use std::f64::consts::FRAC_PI_2;
 
-const MAX_RESOLUTION: u32 = 2048;
+/// Largest number of quads along `ψ`.
+pub const MAX_RESOLUTION: u32 = 2048;
 
-/// The patch of the ellipsoid with semi-axes `semi_axes` (any scale, strictly decreasing:
-/// `A > B > C > 0`) around its umbilic with `x > 0, z > 0`, of `extent` in `(0, 1]` (fraction of
-/// the quarter ellipsoid, see the module docs), with `resolution` quads along `ψ` and
-/// `2 · resolution` along `φ`, scaled so its largest bounding-box extent is `size_mm`.
-///
-/// Vertex 0 is the umbilic, the D2 vertex. The mesh has `(resolution + 1) + resolution ·
-/// (2·resolution + 1)` vertices and `2·resolution²` faces, one boundary loop, genus 0. Faces are
-/// counter-clockwise seen from outside the ellipsoid.
-pub fn ellipsoid_umbilic(
+/// What [`ellipsoid_umbilic`] refuses, without building anything.
+pub fn check_ellipsoid_umbilic(
     semi_axes: [f64; 3],
     extent: f64,
     resolution: u32,
     size_mm: f64,
-) -> Result<RawMesh, GenerateError> {
+) -> Result<(), GenerateError> {
     const NAME: &str = "ellipsoid_umbilic";
     let [sa, sb, sc] = semi_axes;
     for (name, v) in [("semi_axes[0]", sa), ("semi_axes[1]", sb), ("semi_axes[2]", sc)] {
@@ -63,8 +57,26 @@ pub fn ellipsoid_umbilic(
     }
     check_count(NAME, "resolution", resolution, 1, MAX_RESOLUTION)?;
     check_positive(NAME, "size_mm", size_mm)?;
+    check_faces(NAME, 2 * resolution as u64 * resolution as u64)
+}
+
+/// The patch of the ellipsoid with semi-axes `semi_axes` (any scale, strictly decreasing:
+/// `A > B > C > 0`) around its umbilic with `x > 0, z > 0`, of `extent` in `(0, 1]` (fraction of
+/// the quarter ellipsoid, see the module docs), with `resolution` quads along `ψ` and
+/// `2 · resolution` along `φ`, scaled so its largest bounding-box extent is `size_mm`.
+///
+/// Vertex 0 is the umbilic, the D2 vertex. The mesh has `(resolution + 1) + resolution ·
+/// (2·resolution + 1)` vertices and `2·resolution²` faces, one boundary loop, genus 0. Faces are
+/// counter-clockwise seen from outside the ellipsoid.
+pub fn ellipsoid_umbilic(
+    semi_axes: [f64; 3],
+    extent: f64,
+    resolution: u32,
+    size_mm: f64,
+) -> Result<RawMesh, GenerateError> {
+    check_ellipsoid_umbilic(semi_axes, extent, resolution, size_mm)?;
+    let [sa, sb, sc] = semi_axes;
     let r = resolution;
-    check_faces(NAME, 2 * r as u64 * r as u64)?;
 
     let (a, b, c) = (sa * sa, sb * sb, sc * sc);
     let kx = (a / (a - c)).sqrt();

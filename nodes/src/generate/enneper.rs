@@ -29,9 +29,9 @@ use std::f64::consts::FRAC_PI_2;
 pub const ENNEPER_DEFAULT_RADIUS: f64 = 1.0;
 
 /// Largest order accepted (valence 2·order + 2 at the centre).
-const MAX_ORDER: u32 = 16;
+pub const MAX_ORDER: u32 = 16;
 /// Largest number of quads along a side of one quarter-plane sector.
-const MAX_RESOLUTION: u32 = 2048;
+pub const MAX_RESOLUTION: u32 = 2048;
 
 /// Generalized Enneper surface of `order` (≥ 1) with `resolution` quads along each side of each
 /// of its 2·order + 2 sectors, scaled so its largest bounding-box extent is `size_mm`. The
@@ -44,8 +44,8 @@ pub fn enneper(order: u32, size_mm: f64, resolution: u32) -> Result<RawMesh, Gen
     enneper_with_radius(order, size_mm, resolution, ENNEPER_DEFAULT_RADIUS)
 }
 
-/// [`enneper`] with the `|z|` of the domain's corners given: `radius` in `(0, 1]`.
-pub fn enneper_with_radius(order: u32, size_mm: f64, resolution: u32, radius: f64) -> Result<RawMesh, GenerateError> {
+/// What [`enneper_with_radius`] refuses, without building anything.
+pub fn check_enneper(order: u32, size_mm: f64, resolution: u32, radius: f64) -> Result<(), GenerateError> {
     const NAME: &str = "enneper";
     check_count(NAME, "order", order, 1, MAX_ORDER)?;
     check_positive(NAME, "size_mm", size_mm)?;
@@ -53,9 +53,15 @@ pub fn enneper_with_radius(order: u32, size_mm: f64, resolution: u32, radius: f6
     if !(radius.is_finite() && radius > 0.0 && radius <= 1.0) {
         return Err(invalid(NAME, "radius", "a number in (0, 1]", radius));
     }
+    let sectors = 2 * order as u64 + 2;
+    check_faces(NAME, sectors * resolution as u64 * resolution as u64)
+}
+
+/// [`enneper`] with the `|z|` of the domain's corners given: `radius` in `(0, 1]`.
+pub fn enneper_with_radius(order: u32, size_mm: f64, resolution: u32, radius: f64) -> Result<RawMesh, GenerateError> {
+    check_enneper(order, size_mm, resolution, radius)?;
     let sectors = 2 * order + 2;
     let r = resolution;
-    check_faces(NAME, sectors as u64 * r as u64 * r as u64)?;
 
     // m = (n + 1); w = z^(m/2); z = w^(2/m). A sector square has side `side` in w, so its far
     // corner lies at |w| = side·√2, i.e. |z| = (side·√2)^(2/m) = radius.

@@ -59,6 +59,21 @@ impl std::str::FromStr for HeightShape {
     }
 }
 
+/// Largest number of quads along x or y.
+pub const MAX_QUADS_PER_SIDE: u32 = 1 << 14;
+
+/// What [`height_field`] refuses, without building anything.
+pub fn check_height_field(nx: u32, ny: u32, size_mm: f64, height_mm: f64) -> Result<(), GenerateError> {
+    const NAME: &str = "height_field";
+    check_count(NAME, "nx", nx, 1, MAX_QUADS_PER_SIDE)?;
+    check_count(NAME, "ny", ny, 1, MAX_QUADS_PER_SIDE)?;
+    check_positive(NAME, "size_mm", size_mm)?;
+    if !(height_mm.is_finite() && height_mm >= 0.0) {
+        return Err(invalid(NAME, "height_mm", "a finite number >= 0", height_mm));
+    }
+    check_faces(NAME, nx as u64 * ny as u64)
+}
+
 /// A grid of `nx × ny` quads over the square of side `size_mm` centred on the origin, lifted by
 /// `shape` with height `height_mm` (≥ 0; ignored for `Flat`).
 pub fn height_field(
@@ -68,15 +83,7 @@ pub fn height_field(
     size_mm: f64,
     height_mm: f64,
 ) -> Result<RawMesh, GenerateError> {
-    const NAME: &str = "height_field";
-    const MAX: u32 = 1 << 14;
-    check_count(NAME, "nx", nx, 1, MAX)?;
-    check_count(NAME, "ny", ny, 1, MAX)?;
-    check_positive(NAME, "size_mm", size_mm)?;
-    if !(height_mm.is_finite() && height_mm >= 0.0) {
-        return Err(invalid(NAME, "height_mm", "a finite number >= 0", height_mm));
-    }
-    check_faces(NAME, nx as u64 * ny as u64)?;
+    check_height_field(nx, ny, size_mm, height_mm)?;
     Ok(grid(nx, ny, false, false, |i, j| {
         let xi = 2.0 * i as f64 / nx as f64 - 1.0;
         let eta = 2.0 * j as f64 / ny as f64 - 1.0;

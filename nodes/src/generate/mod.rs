@@ -34,12 +34,15 @@ mod inspect;
 mod refine;
 mod revolution;
 
-pub use ellipsoid::ellipsoid_umbilic;
-pub use enneper::{enneper, enneper_with_radius, ENNEPER_DEFAULT_RADIUS};
-pub use height_field::{height_field, HeightShape};
+pub use ellipsoid::{check_ellipsoid_umbilic, ellipsoid_umbilic, MAX_RESOLUTION as ELLIPSOID_MAX_RESOLUTION};
+pub use enneper::{
+    check_enneper, enneper, enneper_with_radius, ENNEPER_DEFAULT_RADIUS, MAX_ORDER as ENNEPER_MAX_ORDER,
+    MAX_RESOLUTION as ENNEPER_MAX_RESOLUTION,
+};
+pub use height_field::{check_height_field, height_field, HeightShape, MAX_QUADS_PER_SIDE as HEIGHT_FIELD_MAX_QUADS};
 pub use inspect::{inspect, RawTopology};
 pub use refine::refine;
-pub use revolution::{catenoid, cylinder, torus};
+pub use revolution::{catenoid, check_catenoid, check_cylinder, check_torus, cylinder, torus, MAX_SEGMENTS};
 
 use crate::mesh::RawMesh;
 use glam::DVec3;

@@ -12,18 +12,16 @@ use crate::mesh::RawMesh;
 use glam::DVec3;
 use std::f64::consts::TAU;
 
-const MAX_SEGMENTS: u32 = 1 << 14;
+/// Largest number of quads around or along.
+pub const MAX_SEGMENTS: u32 = 1 << 14;
 
-/// A catenoid with waist (neck) radius `waist_radius_mm` and height `height_mm` along `z`
-/// (centred on `z = 0`), with `segments_around` (≥ 3) quads around and `segments_along` (≥ 1)
-/// along. Two boundary loops, genus 0, all strips around it closed. The profile is
-/// `ρ(z) = c·cosh(z / c)`, `c` the waist radius; `height_mm / waist_radius_mm` is at most 40.
-pub fn catenoid(
+/// What [`catenoid`] refuses, without building anything.
+pub fn check_catenoid(
     waist_radius_mm: f64,
     height_mm: f64,
     segments_around: u32,
     segments_along: u32,
-) -> Result<RawMesh, GenerateError> {
+) -> Result<(), GenerateError> {
     const NAME: &str = "catenoid";
     check_positive(NAME, "waist_radius_mm", waist_radius_mm)?;
     check_positive(NAME, "height_mm", height_mm)?;
@@ -37,7 +35,20 @@ pub fn catenoid(
     }
     check_count(NAME, "segments_around", segments_around, 3, MAX_SEGMENTS)?;
     check_count(NAME, "segments_along", segments_along, 1, MAX_SEGMENTS)?;
-    check_faces(NAME, segments_around as u64 * segments_along as u64)?;
+    check_faces(NAME, segments_around as u64 * segments_along as u64)
+}
+
+/// A catenoid with waist (neck) radius `waist_radius_mm` and height `height_mm` along `z`
+/// (centred on `z = 0`), with `segments_around` (≥ 3) quads around and `segments_along` (≥ 1)
+/// along. Two boundary loops, genus 0, all strips around it closed. The profile is
+/// `ρ(z) = c·cosh(z / c)`, `c` the waist radius; `height_mm / waist_radius_mm` is at most 40.
+pub fn catenoid(
+    waist_radius_mm: f64,
+    height_mm: f64,
+    segments_around: u32,
+    segments_along: u32,
+) -> Result<RawMesh, GenerateError> {
+    check_catenoid(waist_radius_mm, height_mm, segments_around, segments_along)?;
     let c = waist_radius_mm;
     let (na, nl) = (segments_around, segments_along);
     Ok(grid(na, nl, true, false, |i, j| {
@@ -48,15 +59,13 @@ pub fn catenoid(
     }))
 }
 
-/// A torus about the `z` axis with core radius `major_radius_mm` and tube radius
-/// `minor_radius_mm` (smaller than the major one), `segments_major` (≥ 3) quads around the axis
-/// and `segments_minor` (≥ 3) around the tube. Closed, genus 1, no boundary.
-pub fn torus(
+/// What [`torus`] refuses, without building anything.
+pub fn check_torus(
     major_radius_mm: f64,
     minor_radius_mm: f64,
     segments_major: u32,
     segments_minor: u32,
-) -> Result<RawMesh, GenerateError> {
+) -> Result<(), GenerateError> {
     const NAME: &str = "torus";
     check_positive(NAME, "major_radius_mm", major_radius_mm)?;
     check_positive(NAME, "minor_radius_mm", minor_radius_mm)?;
@@ -70,7 +79,19 @@ pub fn torus(
     }
     check_count(NAME, "segments_major", segments_major, 3, MAX_SEGMENTS)?;
     check_count(NAME, "segments_minor", segments_minor, 3, MAX_SEGMENTS)?;
-    check_faces(NAME, segments_major as u64 * segments_minor as u64)?;
+    check_faces(NAME, segments_major as u64 * segments_minor as u64)
+}
+
+/// A torus about the `z` axis with core radius `major_radius_mm` and tube radius
+/// `minor_radius_mm` (smaller than the major one), `segments_major` (≥ 3) quads around the axis
+/// and `segments_minor` (≥ 3) around the tube. Closed, genus 1, no boundary.
+pub fn torus(
+    major_radius_mm: f64,
+    minor_radius_mm: f64,
+    segments_major: u32,
+    segments_minor: u32,
+) -> Result<RawMesh, GenerateError> {
+    check_torus(major_radius_mm, minor_radius_mm, segments_major, segments_minor)?;
     let (big, small) = (major_radius_mm, minor_radius_mm);
     let (nu, nv) = (segments_major, segments_minor);
     Ok(grid(nu, nv, true, true, |i, j| {
@@ -79,6 +100,27 @@ pub fn torus(
         let rho = big + small * phi.cos();
         DVec3::new(rho * theta.cos(), rho * theta.sin(), small * phi.sin())
     }))
+}
+
+/// What [`cylinder`] refuses, without building anything.
+pub fn check_cylinder(
+    radius_mm: f64,
+    length_mm: f64,
+    sweep_deg: f64,
+    segments_around: u32,
+    segments_along: u32,
+) -> Result<(), GenerateError> {
+    const NAME: &str = "cylinder";
+    check_positive(NAME, "radius_mm", radius_mm)?;
+    check_positive(NAME, "length_mm", length_mm)?;
+    if !(sweep_deg.is_finite() && sweep_deg > 0.0 && sweep_deg <= 360.0) {
+        return Err(invalid(NAME, "sweep_deg", "a number in (0, 360]", sweep_deg));
+    }
+    let full = sweep_deg == 360.0;
+    let min_around = if full { 3 } else { 1 };
+    check_count(NAME, "segments_around", segments_around, min_around, MAX_SEGMENTS)?;
+    check_count(NAME, "segments_along", segments_along, 1, MAX_SEGMENTS)?;
+    check_faces(NAME, segments_around as u64 * segments_along as u64)
 }
 
 /// A cylinder of `radius_mm` about the `x` axis, `length_mm` long (centred on `x = 0`), swept
@@ -93,17 +135,8 @@ pub fn cylinder(
     segments_around: u32,
     segments_along: u32,
 ) -> Result<RawMesh, GenerateError> {
-    const NAME: &str = "cylinder";
-    check_positive(NAME, "radius_mm", radius_mm)?;
-    check_positive(NAME, "length_mm", length_mm)?;
-    if !(sweep_deg.is_finite() && sweep_deg > 0.0 && sweep_deg <= 360.0) {
-        return Err(invalid(NAME, "sweep_deg", "a number in (0, 360]", sweep_deg));
-    }
+    check_cylinder(radius_mm, length_mm, sweep_deg, segments_around, segments_along)?;
     let full = sweep_deg == 360.0;
-    let min_around = if full { 3 } else { 1 };
-    check_count(NAME, "segments_around", segments_around, min_around, MAX_SEGMENTS)?;
-    check_count(NAME, "segments_along", segments_along, 1, MAX_SEGMENTS)?;
-    check_faces(NAME, segments_around as u64 * segments_along as u64)?;
     let sweep = sweep_deg.to_radians();
     let (na, nl) = (segments_around, segments_along);
     // The angle runs from +sweep/2 down to −sweep/2 so that (around × along) faces outwards.

@@ -94,7 +94,10 @@ pub fn register(registry: &mut Registry) {
                 ParamType::Int { min: 10, max: 1_000_000 },
                 robot.max_moves_per_part as i64,
                 "split a program into parts of at most this many moves",
-            )),
+            ))
+            .check("formats names known formats", |p| {
+                formats(p.text("formats")).map(drop).map_err(|e| super::refused("formats", e))
+            }),
             run_export,
         )
         .with_artifacts(artifacts),

@@ -6,10 +6,11 @@
 use std::path::Path;
 
 use shellflow_engine::{
-    Data, Default as ParamDefault, FnKind, KindSpec, NodeError, ParamSpec, ParamType, Registry, RunContext, Value,
+    Data, Default as ParamDefault, FnKind, KindSpec, NodeError, ParamProblem, ParamSpec, ParamType, Params, Registry,
+    RunContext, Value,
 };
 
-use super::{get, value};
+use super::{get, refused, value};
 use crate::fab::{
     self, FabricatedPieces, OffsetOptions, OrientOptions, OrientedPieces, PathOptions, PathSet, PieceStage, RibOptions,
     Shells, SupportOptions, SupportedPieces, ToleranceOptions, UWall,
@@ -47,6 +48,14 @@ fn fab_error(e: fab::FabError) -> NodeError {
     NodeError::new(e.to_string())
 }
 
+/// A stage's refusal of its options, pointing at the parameter it names.
+fn fab_refused(e: fab::FabError) -> ParamProblem {
+    match &e {
+        fab::FabError::InvalidParameter { parameter, .. } => refused(parameter, &e),
+        _ => refused("", &e),
+    }
+}
+
 fn summary_json(stage: &impl PieceStage) -> Result<Vec<u8>, NodeError> {
     let summary = fab::summary::fab_summary(stage);
     let failures: Vec<serde_json::Value> = fab::checks::failures(stage)
@@ -74,28 +83,34 @@ fn opt_positive(name: &'static str, doc: &'static str) -> ParamSpec {
     ParamSpec { name, ty: ParamType::POSITIVE, default: ParamDefault::Optional, doc }
 }
 
+fn path_options(params: &Params) -> PathOptions {
+    PathOptions {
+        layer_height_mm: params.f64("layer_height_mm"),
+        min_layer_height_mm: params.opt_f64("min_layer_height_mm"),
+        max_layer_height_mm: params.opt_f64("max_layer_height_mm"),
+        width_mm: params.f64("width_mm"),
+        speed_mm_s: params.f64("speed_mm_s"),
+    }
+}
+
 fn run_paths(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let partition = ctx.input::<Partition>(0)?;
     let layout = fab::Layout::from_partition(&partition);
-    let opts = PathOptions {
-        layer_height_mm: ctx.params.f64("layer_height_mm"),
-        min_layer_height_mm: ctx.params.opt_f64("min_layer_height_mm"),
-        max_layer_height_mm: ctx.params.opt_f64("max_layer_height_mm"),
-        width_mm: ctx.params.f64("width_mm"),
-        speed_mm_s: ctx.params.f64("speed_mm_s"),
-    };
-    value(fab::paths(&layout, &opts).map_err(fab_error)?)
+    value(fab::paths(&layout, &path_options(ctx.params)).map_err(fab_error)?)
+}
+
+fn offset_options(params: &Params) -> OffsetOptions {
+    OffsetOptions {
+        nozzle_mm: params.f64("nozzle_mm"),
+        thickness_mm: params.opt_f64("thickness_mm"),
+        offset_mm: params.opt_f64("offset_mm"),
+        u_wall: if params.text("u_wall") == "Back" { UWall::Back } else { UWall::Front },
+    }
 }
 
 fn run_offset(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let paths = ctx.input::<PathSet>(0)?;
-    let opts = OffsetOptions {
-        nozzle_mm: ctx.params.f64("nozzle_mm"),
-        thickness_mm: ctx.params.opt_f64("thickness_mm"),
-        offset_mm: ctx.params.opt_f64("offset_mm"),
-        u_wall: if ctx.params.text("u_wall") == "Back" { UWall::Back } else { UWall::Front },
-    };
-    value(fab::offset(&paths, &opts).map_err(fab_error)?)
+    value(fab::offset(&paths, &offset_options(ctx.params)).map_err(fab_error)?)
 }
 
 fn run_tolerance(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
@@ -103,30 +118,33 @@ fn run_tolerance(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     value(fab::tolerance(&shells, &ToleranceOptions { side: side(ctx, "side") }).map_err(fab_error)?)
 }
 
-fn support_options(ctx: &RunContext<'_>) -> SupportOptions {
+fn support_options(params: &Params) -> SupportOptions {
     SupportOptions {
-        speed_mm_s: ctx.params.f64("speed_mm_s"),
-        layer_height_mm: ctx.params.f64("layer_height_mm"),
-        hatch_spacing_mm: ctx.params.f64("hatch_spacing_mm"),
-        clearance_mm: ctx.params.f64("clearance_mm"),
+        speed_mm_s: params.f64("speed_mm_s"),
+        layer_height_mm: params.f64("layer_height_mm"),
+        hatch_spacing_mm: params.f64("hatch_spacing_mm"),
+        clearance_mm: params.f64("clearance_mm"),
         ..SupportOptions::default()
+    }
+}
+
+fn orient_options(params: &Params) -> OrientOptions {
+    OrientOptions {
+        box_mm: params.vec3("box_mm"),
+        max_tilt_deg: params.f64("max_tilt_deg"),
+        spin_to_principal_axis: params.bool("spin_to_principal_axis"),
+        ..OrientOptions::default()
     }
 }
 
 fn run_orient(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let shells = ctx.input::<Shells>(0)?;
-    let opts = OrientOptions {
-        box_mm: ctx.params.vec3("box_mm"),
-        max_tilt_deg: ctx.params.f64("max_tilt_deg"),
-        spin_to_principal_axis: ctx.params.bool("spin_to_principal_axis"),
-        ..OrientOptions::default()
-    };
-    value(fab::orient(&shells, &opts).map_err(fab_error)?)
+    value(fab::orient(&shells, &orient_options(ctx.params)).map_err(fab_error)?)
 }
 
 fn run_support(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let pieces = ctx.input::<OrientedPieces>(0)?;
-    value(fab::support(&pieces, &support_options(ctx)).map_err(fab_error)?)
+    value(fab::support(&pieces, &support_options(ctx.params)).map_err(fab_error)?)
 }
 
 fn run_ribs(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
@@ -158,12 +176,10 @@ pub fn register(registry: &mut Registry) {
             .param(opt_positive("min_layer_height_mm", "lowest layer height allowed (default half the target)"))
             .param(opt_positive("max_layer_height_mm", "highest layer height allowed (default 1.5 × the target)"))
             .param(ParamSpec::float("width_mm", ParamType::POSITIVE, paths.width_mm, "layer width before Offset"))
-            .param(ParamSpec::float(
-                "speed_mm_s",
-                ParamType::POSITIVE,
-                paths.speed_mm_s,
-                "tool speed on the piece",
-            )),
+            .param(ParamSpec::float("speed_mm_s", ParamType::POSITIVE, paths.speed_mm_s, "tool speed on the piece"))
+            .check("min_layer_height_mm ≤ layer_height_mm ≤ max_layer_height_mm", |p| {
+                path_options(p).validate().map_err(fab_refused)
+            }),
             run_paths,
         )
         .with_save(save_paths),
@@ -185,7 +201,10 @@ pub fn register(registry: &mut Registry) {
                 &["Front", "Back"],
                 "Front",
                 "which side of the surface the U wall is on",
-            )),
+            ))
+            .check("thickness_mm at least 2 × nozzle_mm; offset_mm > 0", |p| {
+                offset_options(p).validate().map_err(fab_refused)
+            }),
             run_offset,
         )
         .with_save(save_shells),
@@ -213,10 +232,10 @@ pub fn register(registry: &mut Registry) {
                 "Rotate each piece so 0.5(h + m) points up, first strip at the bottom, onto the build plate; check the box.",
             )
             .input("shells", "Shells", "the walls")
-            .param(ParamSpec::vec3("box_mm", orient.box_mm, "the robot's reachable box"))
+            .param(ParamSpec::vec3_in("box_mm", ParamType::POSITIVE_VEC3, orient.box_mm, "the robot's reachable box"))
             .param(ParamSpec::float(
                 "max_tilt_deg",
-                ParamType::Float { min: 0.0, max: 180.0 },
+                ParamType::Float { min: f64::MIN_POSITIVE, max: 180.0 },
                 orient.max_tilt_deg,
                 "largest tilt of T from vertical accepted without a warning in the checks",
             ))
@@ -224,7 +243,8 @@ pub fn register(registry: &mut Registry) {
                 "spin_to_principal_axis",
                 orient.spin_to_principal_axis,
                 "also turn each piece about z so its longest horizontal extent lies along x",
-            )),
+            ))
+            .check("the orientation's options together", |p| orient_options(p).validate().map_err(fab_refused)),
             run_orient,
         )
         .with_save(save_oriented),
@@ -255,7 +275,10 @@ pub fn register(registry: &mut Registry) {
                 ParamType::NON_NEGATIVE,
                 support.clearance_mm,
                 "least height of the piece above the plate",
-            )),
+            ))
+            .check("layer_height_mm within the support's layer-height bounds", |p| {
+                support_options(p).validate().map_err(fab_refused)
+            }),
             run_support,
         )
         .with_save(save_supported),

@@ -5,10 +5,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use shellflow_engine::{
-    Data, FnKind, KindSpec, NodeError, ParamSpec, ParamType, PathRole, Registry, RunContext, Value,
+    Data, FnKind, KindSpec, NodeError, ParamProblem, ParamSpec, ParamType, Params, PathRole, Registry, RunContext,
+    Value,
 };
 
-use super::{get, value};
+use super::{get, refused, value};
 use crate::generate::{self, GenerateError, HeightShape};
 use crate::mesh::{self, BuildOptions, ImportOptions, MeshFormat, RawMesh, SdqMesh, UChoice};
 
@@ -58,8 +59,17 @@ fn build(ctx: &RunContext<'_>, raw: Result<RawMesh, GenerateError>) -> Result<Va
     value(mesh)
 }
 
-fn count(ctx: &RunContext<'_>, name: &str) -> u32 {
-    ctx.params.i64(name).clamp(0, u32::MAX as i64) as u32
+fn count(params: &Params, name: &str) -> u32 {
+    params.i64(name).clamp(0, u32::MAX as i64) as u32
+}
+
+/// A generator's refusal, pointing at the parameter it names (`too_large` for a mesh with too
+/// many faces).
+fn generator_refused(error: GenerateError, too_large: &str) -> ParamProblem {
+    match &error {
+        GenerateError::InvalidParameter { parameter, .. } => refused(parameter, &error),
+        _ => refused(too_large, &error),
+    }
 }
 
 fn import(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
@@ -97,8 +107,10 @@ fn mesh_kind(spec: KindSpec, run: shellflow_engine::kind::RunFn) -> FnKind {
 }
 
 pub fn register(registry: &mut Registry) {
-    let positive_count =
-        |name, default, doc| ParamSpec::int(name, ParamType::Int { min: 1, max: 1 << 14 }, default, doc);
+    let count_in = |name, min: u32, max: u32, default, doc| {
+        ParamSpec::int(name, ParamType::Int { min: min as i64, max: max as i64 }, default, doc)
+    };
+    let faces = "at most 2^25 faces in all";
     registry.register(mesh_kind(
         KindSpec::new::<SdqMesh>("Import", 1, "Read an SDQ quad mesh from an OBJ or OFF file and check it.")
             .param(ParamSpec::required("path", ParamType::Path(PathRole::Read), "the mesh file (.obj or .off)"))
@@ -123,11 +135,29 @@ pub fn register(registry: &mut Registry) {
             1,
             "Generalized Enneper minimal surface along its curvature lines: order 2 has one D6, order 3 one D8.",
         )
-        .param(ParamSpec::int("order", ParamType::Int { min: 1, max: 16 }, 2, "n in g = z^n"))
+        .param(count_in("order", 1, generate::ENNEPER_MAX_ORDER, 2, "n in g = z^n"))
         .param(ParamSpec::float("size_mm", ParamType::POSITIVE, 300.0, "largest bounding-box extent"))
-        .param(positive_count("resolution", 8, "quads along each side of the 2n+2 sectors"))
-        .param(u_param()),
-        |ctx| build(ctx, generate::enneper(count(ctx, "order"), ctx.params.f64("size_mm"), count(ctx, "resolution"))),
+        .param(count_in(
+            "resolution",
+            1,
+            generate::ENNEPER_MAX_RESOLUTION,
+            8,
+            "quads along each side of the 2n+2 sectors",
+        ))
+        .param(u_param())
+        .check(faces, |p| {
+            generate::check_enneper(
+                count(p, "order"),
+                p.f64("size_mm"),
+                count(p, "resolution"),
+                generate::ENNEPER_DEFAULT_RADIUS,
+            )
+            .map_err(|e| generator_refused(e, "resolution"))
+        }),
+        |ctx| {
+            let p = ctx.params;
+            build(ctx, generate::enneper(count(p, "order"), p.f64("size_mm"), count(p, "resolution")))
+        },
     ));
     registry.register(mesh_kind(
         KindSpec::new::<SdqMesh>(
@@ -135,19 +165,29 @@ pub fn register(registry: &mut Registry) {
             1,
             "A triaxial ellipsoid patch around an umbilic, in curvature-line coordinates: one D2.",
         )
-        .param(ParamSpec::vec3("semi_axes", [3.0, 2.0, 1.0], "semi-axes A > B > C"))
+        .param(ParamSpec::vec3_in("semi_axes", ParamType::POSITIVE_VEC3, [3.0, 2.0, 1.0], "semi-axes A > B > C"))
         .param(ParamSpec::float("extent", ParamType::Float { min: 1e-3, max: 1.0 }, 0.8, "patch size (1: a quarter)"))
-        .param(positive_count("resolution", 8, "quads along each direction"))
+        .param(count_in("resolution", 1, generate::ELLIPSOID_MAX_RESOLUTION, 8, "quads along each direction"))
         .param(ParamSpec::float("size_mm", ParamType::POSITIVE, 300.0, "largest bounding-box extent"))
-        .param(u_param()),
+        .param(u_param())
+        .check("semi_axes strictly decreasing (A > B > C)", |p| {
+            generate::check_ellipsoid_umbilic(
+                p.vec3("semi_axes"),
+                p.f64("extent"),
+                count(p, "resolution"),
+                p.f64("size_mm"),
+            )
+            .map_err(|e| generator_refused(e, "resolution"))
+        }),
         |ctx| {
+            let p = ctx.params;
             build(
                 ctx,
                 generate::ellipsoid_umbilic(
-                    ctx.params.vec3("semi_axes"),
-                    ctx.params.f64("extent"),
-                    count(ctx, "resolution"),
-                    ctx.params.f64("size_mm"),
+                    p.vec3("semi_axes"),
+                    p.f64("extent"),
+                    count(p, "resolution"),
+                    p.f64("size_mm"),
                 ),
             )
         },
@@ -156,38 +196,36 @@ pub fn register(registry: &mut Registry) {
         KindSpec::new::<SdqMesh>("Catenoid", 1, "A catenoid tube meshed by meridians and parallels.")
             .param(ParamSpec::float("waist_radius_mm", ParamType::POSITIVE, 60.0, "radius at the neck"))
             .param(ParamSpec::float("height_mm", ParamType::POSITIVE, 200.0, "height along z"))
-            .param(positive_count("segments_around", 32, "quads around"))
-            .param(positive_count("segments_along", 16, "quads along"))
-            .param(u_param()),
+            .param(count_in("segments_around", 3, generate::MAX_SEGMENTS, 32, "quads around"))
+            .param(count_in("segments_along", 1, generate::MAX_SEGMENTS, 16, "quads along"))
+            .param(u_param())
+            .check("height_mm at most 40 × waist_radius_mm; at most 2^25 faces", |p| {
+                let (around, along) = (count(p, "segments_around"), count(p, "segments_along"));
+                generate::check_catenoid(p.f64("waist_radius_mm"), p.f64("height_mm"), around, along)
+                    .map_err(|e| generator_refused(e, "segments_along"))
+            }),
         |ctx| {
-            build(
-                ctx,
-                generate::catenoid(
-                    ctx.params.f64("waist_radius_mm"),
-                    ctx.params.f64("height_mm"),
-                    count(ctx, "segments_around"),
-                    count(ctx, "segments_along"),
-                ),
-            )
+            let p = ctx.params;
+            let (around, along) = (count(p, "segments_around"), count(p, "segments_along"));
+            build(ctx, generate::catenoid(p.f64("waist_radius_mm"), p.f64("height_mm"), around, along))
         },
     ));
     registry.register(mesh_kind(
         KindSpec::new::<SdqMesh>("Torus", 1, "A torus (genus 1, closed) meshed by meridians and parallels.")
             .param(ParamSpec::float("major_radius_mm", ParamType::POSITIVE, 150.0, "radius of the core circle"))
             .param(ParamSpec::float("minor_radius_mm", ParamType::POSITIVE, 50.0, "radius of the tube"))
-            .param(positive_count("segments_major", 48, "quads around the axis"))
-            .param(positive_count("segments_minor", 16, "quads around the tube"))
-            .param(u_param()),
+            .param(count_in("segments_major", 3, generate::MAX_SEGMENTS, 48, "quads around the axis"))
+            .param(count_in("segments_minor", 3, generate::MAX_SEGMENTS, 16, "quads around the tube"))
+            .param(u_param())
+            .check("minor_radius_mm less than major_radius_mm; at most 2^25 faces", |p| {
+                let (major, minor) = (count(p, "segments_major"), count(p, "segments_minor"));
+                generate::check_torus(p.f64("major_radius_mm"), p.f64("minor_radius_mm"), major, minor)
+                    .map_err(|e| generator_refused(e, "segments_minor"))
+            }),
         |ctx| {
-            build(
-                ctx,
-                generate::torus(
-                    ctx.params.f64("major_radius_mm"),
-                    ctx.params.f64("minor_radius_mm"),
-                    count(ctx, "segments_major"),
-                    count(ctx, "segments_minor"),
-                ),
-            )
+            let p = ctx.params;
+            let (major, minor) = (count(p, "segments_major"), count(p, "segments_minor"));
+            build(ctx, generate::torus(p.f64("major_radius_mm"), p.f64("minor_radius_mm"), major, minor))
         },
     ));
     registry.register(mesh_kind(
@@ -195,30 +233,32 @@ pub fn register(registry: &mut Registry) {
             .param(ParamSpec::float("radius_mm", ParamType::POSITIVE, 150.0, "radius"))
             .param(ParamSpec::float("length_mm", ParamType::POSITIVE, 300.0, "length along x"))
             .param(ParamSpec::float("sweep_deg", ParamType::Float { min: 1e-6, max: 360.0 }, 180.0, "angle swept"))
-            .param(positive_count("segments_around", 24, "quads around"))
-            .param(positive_count("segments_along", 24, "quads along"))
-            .param(u_param()),
+            .param(count_in("segments_around", 1, generate::MAX_SEGMENTS, 24, "quads around"))
+            .param(count_in("segments_along", 1, generate::MAX_SEGMENTS, 24, "quads along"))
+            .param(u_param())
+            .check("segments_around at least 3 for a full turn; at most 2^25 faces", |p| {
+                let (around, along) = (count(p, "segments_around"), count(p, "segments_along"));
+                generate::check_cylinder(p.f64("radius_mm"), p.f64("length_mm"), p.f64("sweep_deg"), around, along)
+                    .map_err(|e| generator_refused(e, "segments_along"))
+            }),
         |ctx| {
-            build(
-                ctx,
-                generate::cylinder(
-                    ctx.params.f64("radius_mm"),
-                    ctx.params.f64("length_mm"),
-                    ctx.params.f64("sweep_deg"),
-                    count(ctx, "segments_around"),
-                    count(ctx, "segments_along"),
-                ),
-            )
+            let p = ctx.params;
+            let (around, along) = (count(p, "segments_around"), count(p, "segments_along"));
+            build(ctx, generate::cylinder(p.f64("radius_mm"), p.f64("length_mm"), p.f64("sweep_deg"), around, along))
         },
     ));
     registry.register(mesh_kind(
         KindSpec::new::<SdqMesh>("HeightField", 1, "A regular grid z = f(x, y) of a named shape.")
             .param(ParamSpec::choice("shape", &["Flat", "Saddle", "Dome", "Wave"], "Saddle", "the surface shape"))
-            .param(positive_count("nx", 20, "quads along x"))
-            .param(positive_count("ny", 20, "quads along y"))
+            .param(count_in("nx", 1, generate::HEIGHT_FIELD_MAX_QUADS, 20, "quads along x"))
+            .param(count_in("ny", 1, generate::HEIGHT_FIELD_MAX_QUADS, 20, "quads along y"))
             .param(ParamSpec::float("size_mm", ParamType::POSITIVE, 300.0, "side of the square"))
             .param(ParamSpec::float("height_mm", ParamType::NON_NEGATIVE, 60.0, "height of the shape"))
-            .param(u_param()),
+            .param(u_param())
+            .check(faces, |p| {
+                generate::check_height_field(count(p, "nx"), count(p, "ny"), p.f64("size_mm"), p.f64("height_mm"))
+                    .map_err(|e| generator_refused(e, "ny"))
+            }),
         |ctx| {
             let shape: HeightShape =
                 ctx.params.text("shape").parse().map_err(|e: GenerateError| NodeError::new(e.to_string()))?;
@@ -226,8 +266,8 @@ pub fn register(registry: &mut Registry) {
                 ctx,
                 generate::height_field(
                     shape,
-                    count(ctx, "nx"),
-                    count(ctx, "ny"),
+                    count(ctx.params, "nx"),
+                    count(ctx.params, "ny"),
                     ctx.params.f64("size_mm"),
                     ctx.params.f64("height_mm"),
                 ),

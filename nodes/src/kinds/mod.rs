@@ -7,7 +7,7 @@ mod fab_kinds;
 mod mesh_kinds;
 mod partition_kinds;
 
-use shellflow_engine::{Data, NodeError, Registry, Value};
+use shellflow_engine::{Data, NodeError, ParamProblem, Registry, Value};
 
 pub use export_kinds::ExportBundle;
 pub use mesh_kinds::mesh_to_obj;
@@ -18,6 +18,15 @@ pub fn register(registry: &mut Registry) {
     partition_kinds::register(registry);
     fab_kinds::register(registry);
     export_kinds::register(registry);
+}
+
+/// A stage's refusal of `parameter` (as its error names it: `box_mm.x`, `semi_axes[0]` and
+/// `robot.tool_length_mm` point at `box_mm`, `semi_axes` and `tool_length_mm`), for a kind's
+/// parameter check.
+pub(crate) fn refused(parameter: &str, message: impl std::fmt::Display) -> ParamProblem {
+    let name = parameter.rsplit_once("robot.").map_or(parameter, |(_, rest)| rest);
+    let name = name.split(['.', '[']).next().unwrap_or(name);
+    ParamProblem { param: name.to_string(), message: message.to_string() }
 }
 
 /// Wraps a node's output, turning an encoding failure into a node error.

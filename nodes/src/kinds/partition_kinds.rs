@@ -127,8 +127,9 @@ pub fn register(registry: &mut Registry) {
                 "Cut patches until each fits the robot's reachable box along its principal axes.",
             )
             .input("partition", "Partition", "the partition to cut further")
-            .param(ParamSpec::vec3(
+            .param(ParamSpec::vec3_in(
                 "box_mm",
+                ParamType::POSITIVE_VEC3,
                 DEFAULT_BOX_MM,
                 "the reachable box (compared sorted with the sorted extents)",
             ))
@@ -152,8 +153,9 @@ pub fn register(registry: &mut Registry) {
                 DEFAULT_GAMMA_DEG,
                 "the largest print angle variation γ",
             ))
-            .param(ParamSpec::vec3(
+            .param(ParamSpec::vec3_in(
                 "box_mm",
+                ParamType::POSITIVE_VEC3,
                 DEFAULT_BOX_MM,
                 "pieces the angle cuts leave larger than this are size-cut again",
             ))
