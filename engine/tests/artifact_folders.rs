@@ -2,18 +2,22 @@
 //! it: files of earlier runs that the new one does not have are removed (only when their
 //! content is still what the engine wrote), in an order a crash cannot spoil, and a node
 //! without a current result (failed, or blocked by a failed input) leaves none of its earlier
-//! files behind.
+//! files behind. The record the engine keeps in the folder is read here as plain JSON: its
+//! format (`shellflow.written/1`) is what other tools rely on.
 
 mod common;
 
 use std::path::{Path, PathBuf};
 
 use common::{graph_text, Workspace};
-use shellflow_engine::artifacts::{FolderRecord, RECORD_FILE};
+use serde_json::{json, Value as Json};
 use shellflow_engine::{
     Artifact, Cache, Data, DiskCache, Engine, FnKind, KindSpec, NodeError, ParamSpec, ParamType, Params, PathRole,
     Registry, RunOptions, RunReport, Status, Value,
 };
+
+/// The engine's record in an artifact folder.
+const RECORD_FILE: &str = ".shellflow-written.json";
 
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Listing(Vec<String>);
@@ -113,8 +117,13 @@ impl Setup {
         found.sort();
         found
     }
-    fn record(&self) -> FolderRecord {
-        serde_json::from_slice(&std::fs::read(self.folder().join(RECORD_FILE)).unwrap()).unwrap()
+    fn record(&self) -> Json {
+        let path = self.folder().join(RECORD_FILE);
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("no record `{}`: {e}", path.display()));
+        serde_json::from_slice(&bytes).unwrap()
+    }
+    fn write_record(&self, record: &Json) {
+        std::fs::write(self.folder().join(RECORD_FILE), serde_json::to_vec(record).unwrap()).unwrap();
     }
 }
 
@@ -140,15 +149,14 @@ fn files_an_earlier_run_wrote_that_the_new_one_does_not_are_removed() {
     assert_eq!(relative(&report, &s.folder()), ["part3.txt", "part4.txt", "sub2/part2.txt", "sub5/part5.txt"]);
     assert!(!s.folder().join("sub2").exists(), "a folder the removals emptied goes too");
     let record = s.record();
-    assert_eq!(
-        record.files.iter().map(|f| f.path.as_str()).collect::<Vec<_>>(),
-        ["part0.txt", "part1.txt", "index.txt"]
-    );
-    assert!(record.pending_removal.is_empty());
-    let part0 = &record.files[0];
-    assert_eq!(part0.size, "this is part0.txt\n".len() as u64);
-    assert_eq!(part0.blake3, blake3::hash(b"this is part0.txt\n").to_hex().to_string());
-    assert!(part0.modified_ns > 0);
+    assert_eq!(record["format"], "shellflow.written/1");
+    let listed: Vec<&str> = record["files"].as_array().unwrap().iter().map(|f| f["path"].as_str().unwrap()).collect();
+    assert_eq!(listed, ["part0.txt", "part1.txt", "index.txt"]);
+    assert_eq!(record["pending_removal"], json!([]));
+    let part0 = &record["files"][0];
+    assert_eq!(part0["size"], "this is part0.txt\n".len());
+    assert_eq!(part0["blake3"], blake3::hash(b"this is part0.txt\n").to_hex().to_string());
+    assert!(part0["modified_ns"].as_u64().unwrap() > 0);
 }
 
 #[test]
@@ -174,7 +182,7 @@ fn a_failed_node_leaves_none_of_its_earlier_files_looking_current() {
     assert!(s.files().is_empty(), "{:?}", s.files());
     assert_eq!(node.removed.len(), 5);
     assert!(node.notes.iter().any(|n| n.contains("removed 5 files of an earlier run")), "{:?}", node.notes);
-    assert!(s.record().files.is_empty());
+    assert_eq!(s.record()["files"], json!([]));
 
     // The cached failure shows again and finds nothing more to remove; a good run writes again.
     let again = s.run(&graph(4, true, false));
@@ -201,21 +209,21 @@ fn a_removal_interrupted_by_a_crash_is_finished_by_the_next_run() {
     s.run(&graph(4, false, false));
     std::fs::write(s.folder().join("part4.txt"), "this is part4.txt\n").unwrap();
     let mut record = s.record();
-    let part4 = shellflow_engine::artifacts::WrittenFile {
-        path: "part4.txt".into(),
-        size: 18,
-        blake3: blake3::hash(b"this is part4.txt\n").to_hex().to_string(),
-        modified_ns: 1,
-    };
-    record.pending_removal.push(part4);
-    std::fs::write(s.folder().join(RECORD_FILE), serde_json::to_vec(&record).unwrap()).unwrap();
+    let part4 = json!({
+        "path": "part4.txt",
+        "size": 18,
+        "blake3": blake3::hash(b"this is part4.txt\n").to_hex().to_string(),
+        "modified_ns": 1,
+    });
+    record["pending_removal"].as_array_mut().unwrap().push(part4);
+    s.write_record(&record);
 
     // The rerun has everything cached and writes nothing, but finishes the removal.
     let report = s.run(&graph(4, false, false));
     assert_eq!(report.node("files").unwrap().status, Status::Cached);
     assert_eq!(relative(&report, &s.folder()), ["part4.txt"]);
     assert!(!s.folder().join("part4.txt").exists());
-    assert!(s.record().pending_removal.is_empty());
+    assert_eq!(s.record()["pending_removal"], json!([]));
 }
 
 #[test]
@@ -237,13 +245,14 @@ fn a_record_naming_files_outside_its_folder_never_removes_them() {
     let outside = s.ws.path("precious.txt");
     std::fs::write(&outside, "keep me\n").unwrap();
     let mut record = s.record();
-    record.files.push(shellflow_engine::artifacts::WrittenFile {
-        path: "../../precious.txt".into(),
-        size: 8,
-        blake3: blake3::hash(b"keep me\n").to_hex().to_string(),
-        modified_ns: 1,
+    let precious = json!({
+        "path": "../../precious.txt",
+        "size": 8,
+        "blake3": blake3::hash(b"keep me\n").to_hex().to_string(),
+        "modified_ns": 1,
     });
-    std::fs::write(s.folder().join(RECORD_FILE), serde_json::to_vec(&record).unwrap()).unwrap();
+    record["files"].as_array_mut().unwrap().push(precious);
+    s.write_record(&record);
     let report = s.run(&graph(1, false, false));
     assert!(outside.exists());
     assert!(report.node("files").unwrap().notes.iter().any(|n| n.contains("outside its folder")));
