@@ -360,23 +360,19 @@ fn check_writes(
     problems: &mut Vec<Diagnostic>,
 ) {
     let (writers, reads) = writers_and_reads(base_dir, pending);
-    let shown = |w: &Writer| {
+    // A writer as the user wrote it: `save: "…"`, or folder `…` (param).
+    let describe = |w: &Writer| {
         let node = &pending[w.node];
-        let written = if w.param == SAVE_PARAM {
-            node.save.clone().unwrap_or_default()
+        if w.folder {
+            format!("folder `{}` ({})", node.params.text(w.param), w.param)
         } else {
-            node.params.text(w.param).to_string()
-        };
-        written
+            format!("`save: \"{}\"`", node.save.as_deref().unwrap_or_default())
+        }
     };
     for (k, verdict) in write_rules::check(graph_path, base_dir, &reads, &writers, allow_outside) {
         let writer = &writers[k];
         let node = &pending[writer.node];
-        let what = if writer.folder {
-            format!("folder `{}` ({})", shown(writer), writer.param)
-        } else {
-            format!("`save: \"{}\"`", shown(writer))
-        };
+        let what = describe(writer);
         let (code, message, hint) = match verdict {
             Verdict::GraphFile => (
                 Code::WritesInput,
@@ -406,7 +402,7 @@ fn check_writes(
                     }
                     None => String::new(),
                 };
-                let theirs = if other.folder { format!("folder `{}` ({})", shown(other), other.param) } else { format!("`save: \"{}\"`", shown(other)) };
+                let theirs = describe(other);
                 (
                     Code::TwoWriters,
                     format!("{what} overlaps {theirs} of node \"{}\"{place}: one path, two writers, and the last to run would win", other_node.id),
