@@ -61,7 +61,7 @@ pub struct LoadOptions {
 /// Where a path the graph writes goes when its outputs are put under `root` (see
 /// [`LoadOptions::outputs_under`]): a path inside the graph's folder keeps its place relative to
 /// it below `root`, without a leading `out/` (`out/export` → `root/export`, `res/a.obj` →
-/// `root/res/a.obj`); a path outside keeps only its last name (`/tmp/x.obj` → `root/x.obj`).
+/// `root/res/a.obj`); a path outside keeps only its last name (`/elsewhere/x.obj` → `root/x.obj`).
 pub fn relocated(graph_dir: &Path, written: &Path, root: &Path) -> PathBuf {
     let dir = crate::write_rules::lexical(graph_dir);
     let path = crate::write_rules::lexical(&graph_dir.join(written));
