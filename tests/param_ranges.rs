@@ -125,11 +125,12 @@ fn fabrication_options_the_stages_refuse_are_refused_at_check() {
     let (code, err) = check(&offset, &[]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("error[invalid-param] in node \"o\"") && err.contains("at least 2 × nozzle"), "{err}");
-    let orient = format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\"), \"o\": Offset(paths: \"p\"), \"r\": Orient(shells: \"o\", max_tilt_deg: 0.0),");
-    let (code, err) = check(&orient, &[]);
+    let tilt =
+        format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"a\": AngleCut(partition: \"t\", max_tilt_deg: 90.0),");
+    let (code, err) = check(&tilt, &[]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("`max_tilt_deg` must be a number in (0, 180]"), "{err}");
-    let oriented = orient.replace("max_tilt_deg: 0.0", "max_tilt_deg: 60.0");
+    assert!(err.contains("error[invalid-param] in node \"a\"") && err.contains("max_tilt_deg"), "{err}");
+    let oriented = format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\"), \"o\": Offset(paths: \"p\"), \"r\": Orient(shells: \"o\"),");
     let support = format!("{oriented} \"s\": Support(pieces: \"r\", layer_height_mm: 50.0),");
     let (code, err) = check(&support, &[]);
     assert_eq!(code, Some(2), "{err}");

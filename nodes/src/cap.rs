@@ -164,6 +164,87 @@ pub fn smallest_cap(directions: impl IntoIterator<Item = DVec3>) -> Option<Cap> 
     Some(Cap { axis, radius_deg })
 }
 
+/// Which of the axes that keep every print direction within the tilt bound a piece is printed
+/// along.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum OrientRule {
+    /// The axis that leaves the piece's base (its first strip's side on the support) flattest:
+    /// the least mean height of the base above its lowest point, so the least support under it.
+    #[default]
+    LeastSupport,
+    /// The centre of the smallest cap: the least largest tilt.
+    LeastTilt,
+}
+
+/// Steps of the search for the flattest base: rings every degree, points every few degrees.
+const SEARCH_STEP_DEG: f64 = 1.0;
+
+/// The axis to print along (see [`OrientRule`]), given the print directions `dirs` (their
+/// smallest cap `cap`), the tilt bound, and the base points; heights of the base are measured
+/// along the axis, or against it when `against` (a stack printed the other way round: its print
+/// directions are `−dirs`).
+///
+/// For [`OrientRule::LeastSupport`] the axis is searched on rings around the cap's axis out to
+/// `bound − radius` (every axis there keeps every direction within the bound), then refined
+/// around the best one among axes that still do; the cap's axis when nothing is flatter.
+pub fn print_axis(dirs: &[DVec3], cap: &Cap, base: &[DVec3], bound_deg: f64, rule: OrientRule, against: bool) -> DVec3 {
+    let slack = bound_deg - cap.radius_deg;
+    if rule == OrientRule::LeastTilt || base.len() < 2 || slack <= SEARCH_STEP_DEG {
+        return cap.axis;
+    }
+    let sign = if against { -1.0 } else { 1.0 };
+    // Mean height of the base above its lowest point, weighted by segment length.
+    let flatness = |u: DVec3| -> f64 {
+        let h: Vec<f64> = base.iter().map(|p| sign * p.dot(u)).collect();
+        let low = h.iter().copied().fold(f64::INFINITY, f64::min);
+        let (mut sum, mut len) = (0.0, 0.0);
+        for i in 1..base.len() {
+            let l = base[i].distance(base[i - 1]);
+            sum += l * (0.5 * (h[i] + h[i - 1]) - low);
+            len += l;
+        }
+        if len > 0.0 {
+            sum / len
+        } else {
+            0.0
+        }
+    };
+    // The axis `r` degrees from `c`, at azimuth `a` degrees around it.
+    let around = |c: DVec3, a: f64, r: f64| -> DVec3 {
+        let (x, y) = c.any_orthonormal_pair();
+        let (a, r) = (a.to_radians(), r.to_radians());
+        (c * r.cos() + (x * a.cos() + y * a.sin()) * r.sin()).normalize()
+    };
+    let mut best = (flatness(cap.axis), cap.axis);
+    let rings = (slack / SEARCH_STEP_DEG).floor() as usize;
+    for k in 1..=rings {
+        let r = k as f64 * SEARCH_STEP_DEG;
+        let n = ((360.0 * r.to_radians().sin() / SEARCH_STEP_DEG).ceil() as usize).clamp(6, 360);
+        for j in 0..n {
+            let u = around(cap.axis, 360.0 * j as f64 / n as f64, r);
+            let f = flatness(u);
+            if f < best.0 {
+                best = (f, u);
+            }
+        }
+    }
+    // Refine around the best where every direction is still within the bound.
+    let within = |u: DVec3| dirs.iter().all(|&d| angle_deg(u, d) <= bound_deg - ANGLE_EPS_DEG);
+    let mut step = SEARCH_STEP_DEG;
+    for _ in 0..6 {
+        step *= 0.5;
+        let centre = best.1;
+        for j in 0..8 {
+            let u = around(centre, 45.0 * j as f64, step);
+            let f = flatness(u);
+            if f < best.0 && within(u) {
+                best = (f, u);
+            }
+        }
+    }
+    best.1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -326,3 +326,95 @@ fn taper_debug2() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn base_debug() {
+    use shellflow_nodes::cap::OrientRule;
+    use shellflow_nodes::fab::{self, PathOptions};
+    let mesh = Arc::new(SdqMesh::build(generate::enneper(2, 300.0, 8).unwrap(), &BuildOptions::default()).unwrap());
+    for rule in [OrientRule::LeastTilt, OrientRule::LeastSupport] {
+        let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
+        let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
+        let (p, r) = angle_cut(&p, &AngleOptions { gamma_deg: 90.0, orient_for: rule, ..Default::default() }).unwrap();
+        let layout = fab::Layout::from_partition(&p);
+        let set = fab::paths(&layout, &PathOptions::default()).unwrap();
+        let set = fab::offset(&set, &Default::default()).unwrap();
+        let set = fab::tolerance(&set, &Default::default()).unwrap();
+        let set = fab::orient(&set, &Default::default()).unwrap();
+        for (i, piece) in set.pieces.iter().enumerate() {
+            let first = piece.first_wall_path().unwrap();
+            let zs: Vec<f64> = piece.paths[first].layer_points().map(|q| (q.position - q.t * q.h).z).collect();
+            let lo = zs.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = zs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let mean = zs.iter().sum::<f64>() / zs.len() as f64;
+            let wall_lo =
+                piece.wall_paths().flat_map(|p| p.points.iter()).map(|q| q.position.z).fold(f64::INFINITY, f64::min);
+            eprintln!(
+                "{rule:?} piece {i} base z {lo:.1}..{hi:.1} mean-low {:.1} wall low {wall_lo:.1} tilt {:.1} rec {:.1}",
+                mean - lo,
+                piece.checks.orient.as_ref().unwrap().max_tilt_deg,
+                r.orientations[piece.side.index()][piece.patch as usize].tilt_deg
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore]
+fn support_debug() {
+    use shellflow_nodes::fab::{self, PathKind, PathOptions};
+    let mesh = Arc::new(SdqMesh::build(generate::enneper(2, 300.0, 8).unwrap(), &BuildOptions::default()).unwrap());
+    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
+    let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
+    let (p, _) = angle_cut(&p, &AngleOptions { gamma_deg: 90.0, ..Default::default() }).unwrap();
+    let layout = fab::Layout::from_partition(&p);
+    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
+    let set = fab::offset(&set, &Default::default()).unwrap();
+    let set = fab::tolerance(&set, &Default::default()).unwrap();
+    let set = fab::orient(&set, &Default::default()).unwrap();
+    let set = fab::support(&set, &Default::default()).unwrap();
+    for (i, piece) in set.pieces.iter().enumerate() {
+        let c = piece.checks.support.as_ref().unwrap();
+        eprintln!("piece {i}: {:?}", c.problems());
+        if c.unsupported == 0 {
+            continue;
+        }
+        let sup: Vec<&fab::PrintPath> = piece.paths.iter().filter(|p| p.kind != PathKind::Wall).collect();
+        for (k, path) in sup.iter().enumerate() {
+            for (j, q) in path.points.iter().enumerate() {
+                if !q.segment.extrudes() {
+                    continue;
+                }
+                let below = q.position - glam::DVec3::Z * q.h;
+                if below.z.abs() < 1e-6 {
+                    continue;
+                }
+                let mut best = f64::INFINITY;
+                for prev in &sup[..k] {
+                    for w in prev.points.windows(2) {
+                        if !w[1].segment.extrudes() {
+                            continue;
+                        }
+                        let (a, b) = (w[0].position, w[1].position);
+                        let ab = b - a;
+                        let t = ((below - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+                        best = best.min(below.distance(a + ab * t));
+                    }
+                }
+                if best > 1.25 {
+                    eprintln!(
+                        "  path {k} {:?} layer {} pt {j}/{} rung {:?} h {:.2} best {:.2} seg {:?}",
+                        path.kind,
+                        path.layer,
+                        path.points.len(),
+                        q.rung,
+                        q.h,
+                        best,
+                        q.segment
+                    );
+                }
+            }
+        }
+    }
+}

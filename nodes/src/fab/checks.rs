@@ -566,15 +566,24 @@ pub struct SupportCheck {
     pub scaffold_layers: u32,
     /// Lowest bottom of any support bead (`z − h`): 0 when the support stands on the plate.
     pub min_bottom_z_mm: f64,
-    /// Lowest wall point bottom (`z − h`) and lowest wall point `z`: above the plate.
+    /// Lowest wall point bottom (`z − h`): above the plate.
     pub min_piece_z_mm: f64,
-    /// Largest distance from a first-path point's `p − h·T` to the platform's top layer.
+    /// Largest distance from a first-path point's `p − h·T` to the support's beads.
     pub max_gap_to_first_path_mm: f64,
     /// Range of the support's layer heights.
     pub min_h: f64,
     pub max_h: f64,
-    /// Support points not resting on the layer below (`p − h·ẑ` not on it).
+    /// Support points whose `p − h·ẑ` is farther than half a bead from every support bead
+    /// printed before (or from the plate, for the first layer).
     pub unsupported: u64,
+    /// The largest such distance (the worst overhang), mm.
+    pub max_overhang_mm: f64,
+    /// Bead width of the support.
+    pub width_mm: f64,
+    /// The support's height above the plate and the narrowest width of its footprint (the
+    /// convex hull of its first layer in plan), mm.
+    pub height_mm: f64,
+    pub footprint_width_mm: f64,
     pub extent_mm: [f64; 3],
     pub fits_box: bool,
 }
@@ -586,6 +595,12 @@ impl SupportCheck {
 
     pub fn meets_first_path(&self) -> bool {
         self.max_gap_to_first_path_mm <= 1e-6
+    }
+
+    /// Whether the support is at most [`super::support::MAX_HEIGHT_TO_WIDTH`] times as tall as
+    /// its narrowest footprint.
+    pub fn stands(&self) -> bool {
+        self.height_mm <= super::support::MAX_HEIGHT_TO_WIDTH * self.footprint_width_mm + 1e-6
     }
 
     pub fn ok(&self) -> bool {
@@ -605,7 +620,18 @@ impl SupportCheck {
             ));
         }
         if self.unsupported > 0 {
-            out.push(format!("{} support points do not rest on the support layer below them", self.unsupported));
+            out.push(format!(
+                "{} support points overhang the support below them by more than half a bead (up to {:.2} mm)",
+                self.unsupported, self.max_overhang_mm
+            ));
+        }
+        if !self.stands() {
+            out.push(format!(
+                "the support is {:.0} mm tall on a footprint {:.0} mm wide (at most {}× its width stands)",
+                self.height_mm,
+                self.footprint_width_mm,
+                super::support::MAX_HEIGHT_TO_WIDTH
+            ));
         }
         if self.min_piece_z_mm <= 0.0 {
             out.push(format!("the piece reaches {:.2} mm, down to or below the build plate", self.min_piece_z_mm));
@@ -623,9 +649,59 @@ impl SupportCheck {
     }
 }
 
-/// Checks a piece's support (module docs): the first scaffold layer stands on `z = 0`, every
-/// support layer above it stands on the one below, and the first wall path's points minus `h·T`
-/// lie on the platform's top layer (as polyline). `box_mm` is the reachable box.
+/// Segments of bead tops, for "what is under this point" queries.
+type Segment = rstar::primitives::Line<[f64; 3]>;
+
+fn segments(path: &super::PrintPath) -> impl Iterator<Item = Segment> + '_ {
+    path.points
+        .windows(2)
+        .filter(|w| w[1].segment.extrudes())
+        .map(|w| Segment::new(w[0].position.to_array(), w[1].position.to_array()))
+}
+
+/// The distance from `q` to the nearest segment of `tree`, if one is within `r`.
+fn nearest_within(tree: &rstar::RTree<Segment>, q: DVec3, r: f64) -> Option<f64> {
+    use rstar::PointDistance;
+    tree.locate_within_distance(q.to_array(), r * r).map(|s| s.distance_2(&q.to_array()).sqrt()).reduce(f64::min)
+}
+
+/// The narrowest width of the convex hull of plan points (rotating the hull's edges).
+fn narrowest_width(points: &[glam::DVec2]) -> f64 {
+    let mut pts: Vec<glam::DVec2> = points.to_vec();
+    pts.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    pts.dedup_by(|a, b| a.distance(*b) < 1e-9);
+    if pts.len() < 3 {
+        return 0.0;
+    }
+    let cross = |o: glam::DVec2, a: glam::DVec2, b: glam::DVec2| (a - o).perp_dot(b - o);
+    let mut hull: Vec<glam::DVec2> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &glam::DVec2>> =
+            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
+        for &p in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    let n = hull.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (hull[i], hull[(i + 1) % n]);
+            let e = (b - a).normalize_or_zero();
+            hull.iter().map(|&p| (p - a).perp_dot(e).abs()).fold(0.0, f64::max)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Checks a piece's support (module docs): the first support layer stands on `z = 0`, every
+/// support point stands within half a bead of a support bead printed before it (`p − h·ẑ`), the
+/// first wall path's points minus `h·T` lie on the support's beads, and the support is at most
+/// [`super::support::MAX_HEIGHT_TO_WIDTH`] times as tall as its footprint is narrow. `box_mm` is
+/// the reachable box.
 pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
     let mut c = SupportCheck {
         min_bottom_z_mm: f64::INFINITY,
@@ -635,9 +711,10 @@ pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
     };
     let mut lo = DVec3::INFINITY;
     let mut hi = DVec3::NEG_INFINITY;
-    let mut last_platform: Option<usize> = None;
-    let mut prev_support: Option<usize> = None;
-    for (i, path) in piece.paths.iter().enumerate() {
+    let mut tree: rstar::RTree<Segment> = rstar::RTree::new();
+    let mut footprint: Vec<glam::DVec2> = Vec::new();
+    let mut support_top = f64::NEG_INFINITY;
+    for path in &piece.paths {
         for p in &path.points {
             lo = lo.min(p.position);
             hi = hi.max(p.position);
@@ -648,44 +725,28 @@ pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
                     c.scaffold_layers += 1;
                 } else {
                     c.platform_layers += 1;
-                    last_platform = Some(i);
                 }
-                for p in &path.points {
+                for p in path.points.iter().filter(|p| p.segment.extrudes()) {
+                    c.width_mm = c.width_mm.max(p.w);
                     c.min_bottom_z_mm = c.min_bottom_z_mm.min(p.position.z - p.h);
                     c.min_h = c.min_h.min(p.h);
                     c.max_h = c.max_h.max(p.h);
-                }
-                // Rest on the layer below: `p − h·ẑ` is the point below (same shape layers, in
-                // the same or the opposite order), or lies on a planar layer below (the
-                // platform's flat bottom on the scaffolding's top), or on the plate.
-                if let Some(b) = prev_support {
-                    let below = &piece.paths[b];
-                    let n = path.points.len();
-                    let rests = |map: &dyn Fn(usize) -> usize| {
-                        below.points.len() == n
-                            && path.points.iter().enumerate().all(|(k, p)| {
-                                (p.position - DVec3::Z * p.h).distance(below.points[map(k)].position) <= 1e-6
-                            })
-                    };
-                    let same = rests(&|k| k);
-                    let reversed = !same && rests(&|k| n - 1 - k);
-                    if !(same || reversed) {
-                        let top = below.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
-                        let flat = below.points.iter().all(|p| (p.position.z - top).abs() <= 1e-6);
-                        for p in &path.points {
-                            if !flat || (p.position.z - p.h - top).abs() > 1e-6 {
-                                c.unsupported += 1;
-                            }
-                        }
+                    support_top = support_top.max(p.position.z);
+                    let below = p.position - DVec3::Z * p.h;
+                    if below.z.abs() <= 1e-6 {
+                        footprint.push(below.truncate());
+                        continue;
                     }
-                } else {
-                    for p in &path.points {
-                        if (p.position.z - p.h).abs() > 1e-6 {
-                            c.unsupported += 1;
-                        }
+                    let d = nearest_within(&tree, below, 0.5 * p.w + 1e-6);
+                    if d.is_none() {
+                        c.unsupported += 1;
+                        let far = nearest_within(&tree, below, 10.0 * p.w).unwrap_or(f64::INFINITY);
+                        c.max_overhang_mm = c.max_overhang_mm.max(far);
                     }
                 }
-                prev_support = Some(i);
+                for s in segments(path) {
+                    tree.insert(s);
+                }
             }
             PathKind::Wall => {
                 for p in &path.points {
@@ -694,13 +755,15 @@ pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
             }
         }
     }
-    c.max_gap_to_first_path_mm = match (last_platform, piece.first_wall_path()) {
-        (Some(t), Some(w)) => piece.paths[w]
+    c.max_gap_to_first_path_mm = match piece.first_wall_path() {
+        Some(w) if tree.size() > 0 => piece.paths[w]
             .layer_points()
-            .map(|p| distance_to_polyline(p.position - p.t * p.h, &piece.paths[t].points))
+            .map(|p| nearest_within(&tree, p.position - p.t * p.h, f64::INFINITY).unwrap_or(f64::INFINITY))
             .fold(0.0, f64::max),
         _ => f64::INFINITY,
     };
+    c.height_mm = support_top.max(0.0);
+    c.footprint_width_mm = narrowest_width(&footprint);
     if lo.is_finite() {
         c.extent_mm = (hi - lo).to_array();
     }

@@ -44,6 +44,7 @@ mod ribs;
 pub mod summary;
 mod support;
 mod tolerance;
+pub mod tool;
 pub mod view;
 
 pub use layout::{Layout, PatchSpec, StripSpec};
@@ -55,8 +56,9 @@ pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall
 pub use orient::{orient, tilt_bound, up_vector_paper, OrientOptions};
 pub use paths::{choose_n, is_layer_step, layer_counts, paths, PathMode, PathOptions};
 pub use ribs::{rib_depth, ribs, RibOptions};
-pub use support::{support, SupportOptions};
+pub use support::{support, SupportOptions, MAX_SUPPORT_POINTS};
 pub use tolerance::{tolerance, RemovedStrip, ToleranceOptions, ToleranceReport};
+pub use tool::ToolModel;
 
 /// Why a fabrication stage failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

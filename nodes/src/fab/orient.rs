@@ -36,7 +36,7 @@ use rayon::prelude::*;
 
 use super::checks::OrientCheck;
 use super::model::{PathKind, Piece, Transform};
-use super::support::{plan, SupportOptions};
+use super::support::{plate_height, SupportOptions};
 use super::{FabError, OrientedPieces, Shells};
 use crate::cap::{angle_deg as cap_angle_deg, smallest_cap};
 use crate::partition::CutRecord;
@@ -213,8 +213,7 @@ pub(crate) fn orient_piece(
     transform_piece(piece, &Transform { rotation, translation: DVec3::ZERO });
     // Plan the support and place the plate at z = 0, the footprint centred.
     let base: Vec<DVec3> = base_curve(piece).into_iter().map(|(b, _)| b).collect();
-    let min_z = layer_points(piece).map(|p| p.position.z - p.h).fold(f64::INFINITY, f64::min);
-    let planned = plan(&base, min_z, &opts.support);
+    let z_plate = plate_height(piece, &base, &opts.support);
     let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
     for p in piece.points().map(|p| p.position).chain(base.iter().copied()) {
         lo = lo.min(p);
@@ -223,7 +222,7 @@ pub(crate) fn orient_piece(
     let centre = 0.5 * (lo + hi);
     transform_piece(
         piece,
-        &Transform { rotation: DMat3::IDENTITY, translation: DVec3::new(-centre.x, -centre.y, -planned.z_plate) },
+        &Transform { rotation: DMat3::IDENTITY, translation: DVec3::new(-centre.x, -centre.y, -z_plate) },
     );
     piece.checks.orient = Some(check_orient(piece, opts, tilt_bound(record)));
     Ok(())

@@ -228,25 +228,32 @@ pub fn layer_counts(lengths: &[f64], opts: &PathOptions) -> (Vec<u32>, u32) {
     (n, out)
 }
 
-/// One strip's rungs on the traced surface.
-struct StripFrame<'a> {
-    strip: &'a StripGeom,
-    ends: Vec<(DVec3, DVec3)>,
-    lengths: Vec<f64>,
-    layers: Vec<u32>,
-    normals: Vec<(DVec3, DVec3)>,
+/// A ribbon to lay layers on: per rung, its two ends (the side the layers start from, then the
+/// far side), the unit normals there, and whether it closes on itself. A strip of a wall on its
+/// surface is one; a support wall standing on the plate is another (see `support`).
+pub(crate) struct Ribbon {
+    pub ends: Vec<(DVec3, DVec3)>,
+    pub normals: Vec<(DVec3, DVec3)>,
+    pub closed: bool,
 }
 
-impl StripFrame<'_> {
+/// A ribbon with its rungs' lengths and layer counts.
+struct Frame<'a> {
+    ribbon: &'a Ribbon,
+    lengths: Vec<f64>,
+    layers: Vec<u32>,
+}
+
+impl Frame<'_> {
     fn rungs(&self) -> usize {
-        self.ends.len()
+        self.ribbon.ends.len()
     }
 
-    /// The rung after `i` along the strip (closed strips wrap).
+    /// The rung after `i` along the ribbon (closed ribbons wrap).
     fn next(&self, i: usize) -> Option<usize> {
         if i + 1 < self.rungs() {
             Some(i + 1)
-        } else if self.strip.closed {
+        } else if self.ribbon.closed {
             Some(0)
         } else {
             None
@@ -256,31 +263,148 @@ impl StripFrame<'_> {
     fn prev(&self, i: usize) -> Option<usize> {
         if i > 0 {
             Some(i - 1)
-        } else if self.strip.closed {
+        } else if self.ribbon.closed {
             Some(self.rungs() - 1)
         } else {
             None
         }
     }
 
-    /// The fraction of rung `i`'s length at which layer `j` lies (0 is the side the strip rests
-    /// on, 1 the side the next strip rests on); beyond 1 where the rung has fewer layers.
+    /// The fraction of rung `i`'s length at which layer `j` lies (0 is the side the layers
+    /// start from, 1 the far side); beyond 1 where the rung has fewer layers.
     fn fraction(&self, i: usize, j: u32) -> f64 {
         j as f64 / self.layers[i] as f64
     }
 
-    /// The surface point between rungs `i` (σ = 0) and `k` (σ = 1) at fraction `u` across.
+    /// The point between rungs `i` (σ = 0) and `k` (σ = 1) at fraction `u` across, with the
+    /// rung direction, length and normal there.
     fn at(&self, i: usize, k: usize, sigma: f64, u: f64) -> (DVec3, DVec3, f64, DVec3) {
-        let (a0, b0) = self.ends[i];
-        let (a1, b1) = self.ends[k];
+        let (a0, b0) = self.ribbon.ends[i];
+        let (a1, b1) = self.ribbon.ends[k];
         let a = a0.lerp(a1, sigma);
         let b = b0.lerp(b1, sigma);
         let l = a.distance(b);
         let t = (b - a) / l;
-        let n =
-            self.normals[i].0.lerp(self.normals[k].0, sigma).lerp(self.normals[i].1.lerp(self.normals[k].1, sigma), u);
+        let (n0, n1) = (self.ribbon.normals[i], self.ribbon.normals[k]);
+        let n = n0.0.lerp(n1.0, sigma).lerp(n0.1.lerp(n1.1, sigma), u);
         (a.lerp(b, u), t, l, n.normalize_or_zero())
     }
+}
+
+/// One layer's path laid on a ribbon: its layer index (1 = nearest the side the layers start
+/// from), whether it is a closed loop, and its points (segment [`SegmentType::Wall`], the
+/// given width and speed, flow `h·w·v`).
+pub(crate) struct Laid {
+    pub layer: u32,
+    pub closed: bool,
+    pub points: Vec<PrintPoint>,
+}
+
+/// Lays a ribbon's layers (module docs): per-rung layer counts from `opts`, partial layers that
+/// taper along the far side where the count drops, and every run printed from its end nearest
+/// `cursor` (moved along). `retract(i)` shifts the points on an end rung `i` of an open ribbon
+/// (a strip's end on a cut) and takes them off their rung. Returns the layers in print order and
+/// the layer counts.
+pub(crate) fn lay_ribbon(
+    ribbon: &Ribbon,
+    opts: &PathOptions,
+    cursor: &mut Option<DVec3>,
+    retract: &dyn Fn(usize) -> Option<DVec3>,
+) -> Result<(Vec<Laid>, Vec<u32>, u32), usize> {
+    let mut lengths = Vec::with_capacity(ribbon.ends.len());
+    for (i, (pa, pb)) in ribbon.ends.iter().enumerate() {
+        let l = pa.distance(*pb);
+        if !(l > 0.0 && l.is_finite()) {
+            return Err(i);
+        }
+        lengths.push(l);
+    }
+    let (layers, out) = layer_counts(&lengths, opts);
+    let frame = Frame { ribbon, lengths, layers };
+    let (w, v) = (opts.width_mm, opts.speed_mm_s);
+    let m = frame.rungs();
+    let point = |position: DVec3, t: DVec3, h: f64, normal: DVec3, rung: Option<u32>| PrintPoint {
+        position,
+        t,
+        normal,
+        h,
+        w,
+        speed: v,
+        flow: h * w * v,
+        segment: SegmentType::Wall,
+        rung,
+    };
+    let rung_point = |i: usize, j: u32| -> PrintPoint {
+        let (pa, pb) = ribbon.ends[i];
+        let l = frame.lengths[i];
+        let u = frame.fraction(i, j);
+        let n = ribbon.normals[i].0.lerp(ribbon.normals[i].1, u).normalize_or_zero();
+        point(pa.lerp(pb, u), (pb - pa) / l, l / frame.layers[i] as f64, n, Some(i as u32))
+    };
+    let mut laid = Vec::new();
+    let most = frame.layers.iter().copied().max().unwrap_or(0);
+    for j in 1..=most {
+        match runs(&frame, j) {
+            None => {
+                // A closed layer all round: a loop from the rung nearest the cursor.
+                let seam = cursor
+                    .and_then(|c| {
+                        (0..m).min_by(|&x, &y| {
+                            c.distance_squared(ribbon.ends[x].0).total_cmp(&c.distance_squared(ribbon.ends[y].0))
+                        })
+                    })
+                    .unwrap_or(0);
+                let points: Vec<PrintPoint> = (0..=m).map(|s| rung_point((seam + s) % m, j)).collect();
+                *cursor = points.last().map(|p| p.position);
+                laid.push(Laid { layer: j, closed: true, points });
+            }
+            Some(list) => {
+                let mut pending: Vec<Vec<PrintPoint>> = list
+                    .iter()
+                    .map(|run| {
+                        let (s, e) = (run[0], *run.last().expect("a run has rungs"));
+                        let mut pts: Vec<PrintPoint> = Vec::with_capacity(run.len() + 8);
+                        if let Some(before) = frame.prev(s).filter(|&b| frame.layers[b] < j) {
+                            let t = taper(&frame, s, before, j, opts);
+                            pts.extend(t.into_iter().rev().map(|(p, t, h, n)| point(p, t, h, n, None)));
+                        }
+                        pts.extend(run.iter().map(|&i| rung_point(i, j)));
+                        if let Some(after) = frame.next(e).filter(|&a| frame.layers[a] < j) {
+                            pts.extend(
+                                taper(&frame, e, after, j, opts)
+                                    .into_iter()
+                                    .map(|(p, t, h, n)| point(p, t, h, n, None)),
+                            );
+                        }
+                        for end in [0, pts.len() - 1] {
+                            if let Some(shift) = pts[end].rung.and_then(|r| retract(r as usize)) {
+                                pts[end].position += shift;
+                                pts[end].rung = None;
+                            }
+                        }
+                        pts
+                    })
+                    .collect();
+                // Print the runs nearest first, each from its end nearest the cursor.
+                while !pending.is_empty() {
+                    let c = cursor.unwrap_or(pending[0][0].position);
+                    let dist = |pts: &Vec<PrintPoint>| {
+                        c.distance_squared(pts[0].position).min(c.distance_squared(pts[pts.len() - 1].position))
+                    };
+                    let next = (0..pending.len())
+                        .min_by(|&x, &y| dist(&pending[x]).total_cmp(&dist(&pending[y])))
+                        .unwrap_or(0);
+                    let mut pts = pending.swap_remove(next);
+                    if c.distance_squared(pts[pts.len() - 1].position) < c.distance_squared(pts[0].position) {
+                        pts.reverse();
+                    }
+                    *cursor = pts.last().map(|p| p.position);
+                    laid.push(Laid { layer: j, closed: false, points: pts });
+                }
+            }
+        }
+    }
+    Ok((laid, frame.layers, out))
 }
 
 /// Where the line `p − t·dir` (t ≥ 0) comes closest to the polyline: that `t` (the distance
@@ -312,11 +436,12 @@ fn down_to_polyline(p: DVec3, dir: DVec3, polyline: &[DVec3]) -> Option<(f64, f6
 /// side while the layer below it rises, until its height — the distance along T down to the
 /// layer below — falls to the smallest layer height. In order away from `e`; each with its
 /// layer height.
-fn taper(f: &StripFrame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(DVec3, DVec3, f64, DVec3)> {
+fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(DVec3, DVec3, f64, DVec3)> {
     let (ue, uk) = (f.fraction(e, j), f.fraction(k, j));
     if uk <= 1.0 || ue > 1.0 {
         return Vec::new();
     }
+    let ends = &f.ribbon.ends;
     let crossing = |j: u32| -> f64 {
         let (ue, uk) = (f.fraction(e, j), f.fraction(k, j));
         if uk <= 1.0 {
@@ -329,7 +454,7 @@ fn taper(f: &StripFrame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> 
     // The layer below in this face, as printed: from its point on rung e to its point on rung k,
     // or to where it reaches the far side itself.
     let below: Vec<DVec3> = if j == 1 {
-        vec![f.ends[e].0, f.ends[k].0]
+        vec![ends[e].0, ends[k].0]
     } else {
         let start = f.at(e, e, 0.0, f.fraction(e, j - 1)).0;
         if f.fraction(k, j - 1) <= 1.0 {
@@ -343,9 +468,33 @@ fn taper(f: &StripFrame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> 
         let (p, t, _, _) = f.at(e, k, sigma, 1.0);
         down_to_polyline(p, t, &below).map(|x| x.0).unwrap_or(0.0)
     };
-    let min_h = opts.min_h();
+    let (min_h, max_h) = (opts.min_h(), opts.max_h());
     let mut out = Vec::new();
     if h_at(cross) < min_h {
+        return out;
+    }
+    if h_at(cross) > max_h * (1.0 + BOUND_SLACK) {
+        // The layer would get too tall before it reaches the far side (several layers end in
+        // one face): end it on its way there, where its height reaches the largest layer.
+        let start = f.at(e, e, 0.0, ue).0;
+        let (p_cross, _, _, _) = f.at(e, k, cross, 1.0);
+        let h_on = |lambda: f64| -> f64 {
+            let (_, t, _, _) = f.at(e, k, lambda * cross, 1.0);
+            down_to_polyline(start.lerp(p_cross, lambda), t, &below).map(|x| x.0).unwrap_or(0.0)
+        };
+        let (mut a, mut b) = (0.0, 1.0);
+        for _ in 0..50 {
+            let m = 0.5 * (a + b);
+            if h_on(m) <= max_h {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        if a > 1e-9 {
+            let (_, t, _, n) = f.at(e, k, a * cross, 1.0);
+            out.push((start.lerp(p_cross, a), t, h_on(a), n));
+        }
         return out;
     }
     // The end: where h falls to the smallest layer height (bisection; h falls from `cross` on).
@@ -384,13 +533,13 @@ const TAPER_STEP_MM: f64 = 2.0;
 
 /// A layer's runs: maximal ranges of consecutive rungs that have the layer, as rung indices
 /// in strip order (a closed strip's run may wrap; `None` when the layer goes all round).
-fn runs(f: &StripFrame<'_>, j: u32) -> Option<Vec<Vec<usize>>> {
+fn runs(f: &Frame<'_>, j: u32) -> Option<Vec<Vec<usize>>> {
     let m = f.rungs();
     let has = |i: usize| f.layers[i] >= j;
-    if f.strip.closed && (0..m).all(has) {
+    if f.ribbon.closed && (0..m).all(has) {
         return None;
     }
-    let start = if f.strip.closed { (0..m).position(|i| !has(i)).map(|i| (i + 1) % m).unwrap_or(0) } else { 0 };
+    let start = if f.ribbon.closed { (0..m).position(|i| !has(i)).map(|i| (i + 1) % m).unwrap_or(0) } else { 0 };
     let mut out = Vec::new();
     let mut cur = Vec::new();
     for s in 0..m {
@@ -415,135 +564,50 @@ pub(crate) fn trace_walls(
     opts: &PathOptions,
 ) -> Result<Vec<PrintPath>, FabError> {
     let w = opts.width_mm;
-    let v = opts.speed_mm_s;
     let mesh = surface.mesh;
     let mut paths: Vec<PrintPath> = Vec::new();
     let mut cursor: Option<DVec3> = None;
     for (k, strip) in strips.iter_mut().enumerate() {
-        let mut ends = Vec::with_capacity(strip.rungs.len());
-        let mut lengths = Vec::with_capacity(strip.rungs.len());
-        let mut normals = Vec::with_capacity(strip.rungs.len());
-        for r in &strip.rungs {
-            let (pa, pb) = (surface.pos(r.a), surface.pos(r.b));
-            let l = pa.distance(pb);
-            if !(l > 0.0 && l.is_finite()) {
-                return Err(FabError::DegenerateRung { edge: r.edge, length: l });
-            }
-            lengths.push(l);
-            ends.push((pa, pb));
-            normals.push((surface.normals.unit[r.a as usize], surface.normals.unit[r.b as usize]));
-        }
-        let (layers, out) = layer_counts(&lengths, opts);
-        strip.n_paths = layers.iter().copied().max().unwrap_or(0);
-        strip.out_of_bounds_rungs = out;
-        strip.layers = layers.clone();
-        let frame = StripFrame { strip, ends, lengths, layers, normals };
-        let m = frame.rungs();
-        let point = |position: DVec3, t: DVec3, h: f64, normal: DVec3, rung: Option<u32>| PrintPoint {
-            position,
-            t,
-            normal,
-            h,
-            w,
-            speed: v,
-            flow: h * w * v,
-            segment: SegmentType::Wall,
-            rung,
+        let ribbon = Ribbon {
+            ends: strip.rungs.iter().map(|r| (surface.pos(r.a), surface.pos(r.b))).collect(),
+            normals: strip
+                .rungs
+                .iter()
+                .map(|r| (surface.normals.unit[r.a as usize], surface.normals.unit[r.b as usize]))
+                .collect(),
+            closed: strip.closed,
         };
-        let rung_point = |i: usize, j: u32| -> PrintPoint {
-            let (pa, pb) = frame.ends[i];
-            let l = frame.lengths[i];
-            let u = frame.fraction(i, j);
-            let n = frame.normals[i].0.lerp(frame.normals[i].1, u).normalize_or_zero();
-            point(pa.lerp(pb, u), (pb - pa) / l, l / frame.layers[i] as f64, n, Some(i as u32))
-        };
+        let m = ribbon.ends.len();
         // A strip end on a rung the mesh continues across (a cut): paths stop half a bead short,
         // every layer by the same shift (towards the next rung, across T), so they still stack.
-        let cut_end = |i: usize| {
-            !frame.strip.closed && m >= 2 && (i == 0 || i + 1 == m) && !mesh.is_boundary_edge(frame.strip.rungs[i].edge)
-        };
-        let retract = |i: usize| -> DVec3 {
+        let cut_end =
+            |i: usize| !strip.closed && m >= 2 && (i == 0 || i + 1 == m) && !mesh.is_boundary_edge(strip.rungs[i].edge);
+        let retract = |i: usize| -> Option<DVec3> {
+            if !cut_end(i) {
+                return None;
+            }
             let inner = if i == 0 { 1 } else { m - 2 };
-            let mid = |r: usize| 0.5 * (frame.ends[r].0 + frame.ends[r].1);
-            let (pa, pb) = frame.ends[i];
-            let t = (pb - pa) / frame.lengths[i];
+            let mid = |r: usize| 0.5 * (ribbon.ends[r].0 + ribbon.ends[r].1);
+            let (pa, pb) = ribbon.ends[i];
+            let t = (pb - pa).normalize_or_zero();
             let d = mid(inner) - mid(i);
             let across = d - t * d.dot(t);
-            across.normalize_or_zero() * (0.5 * w).min(0.5 * across.length())
+            Some(across.normalize_or_zero() * (0.5 * w).min(0.5 * across.length()))
         };
-        for j in 1..=frame.strip.n_paths {
-            match runs(&frame, j) {
-                None => {
-                    // A closed layer all round: a loop from the rung nearest the cursor.
-                    let seam = cursor
-                        .and_then(|c| {
-                            (0..m).min_by(|&x, &y| {
-                                c.distance_squared(frame.ends[x].0).total_cmp(&c.distance_squared(frame.ends[y].0))
-                            })
-                        })
-                        .unwrap_or(0);
-                    let points: Vec<PrintPoint> = (0..=m).map(|s| rung_point((seam + s) % m, j)).collect();
-                    cursor = points.last().map(|p| p.position);
-                    paths.push(PrintPath {
-                        kind: PathKind::Wall,
-                        strip: Some(k as u32),
-                        layer: j,
-                        closed: true,
-                        points,
-                    });
-                }
-                Some(list) => {
-                    let mut pending: Vec<Vec<PrintPoint>> = list
-                        .iter()
-                        .map(|run| {
-                            let (s, e) = (run[0], *run.last().expect("a run has rungs"));
-                            let mut pts: Vec<PrintPoint> = Vec::with_capacity(run.len() + 8);
-                            if let Some(before) = frame.prev(s).filter(|&b| frame.layers[b] < j) {
-                                let t = taper(&frame, s, before, j, opts);
-                                pts.extend(t.into_iter().rev().map(|(p, t, h, n)| point(p, t, h, n, None)));
-                            }
-                            pts.extend(run.iter().map(|&i| rung_point(i, j)));
-                            if let Some(after) = frame.next(e).filter(|&a| frame.layers[a] < j) {
-                                pts.extend(
-                                    taper(&frame, e, after, j, opts)
-                                        .into_iter()
-                                        .map(|(p, t, h, n)| point(p, t, h, n, None)),
-                                );
-                            }
-                            for end in [0, pts.len() - 1] {
-                                if let Some(i) = pts[end].rung.map(|r| r as usize).filter(|&i| cut_end(i)) {
-                                    pts[end].position += retract(i);
-                                    pts[end].rung = None;
-                                }
-                            }
-                            pts
-                        })
-                        .collect();
-                    // Print the runs nearest first, each from its end nearest the cursor.
-                    while !pending.is_empty() {
-                        let c = cursor.unwrap_or(pending[0][0].position);
-                        let dist = |pts: &Vec<PrintPoint>| {
-                            c.distance_squared(pts[0].position).min(c.distance_squared(pts[pts.len() - 1].position))
-                        };
-                        let next = (0..pending.len())
-                            .min_by(|&x, &y| dist(&pending[x]).total_cmp(&dist(&pending[y])))
-                            .unwrap_or(0);
-                        let mut pts = pending.swap_remove(next);
-                        if c.distance_squared(pts[pts.len() - 1].position) < c.distance_squared(pts[0].position) {
-                            pts.reverse();
-                        }
-                        cursor = pts.last().map(|p| p.position);
-                        paths.push(PrintPath {
-                            kind: PathKind::Wall,
-                            strip: Some(k as u32),
-                            layer: j,
-                            closed: false,
-                            points: pts,
-                        });
-                    }
-                }
-            }
-        }
+        let (laid, layers, out) = lay_ribbon(&ribbon, opts, &mut cursor, &retract).map_err(|i| {
+            let r = &strip.rungs[i];
+            FabError::DegenerateRung { edge: r.edge, length: ribbon.ends[i].0.distance(ribbon.ends[i].1) }
+        })?;
+        strip.n_paths = layers.iter().copied().max().unwrap_or(0);
+        strip.out_of_bounds_rungs = out;
+        strip.layers = layers;
+        paths.extend(laid.into_iter().map(|l| PrintPath {
+            kind: PathKind::Wall,
+            strip: Some(k as u32),
+            layer: l.layer,
+            closed: l.closed,
+            points: l.points,
+        }));
     }
     link(&mut paths, opts.speed_mm_s, opts.speed_mm_s);
     Ok(paths)

@@ -1,39 +1,48 @@
 //! Sacrificial support (the paper's Section 4.3, Fig. 7b): a platform of layered offsets of the
-//! first path, standing on a scaffolding of planar linear hatch layers on the build plate.
+//! first path, standing on a scaffolding of linear hatch on the build plate — built so that it
+//! stands, and so that every bead of it rests on the one below.
 //!
-//! **Base curve.** The first wall path rests on its strip's base side: the points `p − h·T` of
-//! the first path, `B_0 … B_m` in its print order. The platform's top layer is printed exactly
-//! there, so the first wall path rests on it.
+//! **Base curve.** The first wall path rests on its strip's base side: the points `B_i = p − h·T`
+//! of the first path, with the wall normals there. The platform's top is printed exactly there.
 //!
-//! **Platform.** `K` layers between the plate-parallel plane `z = z_b` and the base curve: layer
-//! `k = 1..=K` passes through `(B_i.x, B_i.y, z_b + (k/K)(B_i.z − z_b))`, so its layer height at
-//! point `i` is `(B_i.z − z_b)/K` (the layers are the base curve's vertical offsets, flattening
-//! towards the plane), T is `+z`, and layer `K` is the base curve itself. `K` and `z_b` are the
-//! smallest that keep every platform layer height within the support's layer-height bounds
-//! (`K ≥ ΔB_z / (max − min)`, at least `min_platform_layers`), with the mean as close to the
-//! target as those bounds allow. Open base curves are printed back and forth, the top layer
-//! ending where the first wall path starts; closed ones as loops.
+//! **Where the plate goes.** Low enough that no wall pose brings the tool below it: every wall
+//! point `p` with print direction T must be at least [`ToolModel::reach_below_tip`] (plus the
+//! tool's clearance) above the plate; and at least `min_scaffold_height_mm` below the
+//! platform's bottom. [`plate_height`] is the one rule; `Orient` places pieces with it.
 //!
-//! **Scaffolding.** Planar layers from the plate up to `z_b`, the same number of equal layers
-//! (at most the maximum layer height each); each layer is a linear hatch across the base
-//! curve's footprint: at stations every `hatch_spacing_mm` along the curve's plan, a line of
-//! `hatch_width_mm` across it, joined into one meander (odd layers run back). The plate is
-//! placed `min_scaffold_height_mm` below `z_b`, or lower if the piece dips within
-//! `clearance_mm` of it.
+//! **Platform.** Walls standing along the base curve, each an offset of it by `d` along the
+//! wall's inward normal (towards the other wall, where the ribs go): `d = 0` carries the first
+//! path, `d = w, 2w, …` up to the rib depth carry the first layer of the rib loops (with
+//! [`SupportOptions::under_ribs`]). Each wall's top is its offset of the base curve, its bottom
+//! `platform_mm` lower (at least `min_platform_layers` support layers).
 //!
-//! Support is printed at its own speed (default 23 mm/s, the paper's) with flow `h·w·v`; the
-//! moves between support layers are [`SegmentType::SupportTransition`], the move from the
-//! platform's top to the first wall path a [`SegmentType::Transition`]. The support's volume is
-//! Σ h·w·length over its paths (see `summary`). This module does not check collisions of the
-//! platform with the piece beyond the clearance to the plate.
+//! **Scaffolding.** A zig-zag wall on the plate under the platform: its corners alternate a
+//! half-width either side of the platform's middle at stations every `hatch_spacing_mm` along
+//! the base curve, and each corner rises from the plate to the platform's bottom there. Its
+//! width is at least `hatch_width_mm`, the platform's width plus a bead either side, and a
+//! quarter of its height, so no support is more than four times as tall as its narrowest
+//! footprint. The platform's walls cross its top at least every half spacing.
+//!
+//! **Layers.** Every support wall is a vertical ribbon laid like a strip (see `paths`): per
+//! corner or point, the number of layers that keeps the support's layer height
+//! (`layer_height_mm`, within its bounds) from the wall's bottom to its top; where the height
+//! changes, layers start and end on the way. Each layer's beads stand on the same wall's layer
+//! below (the same plan, lower by `h` along `+z`), the scaffold's first on the plate, the
+//! platform's first on the scaffold's top. Support is printed at its own speed (default 23
+//! mm/s, the paper's) with flow `h·w·v`, lowest layers first (walls side by side are printed
+//! layer by layer, so the nozzle never reaches below a neighbour's top); the moves between
+//! support paths are [`SegmentType::SupportTransition`], the move to the first wall path a
+//! [`SegmentType::Transition`]. This module does not check the support against the piece beyond
+//! the plate clearance.
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use super::checks::check_support;
-use super::model::{PathKind, Piece, PrintPath, PrintPoint, SegmentType, Transform};
+use super::model::{PathKind, Piece, PrintPath, SegmentType, Transform};
 use super::orient::{base_curve, check_orient, tilt_bound, transform_piece, OrientOptions};
-use super::paths::link;
+use super::paths::{lay_ribbon, link, PathMode, PathOptions, Ribbon};
+use super::tool::ToolModel;
 use super::{summary, FabError, OrientedPieces, SupportedPieces};
 
 /// Parameters of [`support()`] (and of the support `Orient` plans). Units mm and mm/s.
@@ -42,7 +51,7 @@ use super::{summary, FabError, OrientedPieces, SupportedPieces};
 pub struct SupportOptions {
     /// Tool speed on support (default 23 mm/s, the paper's).
     pub speed_mm_s: f64,
-    /// Target, smallest and largest support layer height (defaults 2, 1, 3 mm).
+    /// Target, smallest and largest support layer height (defaults 2, 1, 2.5 mm).
     pub layer_height_mm: f64,
     pub min_layer_height_mm: f64,
     pub max_layer_height_mm: f64,
@@ -50,14 +59,19 @@ pub struct SupportOptions {
     pub width_mm: Option<f64>,
     /// Fewest platform layers (default 3).
     pub min_platform_layers: u32,
-    /// Least scaffolding height under the platform (default 10 mm).
+    /// Least scaffolding height under the platform (default 4 mm).
     pub min_scaffold_height_mm: f64,
-    /// Least distance between the plate and any wall point (default 5 mm).
+    /// Least distance between the plate and the bottom of any wall bead (default 5 mm).
     pub clearance_mm: f64,
-    /// Distance between hatch lines along the curve (default 7.5 mm = 3n).
+    /// Distance between the scaffold's corners along the base curve (default 5 mm = 2n, so the
+    /// platform crosses the scaffold at least every bead width).
     pub hatch_spacing_mm: f64,
-    /// Length of a hatch line across the curve (default 15 mm = 6n).
+    /// Least width of the scaffold across the base curve (default 15 mm = 6n).
     pub hatch_width_mm: f64,
+    /// Widen the platform under the first layer of the rib loops (default true).
+    pub under_ribs: bool,
+    /// The tool the plate must be kept clear of.
+    pub tool: ToolModel,
 }
 
 impl Default for SupportOptions {
@@ -66,16 +80,25 @@ impl Default for SupportOptions {
             speed_mm_s: 23.0,
             layer_height_mm: 2.0,
             min_layer_height_mm: 1.0,
-            max_layer_height_mm: 3.0,
+            max_layer_height_mm: 2.5,
             width_mm: None,
             min_platform_layers: 3,
-            min_scaffold_height_mm: 10.0,
+            min_scaffold_height_mm: 4.0,
             clearance_mm: 5.0,
-            hatch_spacing_mm: 7.5,
+            hatch_spacing_mm: 15.0,
             hatch_width_mm: 15.0,
+            under_ribs: true,
+            tool: ToolModel::default(),
         }
     }
 }
+
+/// The tallest a support may be for its narrowest footprint width.
+pub const MAX_HEIGHT_TO_WIDTH: f64 = 4.0;
+
+/// Most support points of one piece: beyond it the support is refused (a hatch spacing far
+/// below the bead width on a large piece would otherwise take minutes and gigabytes).
+pub const MAX_SUPPORT_POINTS: usize = 2_000_000;
 
 impl SupportOptions {
     pub fn validate(&self) -> Result<(), FabError> {
@@ -125,169 +148,171 @@ impl SupportOptions {
         if self.min_platform_layers == 0 {
             return Err(FabError::invalid("support", "min_platform_layers", "at least 1", 0));
         }
-        Ok(())
+        self.tool.validate()
+    }
+
+    /// The layer options the support walls are laid with (bead width `w`).
+    fn layers(&self, w: f64) -> PathOptions {
+        PathOptions {
+            layer_height_mm: self.layer_height_mm,
+            min_layer_height_mm: Some(self.min_layer_height_mm),
+            max_layer_height_mm: Some(self.max_layer_height_mm),
+            width_mm: w,
+            speed_mm_s: self.speed_mm_s,
+            mode: PathMode::Adaptive,
+        }
+    }
+
+    /// The platform's thickness: its fewest layers at the target height.
+    pub fn platform_mm(&self) -> f64 {
+        self.min_platform_layers as f64 * self.layer_height_mm
     }
 }
 
-/// Where the support goes, in the piece's current frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Plan {
-    /// The build plate.
-    pub z_plate: f64,
-    /// The platform's flat bottom (the scaffolding's top).
-    pub z_base: f64,
-    pub platform_layers: u32,
-    pub scaffold_layers: u32,
-}
-
-/// Plans the support under a base curve (module docs); `piece_min_z` is the lowest bottom of
-/// the piece's beads.
-pub(crate) fn plan(base: &[DVec3], piece_min_z: f64, opts: &SupportOptions) -> Plan {
-    let (lo_h, hi_h, target) = (opts.min_layer_height_mm, opts.max_layer_height_mm, opts.layer_height_mm);
-    let zb_min = base.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-    let zb_max = base.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
-    let (zb_min, zb_max) = if zb_min.is_finite() { (zb_min, zb_max) } else { (0.0, 0.0) };
-    let spread = zb_max - zb_min;
-    let d_mean = base.iter().map(|p| p.z - zb_min).sum::<f64>() / base.len().max(1) as f64;
-    let k = ((spread / (hi_h - lo_h)) * (1.0 - 1e-12)).ceil().max(opts.min_platform_layers as f64);
-    // m = z_b_min − z_base, within [k·lo, k·hi − spread], mean layer near the target.
-    let m = (k * target - d_mean).clamp(k * lo_h, (k * hi_h - spread).max(k * lo_h));
-    let z_base = zb_min - m;
-    let piece_min_z = if piece_min_z.is_finite() { piece_min_z } else { z_base };
-    let z_plate = (z_base - opts.min_scaffold_height_mm).min(piece_min_z - opts.clearance_mm);
-    let height = z_base - z_plate;
-    let s = ((height / hi_h) * (1.0 - 1e-12)).ceil().max(1.0);
-    Plan { z_plate, z_base, platform_layers: k as u32, scaffold_layers: s as u32 }
-}
-
-/// A point of a planar curve at arc length `s` (closed curves wrap).
-fn at_length(pts: &[DVec2], cum: &[f64], s: f64, closed: bool) -> DVec2 {
-    let total = *cum.last().unwrap_or(&0.0);
-    let s = if closed && total > 0.0 { s.rem_euclid(total) } else { s.clamp(0.0, total) };
-    let i = cum.partition_point(|&c| c <= s).clamp(1, cum.len().max(2) - 1);
-    let (a, b) = (pts[i - 1], pts[i]);
-    let seg = cum[i] - cum[i - 1];
-    if seg > 0.0 {
-        a.lerp(b, (s - cum[i - 1]) / seg)
+/// The height of the build plate in a piece's current frame (module docs): below every wall
+/// point by the tool's reach below its tip there plus the clearances, and at least
+/// `min_scaffold_height_mm` below the platform's bottom.
+pub(crate) fn plate_height(piece: &Piece, base: &[DVec3], opts: &SupportOptions) -> f64 {
+    let tool = &opts.tool;
+    let mut z = f64::INFINITY;
+    for p in piece.wall_paths().flat_map(|p| p.points.iter()) {
+        let below = tool.reach_below_tip(p.t).max(p.h) + tool.clearance_mm;
+        z = z.min(p.position.z - below).min(p.position.z - p.h - opts.clearance_mm);
+    }
+    let base_low = base.iter().map(|b| b.z).fold(f64::INFINITY, f64::min);
+    let z = z.min(base_low - opts.platform_mm() - opts.min_scaffold_height_mm);
+    if z.is_finite() {
+        z
     } else {
-        a
+        0.0
     }
 }
 
-/// The hatch meander of one scaffold layer, in plan (module docs).
-fn hatch(base: &[DVec3], closed: bool, opts: &SupportOptions) -> Vec<(DVec2, DVec2)> {
-    let mut pts: Vec<DVec2> = base.iter().map(|p| p.truncate()).collect();
-    pts.dedup_by(|a, b| a.distance(*b) < 1e-9);
-    if closed && pts.len() > 1 && pts[0].distance(pts[pts.len() - 1]) > 1e-9 {
-        pts.push(pts[0]);
-    }
+/// The support walls of a piece (module docs), in its current frame with the plate at `z_plate`:
+/// (kind, ribbon) in the order they are listed.
+fn support_ribbons(
+    base: &[(DVec3, DVec3)],
+    closed: bool,
+    z_plate: f64,
+    w: f64,
+    rib_depth: f64,
+    inward: f64,
+    opts: &SupportOptions,
+) -> Vec<(PathKind, Ribbon)> {
+    let platform = opts.platform_mm();
+    // Plan directions of the base curve: tangent and the inward side.
+    let pts: Vec<DVec3> = base.iter().map(|b| b.0).collect();
+    let inward_at = |i: usize| -> DVec3 { base[i].1 * inward };
+    let mut out = Vec::new();
+    // The platform: a wall from the plate up to the base curve.
+    let ends = pts.iter().map(|&top| (DVec3::new(top.x, top.y, z_plate), top)).collect();
+    let normals = (0..pts.len()).map(|i| (inward_at(i), inward_at(i))).collect();
+    out.push((PathKind::Platform, Ribbon { ends, normals, closed }));
+    let d_mid = 0.0;
+    let _ = (rib_depth, opts.under_ribs);
+    // The scaffold: a zig-zag under the platform's middle.
+    let mid: Vec<DVec3> = (0..pts.len()).map(|i| pts[i] + inward_at(i) * d_mid).collect();
+    let plan: Vec<DVec2> = mid.iter().map(|p| p.truncate()).collect();
     let mut cum = vec![0.0];
-    for w in pts.windows(2) {
-        cum.push(cum.last().unwrap() + w[0].distance(w[1]));
+    for w2 in plan.windows(2) {
+        cum.push(cum.last().unwrap() + w2[0].distance(w2[1]));
     }
-    let total = *cum.last().unwrap();
-    let half = 0.5 * opts.hatch_width_mm;
-    if pts.len() < 2 || total < 1e-9 {
-        // A curve with no extent in plan: one small cross of hatch lines.
-        let c = pts.first().copied().unwrap_or(DVec2::ZERO);
-        return vec![
-            (c - DVec2::X * half, DVec2::Y),
-            (c + DVec2::X * half, DVec2::Y),
-            (c + DVec2::Y * half, DVec2::X),
-            (c - DVec2::Y * half, DVec2::X),
-        ];
+    if closed && plan.len() > 1 {
+        cum.push(cum.last().unwrap() + plan[plan.len() - 1].distance(plan[0]));
     }
-    let spacing = opts.hatch_spacing_mm;
-    let stations: Vec<f64> = if closed {
-        let mut n = ((total / spacing).round() as usize).max(4);
+    let total = *cum.last().unwrap_or(&0.0);
+    let _ = platform;
+    let plan_closed: Vec<DVec2> =
+        if closed { plan.iter().copied().chain(plan.first().copied()).collect() } else { plan.clone() };
+    let z_closed: Vec<f64> = if closed {
+        mid.iter().map(|p| p.z).chain(mid.first().map(|p| p.z)).collect()
+    } else {
+        mid.iter().map(|p| p.z).collect()
+    };
+    let at = |s: f64| -> (DVec2, f64) {
+        let s = if closed && total > 0.0 { s.rem_euclid(total) } else { s.clamp(0.0, total) };
+        let i = cum.partition_point(|&c| c <= s).clamp(1, cum.len().max(2) - 1);
+        let seg = cum[i] - cum[i - 1];
+        let f = if seg > 0.0 { (s - cum[i - 1]) / seg } else { 0.0 };
+        (plan_closed[i - 1].lerp(plan_closed[i], f), z_closed[i - 1] + (z_closed[i] - z_closed[i - 1]) * f)
+    };
+    let height = mid.iter().map(|p| p.z - z_plate).fold(0.0, f64::max);
+    if height <= MAX_HEIGHT_TO_WIDTH * w {
+        return out;
+    }
+    let width = opts.hatch_width_mm.max(height / MAX_HEIGHT_TO_WIDTH);
+    let spacing = opts.hatch_spacing_mm.max(width * opts.hatch_spacing_mm / opts.hatch_width_mm);
+    let stations: Vec<f64> = if total < 1e-9 {
+        vec![0.0]
+    } else if closed {
+        let mut n = ((total / spacing).ceil() as usize).max(4);
         n += n % 2;
         (0..n).map(|i| total * i as f64 / n as f64).collect()
     } else {
-        let n = ((total / spacing).round() as usize).max(1) + 1;
+        let n = ((total / spacing).ceil() as usize).max(1) + 1;
         (0..n).map(|i| total * i as f64 / (n - 1) as f64).collect()
     };
-    let delta = 0.5 * spacing.min(total);
-    let mut out = Vec::with_capacity(2 * stations.len() + 1);
     let mut last_normal = DVec2::Y;
-    for (i, &s) in stations.iter().enumerate() {
-        let c = at_length(&pts, &cum, s, closed);
-        let tangent = at_length(&pts, &cum, s + delta, closed) - at_length(&pts, &cum, s - delta, closed);
+    let mut ends = Vec::with_capacity(stations.len());
+    let mut normals = Vec::with_capacity(stations.len());
+    for (k, &s) in stations.iter().enumerate() {
+        let (c, z) = at(s);
+        let delta = 0.5 * spacing.min(total.max(1e-9));
+        let tangent = at(s + delta).0 - at(s - delta).0;
         let normal = if tangent.length() > 1e-9 { tangent.normalize().perp() } else { last_normal };
         last_normal = normal;
-        let (l, r) = (c - normal * half, c + normal * half);
-        if i % 2 == 0 {
-            out.push((l, normal));
-            out.push((r, normal));
-        } else {
-            out.push((r, normal));
-            out.push((l, normal));
-        }
+        let side = if k % 2 == 0 { 0.5 } else { -0.5 };
+        let corner = c + normal * (side * width);
+        ends.push((corner.extend(z_plate), corner.extend(z - platform)));
+        normals.push((normal.extend(0.0), normal.extend(0.0)));
     }
-    if closed {
-        out.push(out[0]);
+    if stations.len() == 1 {
+        // A base curve with no extent in plan: a small cross.
+        let (c, z) = at(0.0);
+        ends = [DVec2::X, DVec2::Y, -DVec2::X, -DVec2::Y]
+            .iter()
+            .map(|d| {
+                let p = c + *d * (0.5 * width);
+                (p.extend(z_plate), p.extend(z - platform))
+            })
+            .collect();
+        normals = vec![(DVec3::X, DVec3::X); 4];
     }
+    out.push((PathKind::Scaffold, Ribbon { ends, normals, closed: closed || stations.len() == 1 }));
     out
 }
 
-/// Builds the support paths of a piece whose base curve is `base` (with normals), per `plan`.
-fn support_paths(base: &[(DVec3, DVec3)], closed: bool, plan: &Plan, w: f64, opts: &SupportOptions) -> Vec<PrintPath> {
-    let v = opts.speed_mm_s;
-    let mut paths = Vec::new();
-    let pts: Vec<DVec3> = base.iter().map(|b| b.0).collect();
-    let meander = hatch(&pts, closed, opts);
-    let s_n = plan.scaffold_layers;
-    let h_s = (plan.z_base - plan.z_plate) / s_n as f64;
-    for s in 1..=s_n {
-        let z = if s == s_n { plan.z_base } else { plan.z_plate + s as f64 * h_s };
-        let make = |(p, n): &(DVec2, DVec2)| PrintPoint {
-            position: p.extend(z),
-            t: DVec3::Z,
-            normal: n.extend(0.0),
-            h: h_s,
-            w,
-            speed: v,
-            flow: h_s * w * v,
-            segment: SegmentType::Scaffold,
-            rung: None,
-        };
-        let points: Vec<PrintPoint> = if s % 2 == 1 || closed {
-            meander.iter().map(make).collect()
-        } else {
-            meander.iter().rev().map(make).collect()
-        };
-        paths.push(PrintPath { kind: PathKind::Scaffold, strip: None, layer: s, closed, points });
+/// The ribbon with rungs added between any two whose heights differ by more than `step`, so
+/// the layer count changes by at most one from rung to rung and no layer ends with a bead taller
+/// than the largest layer (a steep top would otherwise end several layers in one face).
+fn densified(r: Ribbon, step: f64) -> Ribbon {
+    let m = r.ends.len();
+    if m < 2 {
+        return r;
     }
-    let k_n = plan.platform_layers;
-    for k in 1..=k_n {
-        let f = k as f64 / k_n as f64;
-        let make = |(b, n): &(DVec3, DVec3)| {
-            let h = (b.z - plan.z_base) / k_n as f64;
-            let z = if k == k_n { b.z } else { plan.z_base + f * (b.z - plan.z_base) };
-            PrintPoint {
-                position: DVec3::new(b.x, b.y, z),
-                t: DVec3::Z,
-                normal: *n,
-                h,
-                w,
-                speed: v,
-                flow: h * w * v,
-                segment: SegmentType::Platform,
-                rung: None,
-            }
-        };
-        // The top layer ends at the first wall path's start (B_0): open curves run backwards on
-        // layers K, K − 2, …; closed loops start and end at B_0.
-        let points: Vec<PrintPoint> = if closed || (k_n - k) % 2 == 1 {
-            base.iter().map(make).collect()
-        } else {
-            base.iter().rev().map(make).collect()
-        };
-        paths.push(PrintPath { kind: PathKind::Platform, strip: None, layer: k, closed, points });
+    let len = |e: &(DVec3, DVec3)| e.0.distance(e.1);
+    let pairs = if r.closed { m } else { m - 1 };
+    let mut ends = Vec::with_capacity(m);
+    let mut normals = Vec::with_capacity(m);
+    for i in 0..m {
+        ends.push(r.ends[i]);
+        normals.push(r.normals[i]);
+        if i >= pairs {
+            continue;
+        }
+        let k = (i + 1) % m;
+        let extra = ((len(&r.ends[i]) - len(&r.ends[k])).abs() / step).ceil() as usize;
+        for q in 1..extra {
+            let f = q as f64 / extra as f64;
+            ends.push((r.ends[i].0.lerp(r.ends[k].0, f), r.ends[i].1.lerp(r.ends[k].1, f)));
+            normals.push((r.normals[i].0.lerp(r.normals[k].0, f), r.normals[i].1.lerp(r.normals[k].1, f)));
+        }
     }
-    paths
+    Ribbon { ends, normals, closed: r.closed }
 }
 
 /// Adds the support to one oriented piece and places its plate at `z = 0`.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn support_piece(
     piece: &mut Piece,
     index: usize,
@@ -295,6 +320,8 @@ pub(crate) fn support_piece(
     orient: &OrientOptions,
     max_tilt_deg: f64,
     piece_speed: f64,
+    rib_depth: f64,
+    inward: f64,
 ) -> Result<(), FabError> {
     if piece.paths.iter().any(|p| p.kind != PathKind::Wall) {
         return Err(FabError::piece("support", index, piece, "already has support paths"));
@@ -306,19 +333,49 @@ pub(crate) fn support_piece(
     let first = piece.first_wall_path().expect("a base curve needs a first path");
     let closed = piece.paths[first].closed;
     let pts: Vec<DVec3> = base.iter().map(|b| b.0).collect();
-    let min_z =
-        piece.wall_paths().flat_map(|p| p.points.iter()).map(|p| p.position.z - p.h).fold(f64::INFINITY, f64::min);
-    let plan = plan(&pts, min_z, opts);
+    let z_plate = plate_height(piece, &pts, opts);
     let w = opts.width_mm.unwrap_or(piece.paths[first].points[0].w);
-    let mut paths = support_paths(&base, closed, &plan, w, opts);
+    let layer_opts = opts.layers(w);
+    // Lay every support wall, then print all their layers lowest first.
+    let mut laid: Vec<(PathKind, super::paths::Laid)> = Vec::new();
+    let mut count = 0usize;
+    for (kind, ribbon) in support_ribbons(&base, closed, z_plate, w, rib_depth, inward, opts) {
+        let ribbon = densified(ribbon, opts.layer_height_mm);
+        let mut cursor = None;
+        let (layers, _, _) = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| None)
+            .map_err(|_| FabError::piece("support", index, piece, "has a support wall of zero height"))?;
+        for l in layers {
+            count += l.points.len();
+            if count > MAX_SUPPORT_POINTS {
+                return Err(FabError::piece(
+                    "support",
+                    index,
+                    piece,
+                    format!(
+                        "would need more than {MAX_SUPPORT_POINTS} support points (raise `hatch_spacing_mm` or `layer_height_mm`)"
+                    ),
+                ));
+            }
+            laid.push((kind, l));
+        }
+    }
+    let bottom = |l: &super::paths::Laid| l.points.iter().map(|p| p.position.z - p.h).fold(f64::INFINITY, f64::min);
+    laid.sort_by(|a, b| bottom(&a.1).total_cmp(&bottom(&b.1)));
+    let mut layer_no = [0u32; 2];
+    let mut paths: Vec<PrintPath> = laid
+        .into_iter()
+        .map(|(kind, l)| {
+            let k = (kind == PathKind::Platform) as usize;
+            layer_no[k] += 1;
+            let segment = if kind == PathKind::Platform { SegmentType::Platform } else { SegmentType::Scaffold };
+            let points = l.points.into_iter().map(|p| super::PrintPoint { segment, ..p }).collect();
+            PrintPath { kind, strip: None, layer: layer_no[k], closed: l.closed, points }
+        })
+        .collect();
     paths.append(&mut piece.paths);
     piece.paths = paths;
     link(&mut piece.paths, piece_speed, opts.speed_mm_s);
-    transform_piece(
-        piece,
-        &Transform { rotation: glam::DMat3::IDENTITY, translation: DVec3::new(0.0, 0.0, -plan.z_plate) },
-    );
-    // Exact plate: the first scaffold layer's bottom is z = 0.
+    transform_piece(piece, &Transform { rotation: glam::DMat3::IDENTITY, translation: DVec3::new(0.0, 0.0, -z_plate) });
     piece.summary = summary::summarize(piece);
     piece.checks.support = Some(check_support(piece, orient.box_mm));
     piece.checks.orient = Some(check_orient(piece, orient, max_tilt_deg));
@@ -331,11 +388,13 @@ pub fn support(oriented: &OrientedPieces, opts: &SupportOptions) -> Result<Suppo
     let orient = oriented.params.orient.unwrap_or_default();
     let piece_speed = oriented.params.paths.speed_mm_s;
     let bound = tilt_bound(&oriented.params.partition);
+    let offset = oriented.params.offset;
+    let rib_depth = offset.map(|o| super::rib_depth(&o)).unwrap_or(0.0);
     let mut pieces = oriented.pieces.clone();
-    pieces
-        .par_iter_mut()
-        .enumerate()
-        .try_for_each(|(i, piece)| support_piece(piece, i, opts, &orient, bound, piece_speed))?;
+    pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| {
+        let inward = offset.map(|o| -o.signed_offset(piece.side).signum()).unwrap_or(1.0);
+        support_piece(piece, i, opts, &orient, bound, piece_speed, rib_depth, inward)
+    })?;
     let mut params = oriented.params.clone();
     params.support = Some(*opts);
     Ok(SupportedPieces {

@@ -159,6 +159,8 @@ pub struct AngleOptions {
     /// The walls' distance from the mid surface at which the tilt is measured (both sides:
     /// the bound holds for any `Offset` up to this distance), mm.
     pub wall_offset_mm: f64,
+    /// Which axis within the tilt bound each patch is recorded to be printed along.
+    pub orient_for: crate::cap::OrientRule,
     pub refine_when_blocked: bool,
     pub max_refinements: u32,
     pub max_rounds: u32,
@@ -172,6 +174,7 @@ impl Default for AngleOptions {
             box_mm: Some(DEFAULT_BOX_MM),
             max_tilt_deg: Some(DEFAULT_MAX_TILT_DEG),
             wall_offset_mm: DEFAULT_WALL_OFFSET_MM,
+            orient_for: crate::cap::OrientRule::LeastSupport,
             refine_when_blocked: true,
             max_refinements: DEFAULT_MAX_REFINEMENTS,
             max_rounds: DEFAULT_MAX_ROUNDS,
@@ -767,7 +770,7 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
     let patches = measure_all(&mut w, &out);
     let max_angle = [0, 1].map(|k| patches[k].iter().map(|m| m.angle_variation_deg).fold(0.0, f64::max));
     let orientations = match opts.max_tilt_deg {
-        Some(_) => orientations(&mut w, &out, offset),
+        Some(bound) => orientations(&mut w, &out, offset, bound, opts.orient_for),
         None => [Vec::new(), Vec::new()],
     };
     let max_tilt = [0, 1].map(|k| orientations[k].iter().map(|o| o.tilt_deg).fold(0.0, f64::max));
@@ -807,14 +810,20 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
 
 /// Per side, per patch of `p` (on `w`'s mesh and cuts), the orientation the tilt cut leaves it
 /// with (see [`tilt::patch_orientation`]).
-fn orientations(w: &mut Work, p: &Partition, offset: f64) -> [Vec<crate::partition::PatchOrientation>; 2] {
+fn orientations(
+    w: &mut Work,
+    p: &Partition,
+    offset: f64,
+    bound: f64,
+    rule: crate::cap::OrientRule,
+) -> [Vec<crate::partition::PatchOrientation>; 2] {
     Family::BOTH.map(|side| {
         p.sides[side.index()]
             .patches
             .iter()
             .map(|patch| {
                 let first = patch.strips.first().and_then(|s| s.faces.first()).copied().unwrap_or(patch.faces[0]);
-                let cap = tilt::patch_orientation(w, side, &patch.faces, first, offset);
+                let cap = tilt::patch_orientation(w, side, &patch.faces, first, offset, bound, rule);
                 crate::partition::PatchOrientation {
                     first_face: patch.faces[0],
                     faces: patch.faces.len() as u32,

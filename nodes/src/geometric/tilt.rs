@@ -32,7 +32,7 @@ use glam::DVec3;
 
 use super::work::{half_edges_of, Chain, View, Work};
 use super::{Block, BlockKind, Outcome};
-use crate::cap::{smallest_cap, Cap, ANGLE_EPS_DEG};
+use crate::cap::{smallest_cap, Cap, OrientRule, ANGLE_EPS_DEG};
 use crate::mesh::Family;
 
 /// The rung directions of one strip of a view: per face in strip order, its two rungs, each at
@@ -47,8 +47,30 @@ type FaceDirections = Vec<[DVec3; 4]>;
 /// touching none, the only strip of its patch, takes B).
 fn strip_directions(w: &Work, side: Family, view: &View, offset: f64) -> Vec<FaceDirections> {
     let mesh = &*w.mesh;
-    let rung_family = side.other();
     let pos = |v: u32, o: f64| w.normals.offset_position(mesh, v, o);
+    strip_orientations(w, side, view)
+        .into_iter()
+        .map(|(leaving, sign)| {
+            leaving
+                .iter()
+                .map(|&r| {
+                    let e = mesh.opposite(r);
+                    let (r0, r1) = (mesh.origin(r), mesh.target(r));
+                    let (e0, e1) = (mesh.target(e), mesh.origin(e));
+                    let d = |a: u32, b: u32, o: f64| (pos(b, o) - pos(a, o)) * sign;
+                    [d(r0, r1, -offset), d(r0, r1, offset), d(e0, e1, -offset), d(e0, e1, offset)]
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Per strip of `view`, its faces' leaving rung half-edges and the sign that orients them
+/// towards the next strip of the view's stack (+1: along the half-edge; module docs of
+/// [`strip_directions`]).
+fn strip_orientations(w: &Work, side: Family, view: &View) -> Vec<(Vec<u32>, f64)> {
+    let mesh = &*w.mesh;
+    let rung_family = side.other();
     let neighbour_pos = |h: u32| -> Option<u32> {
         let t = mesh.twin(h)?;
         if w.cut[side.index()][mesh.edge(h) as usize] {
@@ -78,19 +100,26 @@ fn strip_directions(w: &Work, side: Family, view: &View, offset: f64) -> Vec<Fac
                     vote += if a_side { towards_next } else { -towards_next };
                 }
             }
-            let sign = if vote > 0 { 1.0 } else { -1.0 };
-            leaving
-                .iter()
-                .map(|&r| {
-                    let e = mesh.opposite(r);
-                    let (r0, r1) = (mesh.origin(r), mesh.target(r));
-                    let (e0, e1) = (mesh.target(e), mesh.origin(e));
-                    let d = |a: u32, b: u32, o: f64| (pos(b, o) - pos(a, o)) * sign;
-                    [d(r0, r1, -offset), d(r0, r1, offset), d(e0, e1, -offset), d(e0, e1, offset)]
-                })
-                .collect()
+            (leaving, if vote > 0 { 1.0 } else { -1.0 })
         })
         .collect()
+}
+
+/// The vertices of a strip's side that faces away from the next strip (`towards_next`), or
+/// towards it: where its rungs start, or end, in the stacking direction.
+fn strip_side(w: &Work, leaving: &[u32], sign: f64, towards_next: bool) -> Vec<u32> {
+    let mesh = &*w.mesh;
+    let start = (sign > 0.0) != towards_next;
+    let mut out: Vec<u32> = Vec::with_capacity(leaving.len() + 1);
+    for &r in leaving {
+        let v = if start { mesh.origin(r) } else { mesh.target(r) };
+        out.push(v);
+    }
+    if let Some(&r) = leaving.last() {
+        let e = mesh.opposite(r);
+        out.push(if start { mesh.target(e) } else { mesh.origin(e) });
+    }
+    out
 }
 
 /// Per face of a strip chain, the rung half-edge it leaves by (towards the next face; for the
@@ -283,19 +312,39 @@ fn across(
     )
 }
 
-/// The orientation a patch is printed with: the axis of the smallest cap around its wall print
-/// directions, oriented along its print order (`first` is a face of its first strip), and the
-/// largest tilt from that axis.
-pub(crate) fn patch_orientation(w: &mut Work, side: Family, faces: &[u32], first: u32, offset: f64) -> Cap {
+/// The orientation a patch is printed with (see [`crate::cap::print_axis`]): within the tilt
+/// bound, the axis that leaves its first strip's base flattest (`rule`), oriented along its print
+/// order (`first` is a face of its first strip), and the largest tilt from that axis.
+pub(crate) fn patch_orientation(
+    w: &mut Work,
+    side: Family,
+    faces: &[u32],
+    first: u32,
+    offset: f64,
+    bound_deg: f64,
+    rule: OrientRule,
+) -> Cap {
     let view = w.view(side, faces);
     let dirs = strip_directions(w, side, &view, offset);
-    let mut cap = cap_of(dirs.iter().flatten());
-    // The view's stack may run the other way round than the print order.
-    if let Some(stack) = &view.stack {
-        let starts_here = view.strips[stack[0] as usize].faces.contains(&first);
-        if !starts_here && stack.len() > 1 {
-            cap.axis = -cap.axis;
+    let all: Vec<DVec3> = dirs.iter().flatten().flat_map(|d| d.iter().copied()).collect();
+    let cap = cap_of(dirs.iter().flatten());
+    // The base: the first strip's side away from the rest, in the view's stacking sense.
+    let orientations = strip_orientations(w, side, &view);
+    let (reversed, base): (bool, Vec<DVec3>) = match &view.stack {
+        Some(stack) => {
+            let starts_here = view.strips[stack[0] as usize].faces.contains(&first) || stack.len() == 1;
+            let s = if starts_here { stack[0] } else { stack[stack.len() - 1] } as usize;
+            let (leaving, sign) = &orientations[s];
+            let verts = strip_side(w, leaving, *sign, !starts_here);
+            (!starts_here, verts.iter().map(|&v| w.mesh.positions[v as usize]).collect())
         }
+        None => (false, Vec::new()),
+    };
+    let mut axis = crate::cap::print_axis(&all, &cap, &base, bound_deg, rule, reversed);
+    if reversed {
+        axis = -axis;
     }
-    cap
+    let radius_deg =
+        all.iter().map(|&d| crate::cap::angle_deg(if reversed { -axis } else { axis }, d)).fold(0.0, f64::max);
+    Cap { axis, radius_deg }
 }

@@ -75,6 +75,11 @@ fn angle_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         box_mm: Some(ctx.params.vec3("box_mm")),
         max_tilt_deg: Some(ctx.params.f64("max_tilt_deg")),
         wall_offset_mm: ctx.params.f64("wall_offset_mm"),
+        orient_for: if ctx.params.text("orient_for") == "LeastTilt" {
+            crate::cap::OrientRule::LeastTilt
+        } else {
+            crate::cap::OrientRule::LeastSupport
+        },
         refine_when_blocked: ctx.params.bool("refine_when_blocked"),
         ..AngleOptions::default()
     };
@@ -169,6 +174,12 @@ pub fn register(registry: &mut Registry) {
                 ParamType::NON_NEGATIVE,
                 DEFAULT_WALL_OFFSET_MM,
                 "the tilt is measured on walls this far from the surface on both sides (Offset's t/2 − n/2 or more)",
+            ))
+            .param(ParamSpec::choice(
+                "orient_for",
+                &["LeastSupport", "LeastTilt"],
+                "LeastSupport",
+                "the axis each piece is printed along, among those within max_tilt_deg: the flattest base (least support) or the least tilt",
             ))
             .param(ParamSpec::vec3_in(
                 "box_mm",

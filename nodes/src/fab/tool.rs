@@ -1,0 +1,122 @@
+//! The print tool's shape, for keeping it off the build plate and out of the printed material.
+//!
+//! The tool is a nozzle cone of free length `nozzle_length_mm` (radius `tip_radius_mm` at the
+//! tip, widening at `nozzle_half_angle_deg`) under a cylinder of radius `body_radius_mm` that
+//! runs up to the flange, `tcp_mm` from the tip. Its axis is the print direction T: the body
+//! runs from the tip along +T (away from the layers it lays), so a tilted tool reaches below its
+//! tip by the amount [`ToolModel::reach_below_tip`] gives. `Support` lifts each piece far enough
+//! that no wall pose brings the tool below the plate; the robot export checks every pose it
+//! writes against the plate and the printed material with the same model (see
+//! `export::motion`). This module only describes the shape.
+
+use glam::DVec3;
+
+/// The tool's dimensions, mm and degrees (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ToolModel {
+    /// From the nozzle tip to the flange along the tool axis (the TCP offset).
+    pub tcp_mm: f64,
+    /// Free length of the nozzle cone.
+    pub nozzle_length_mm: f64,
+    /// Half-angle of the nozzle cone.
+    pub nozzle_half_angle_deg: f64,
+    /// Outer radius of the nozzle at its tip.
+    pub tip_radius_mm: f64,
+    /// Radius of the tool body above the cone, up to the flange.
+    pub body_radius_mm: f64,
+    /// Distance kept from the build plate and from printed material.
+    pub clearance_mm: f64,
+}
+
+impl Default for ToolModel {
+    fn default() -> Self {
+        ToolModel {
+            tcp_mm: 150.0,
+            nozzle_length_mm: 25.0,
+            nozzle_half_angle_deg: 30.0,
+            tip_radius_mm: 2.5,
+            body_radius_mm: 40.0,
+            clearance_mm: 1.0,
+        }
+    }
+}
+
+impl ToolModel {
+    /// The tool's radius `s` mm from the tip along its axis (0 beyond the flange).
+    pub fn radius_at(&self, s: f64) -> f64 {
+        if s < 0.0 || s > self.tcp_mm {
+            0.0
+        } else if s < self.nozzle_length_mm {
+            self.tip_radius_mm + s * self.nozzle_half_angle_deg.to_radians().tan()
+        } else {
+            self.body_radius_mm
+        }
+    }
+
+    /// How far below the tip (in −z) the tool reaches with its body along the unit `axis`: the
+    /// lowest point over the cone and the cylinder (≥ 0 for a tool pointing down at the plate).
+    pub fn reach_below_tip(&self, axis: DVec3) -> f64 {
+        let across = (1.0 - axis.z * axis.z).max(0.0).sqrt();
+        let tan = self.nozzle_half_angle_deg.to_radians().tan();
+        let cone_top = self.nozzle_length_mm;
+        [
+            self.tip_radius_mm * across,
+            -cone_top * axis.z + (self.tip_radius_mm + cone_top * tan) * across,
+            -cone_top * axis.z + self.body_radius_mm * across,
+            -self.tcp_mm * axis.z + self.body_radius_mm * across,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max)
+    }
+
+    pub fn validate(&self) -> Result<(), super::FabError> {
+        let positive = |parameter: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(super::FabError::invalid("tool", parameter, "a finite number > 0", v))
+            }
+        };
+        positive("tcp_mm", self.tcp_mm)?;
+        positive("nozzle_length_mm", self.nozzle_length_mm)?;
+        positive("tip_radius_mm", self.tip_radius_mm)?;
+        positive("body_radius_mm", self.body_radius_mm)?;
+        if !(self.nozzle_half_angle_deg.is_finite() && (0.0..90.0).contains(&self.nozzle_half_angle_deg)) {
+            return Err(super::FabError::invalid(
+                "tool",
+                "nozzle_half_angle_deg",
+                "an angle in [0, 90) degrees",
+                self.nozzle_half_angle_deg,
+            ));
+        }
+        if !(self.clearance_mm.is_finite() && self.clearance_mm >= 0.0) {
+            return Err(super::FabError::invalid("tool", "clearance_mm", "a finite number ≥ 0", self.clearance_mm));
+        }
+        if self.nozzle_length_mm > self.tcp_mm {
+            return Err(super::FabError::invalid(
+                "tool",
+                "nozzle_length_mm",
+                format!("at most the TCP length {}", self.tcp_mm),
+                self.nozzle_length_mm,
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_vertical_tool_reaches_only_its_tip_radius_below_nothing_and_a_tilted_one_its_body_edge() {
+        let t = ToolModel::default();
+        assert_eq!(t.reach_below_tip(DVec3::Z), 0.0);
+        // 60° from vertical: the body's lower edge at the top of the cone.
+        let a = DVec3::new(60f64.to_radians().sin(), 0.0, 60f64.to_radians().cos());
+        let want = -25.0 * 0.5 + 40.0 * 60f64.to_radians().sin();
+        assert!((t.reach_below_tip(a) - want).abs() < 1e-9, "{}", t.reach_below_tip(a));
+        assert!(t.reach_below_tip(-DVec3::Z) >= 150.0, "pointing up, the flange is below");
+    }
+}
