@@ -519,22 +519,20 @@ fn watch_loop(mut watch: Watch<'_>, viewer: Option<(&viewer::Shared, usize)>, la
     }
 }
 
-/// The folders the graph's RobotExport nodes write into, resolved against its folder.
-fn export_folders(graph: &shellflow_engine::Graph) -> Vec<PathBuf> {
+/// The graph's RobotExport nodes and the folders they write into, resolved against its folder.
+fn export_nodes(graph: &shellflow_engine::Graph) -> impl Iterator<Item = (&str, PathBuf)> {
     graph
         .nodes
         .iter()
         .filter(|n| n.kind.spec().name == "RobotExport")
-        .filter_map(|n| n.params.opt_text("dir"))
-        .map(|dir| graph.base_dir.join(dir))
-        .collect()
+        .filter_map(|n| Some((n.id.as_str(), graph.base_dir.join(n.params.opt_text("dir")?))))
 }
 
 /// The files and folders a graph writes (`save:` paths and RobotExport folders), resolved.
 fn written_paths(graph: &shellflow_engine::Graph) -> Vec<PathBuf> {
     let mut paths: Vec<PathBuf> =
         graph.nodes.iter().filter_map(|n| n.save.as_ref().map(|(_, path)| path.clone())).collect();
-    paths.extend(export_folders(graph));
+    paths.extend(export_nodes(graph).map(|(_, dir)| dir));
     paths.sort();
     paths.dedup();
     paths
@@ -590,36 +588,43 @@ fn announce(addr: std::net::SocketAddr) {
     let _ = std::io::stdout().flush();
 }
 
-/// The folders the graph's RobotExport nodes write into, relative to `out_dir(graph)` and
-/// `/`-separated (those outside it are left out: the viewer serves only that folder).
-fn export_dirs(graph: &shellflow_engine::Graph) -> Vec<String> {
+/// The graph's RobotExport nodes for the viewer ([`viewer::files::ExportEntry`]): each with its
+/// folder relative to `out_dir(graph)`, `/`-separated (`null` for one outside it: the viewer
+/// serves only that folder), and its status in `report`.
+fn export_entries(graph: &shellflow_engine::Graph, report: &RunReport) -> Vec<serde_json::Value> {
     let out = graph.base_dir.join("out");
-    export_folders(graph)
-        .into_iter()
-        .filter_map(|dir| {
-            let rel = dir.strip_prefix(&out).ok()?.to_path_buf();
-            let parts: Option<Vec<String>> = rel
-                .components()
-                .map(|c| match c {
-                    std::path::Component::Normal(s) => Some(s.to_string_lossy().to_string()),
-                    std::path::Component::CurDir => Some(String::new()),
-                    _ => None,
-                })
-                .collect();
-            Some(parts?.into_iter().filter(|p| !p.is_empty()).collect::<Vec<_>>().join("/"))
+    let relative = |dir: &Path| -> Option<String> {
+        let parts: Option<Vec<String>> = dir
+            .strip_prefix(&out)
+            .ok()?
+            .components()
+            .map(|c| match c {
+                std::path::Component::Normal(s) => Some(s.to_string_lossy().to_string()),
+                std::path::Component::CurDir => Some(String::new()),
+                _ => None,
+            })
+            .collect();
+        Some(parts?.into_iter().filter(|p| !p.is_empty()).collect::<Vec<_>>().join("/"))
+    };
+    export_nodes(graph)
+        .map(|(id, dir)| {
+            let status = report.nodes.iter().find(|n| n.id == id).map(|n| status_name(n.status)).unwrap_or("skipped");
+            serde_json::json!({"node": id, "dir": relative(&dir), "status": status})
         })
         .collect()
 }
 
-/// The viewer's state for a run: each node's status and error, the stats rows and the export
-/// folders.
+/// The viewer's state for a run: each node's status and error, the stats rows, the export
+/// folders and when the run finished (milliseconds since 1970).
 fn state_json(
     graph: &shellflow_engine::Graph,
     report: &RunReport,
     rows: &[(String, shellflow_nodes::stats::Stats)],
 ) -> serde_json::Value {
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
     serde_json::json!({
-        "export_dirs": export_dirs(graph),
+        "exports": export_entries(graph, report),
+        "finished_ms": now.as_millis() as u64,
         "graph": report.graph,
         "nodes": report.nodes.iter().map(|n| {
             let output = graph.index_of(&n.id).map(|i| graph.nodes[i].kind.spec().output.name).unwrap_or("");

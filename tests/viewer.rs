@@ -1,7 +1,7 @@
 //! `shellflow view`, `shellflow watch --view` and `shellflow snapshot`, end to end: the server
 //! started as a child process on a free loopback port, asked over plain HTTP (a tiny client on
-//! `TcpStream`, so that traversal attempts reach the server unnormalized), and a snapshot PNG
-//! decoded.
+//! `TcpStream`, so that traversal attempts, foreign `Host` and `Origin` headers and other methods
+//! reach the server exactly as written), and a snapshot PNG decoded.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
@@ -42,10 +42,15 @@ impl Drop for Server {
 }
 
 fn start(dir: &Path, args: &[&str]) -> Server {
+    start_on(dir, args, "0")
+}
+
+/// [`start`] on the loopback port `port`.
+fn start_on(dir: &Path, args: &[&str], port: &str) -> Server {
     let mut child = Command::new(env!("CARGO_BIN_EXE_shellflow"))
         .current_dir(dir)
         .args(args)
-        .args(["--port", "0", "--no-cache"])
+        .args(["--port", port, "--no-cache"])
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -64,19 +69,49 @@ fn start(dir: &Path, args: &[&str]) -> Server {
 
 /// GET `path` exactly as given; (status, body).
 fn get(addr: &str, path: &str) -> (u16, Vec<u8>) {
+    let response = send(addr, &format!("GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"));
+    (response.status, response.body)
+}
+
+struct Response {
+    status: u16,
+    /// The status line and the headers, lower case.
+    head: String,
+    body: Vec<u8>,
+}
+
+impl Response {
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).to_string()
+    }
+}
+
+/// Sends `request` (the whole request head, as written) and reads the response to the end.
+fn send(addr: &str, request: &str) -> Response {
     let mut stream = TcpStream::connect(addr).expect("connect");
     stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
-    write!(stream, "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n").unwrap();
+    stream.write_all(request.as_bytes()).unwrap();
     let mut raw = Vec::new();
     stream.read_to_end(&mut raw).unwrap();
     let split = raw.windows(4).position(|w| w == b"\r\n\r\n").expect("a response head");
-    let head = String::from_utf8_lossy(&raw[..split]).to_string();
+    let head = String::from_utf8_lossy(&raw[..split]).to_ascii_lowercase();
     let status = head.split(' ').nth(1).and_then(|s| s.parse().ok()).expect("a status");
     let mut body = raw[split + 4..].to_vec();
-    if head.to_ascii_lowercase().contains("transfer-encoding: chunked") {
+    if head.contains("transfer-encoding: chunked") {
         body = dechunk(&body);
     }
-    (status, body)
+    Response { status, head, body }
+}
+
+/// `METHOD TARGET` with `headers` (each `Name: value`) and nothing else added.
+fn raw(addr: &str, method: &str, target: &str, headers: &[String]) -> Response {
+    let mut request = format!("{method} {target} HTTP/1.1\r\n");
+    for h in headers {
+        request.push_str(h);
+        request.push_str("\r\n");
+    }
+    request.push_str("Connection: close\r\n\r\n");
+    send(addr, &request)
 }
 
 fn dechunk(mut data: &[u8]) -> Vec<u8> {
@@ -131,8 +166,9 @@ fn view_serves_the_page_the_state_and_output_files_only() {
     assert_eq!(nodes.len(), 11);
     assert!(nodes.iter().all(|n| n["status"] == "ran"), "{state}");
     assert_eq!(state["stats"].as_array().unwrap().len(), 1, "{state}");
-    let glb: Vec<&str> = state["glb"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    assert!(glb.contains(&"model/export/assembly.glb"), "{glb:?}");
+    let files = listed_files(&state);
+    let glb: Vec<&String> = files.iter().filter(|f| f.ends_with(".glb")).collect();
+    assert!(glb.contains(&&"model/export/assembly.glb".to_string()), "{glb:?}");
     assert_eq!(glb.len(), 7, "6 pieces and the assembly: {glb:?}");
 
     let (status, bytes) = get(addr, &format!("/files/{}", glb[0]));
@@ -153,6 +189,63 @@ fn view_serves_the_page_the_state_and_output_files_only() {
         assert!(!String::from_utf8_lossy(&body).contains("not for the browser"), "{bad}");
     }
     assert_eq!(get(addr, "/files/model/export/nothing.glb").0, 404);
+}
+
+/// The files the state lists for the first export (relative to `out/`).
+fn listed_files(state: &serde_json::Value) -> Vec<String> {
+    let export = &state["exports"][0];
+    assert_eq!(export["node"], "robot", "{state}");
+    export["files"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{export}"))
+        .iter()
+        .map(|f| f.as_str().unwrap().into())
+        .collect()
+}
+
+/// The files `out/model/export/manifest.json` lists, relative to `out/`.
+fn manifest_files(dir: &Path) -> Vec<String> {
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/model/export/manifest.json")).unwrap()).unwrap();
+    manifest["files"].as_array().unwrap().iter().map(|f| format!("model/export/{}", f.as_str().unwrap())).collect()
+}
+
+#[test]
+fn the_files_listed_are_those_of_the_current_manifest_only() {
+    let dir = workspace();
+    // What an earlier run with more pieces left in the export folder: not in the manifest.
+    for stale in ["out/model/export/U07/U07.glb", "out/model/export/U07/U07_part01.script", "out/model/export/old.md"] {
+        let path = dir.path().join(stale);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, "an earlier run's").unwrap();
+    }
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let state = state(&server.addr);
+    let files = listed_files(&state);
+    let mut expected = vec!["model/export/manifest.json".to_string()];
+    expected.extend(manifest_files(dir.path()));
+    assert_eq!(files, expected);
+    assert!(files.iter().any(|f| f == "model/export/U00/U00_part01.script"), "{files:?}");
+    assert!(!files.iter().any(|f| f.contains("U07") || f.contains("old.md")), "{files:?}");
+    assert_eq!(state["exports"][0]["missing"], serde_json::json!([]));
+    assert_eq!(state["exports"][0]["problem"], serde_json::Value::Null);
+}
+
+#[test]
+fn an_export_that_failed_in_this_run_lists_none_of_its_folders_files() {
+    let dir = workspace();
+    // A first run writes the export; then a layer height the flow cannot follow fails it.
+    drop(start(dir.path(), &["view", "g.ron"]));
+    assert!(dir.path().join("out/model/export/manifest.json").is_file());
+    std::fs::write(dir.path().join("g.ron"), GRAPH.replace("layer_height_mm: 2.0", "layer_height_mm: 90.0")).unwrap();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let state = state(&server.addr);
+    let robot = state["nodes"].as_array().unwrap().iter().find(|n| n["id"] == "robot").unwrap().clone();
+    assert_eq!(robot["status"], "failed", "{robot}");
+    let export = &state["exports"][0];
+    assert_eq!(export["files"], serde_json::json!([]), "{export}");
+    let problem = export["problem"].as_str().unwrap();
+    assert!(problem.contains("robot failed in this run"), "{problem}");
 }
 
 /// A scene as JSON; `query` is what follows `/api/scene?`.
@@ -314,23 +407,13 @@ fn watch_view_pushes_changed_and_a_new_state_after_an_edit() {
     let first_scene = scene(&addr, "ribs");
 
     // Listen to the event stream, then edit the graph.
-    let mut events = TcpStream::connect(&addr).unwrap();
+    let mut events = open_events(&addr);
     events.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
-    write!(events, "GET /api/events HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
     let mut seen = String::new();
-    let mut buf = [0u8; 1024];
-    while !seen.contains(": hello") {
-        let n = events.read(&mut buf).unwrap();
-        assert!(n > 0, "the event stream closed");
-        seen.push_str(&String::from_utf8_lossy(&buf[..n]));
-    }
+    read_events_until(&mut events, &mut seen, "event: hello\n");
     std::thread::sleep(Duration::from_millis(300));
     std::fs::write(dir.path().join("g.ron"), GRAPH.replace("every: 4", "every: 3")).unwrap();
-    while !seen.contains("data: changed") {
-        let n = events.read(&mut buf).unwrap();
-        assert!(n > 0, "the event stream closed");
-        seen.push_str(&String::from_utf8_lossy(&buf[..n]));
-    }
+    read_events_until(&mut events, &mut seen, "data: changed");
     let second = state(&addr);
     assert!(second["generation"].as_u64() > first["generation"].as_u64());
     // The scenes follow: ribs every 3 strips instead of 4 give more rib moves.
@@ -371,4 +454,128 @@ fn snapshot_renders_a_mesh_a_partition_and_pieces_to_png() {
         .unwrap();
     assert_eq!(refused.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&refused.stderr).contains("outputs Export"));
+}
+
+/// What the tests ask for besides the page: the API and an exported file.
+const PROTECTED: [&str; 5] =
+    ["/", "/api/state", "/api/scene?node=ribs", "/api/events", "/files/model/export/manifest.json"];
+
+#[test]
+fn a_request_naming_another_host_is_refused_as_dns_rebinding() {
+    let dir = workspace();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let addr = &server.addr;
+    let port = addr.rsplit(':').next().unwrap();
+    for host in ["evil.example.com", &format!("evil.example.com:{port}"), "127.0.0.1", "127.0.0.1:1", "localhost"] {
+        for target in PROTECTED {
+            let response = raw(addr, "GET", target, &[format!("Host: {host}")]);
+            assert_eq!(response.status, 403, "Host {host}, {target}: {}", response.text());
+            assert!(response.text().contains("is not this viewer's address"), "{}", response.text());
+            assert!(!response.text().contains("\"nodes\""), "Host {host}, {target} answered the state");
+        }
+    }
+    // An absolute request target names the host too.
+    let response = raw(addr, "GET", "http://evil.example.com/api/state", &[format!("Host: {addr}")]);
+    assert_eq!(response.status, 403, "{}", response.text());
+    // No Host at all (HTTP/1.0 allows it) is not the viewer's name either.
+    let response = send(addr, "GET /api/state HTTP/1.0\r\n\r\n");
+    assert_eq!(response.status, 400, "{}", response.text());
+
+    // Its own names are served.
+    for host in [addr.to_string(), format!("localhost:{port}"), format!("[::1]:{port}"), format!("LOCALHOST:{port}")] {
+        let response = raw(addr, "GET", "/api/state", &[format!("Host: {host}")]);
+        assert_eq!(response.status, 200, "Host {host}: {}", response.text());
+        assert!(response.text().contains("\"nodes\""), "{}", response.text());
+    }
+}
+
+#[test]
+fn a_request_from_another_sites_page_is_refused() {
+    let dir = workspace();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let addr = &server.addr;
+    let port = addr.rsplit(':').next().unwrap();
+    let host = format!("Host: {addr}");
+    for origin in ["http://evil.example.com", "http://127.0.0.1:1", "https://127.0.0.1", "null"] {
+        for target in PROTECTED {
+            let response = raw(addr, "GET", target, &[host.clone(), format!("Origin: {origin}")]);
+            assert_eq!(response.status, 403, "Origin {origin}, {target}: {}", response.text());
+            assert!(response.text().contains("may not use this viewer"), "{}", response.text());
+            assert!(!response.head.contains("access-control-allow-origin"), "{}", response.head);
+        }
+    }
+    // The viewer's own origin, under any of its names, is served.
+    for origin in [format!("http://{addr}"), format!("http://localhost:{port}")] {
+        let response = raw(addr, "GET", "/api/state", &[host.clone(), format!("Origin: {origin}")]);
+        assert_eq!(response.status, 200, "Origin {origin}: {}", response.text());
+    }
+}
+
+#[test]
+fn only_get_and_head_are_answered() {
+    let dir = workspace();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let addr = &server.addr;
+    let host = format!("Host: {addr}");
+    for method in ["POST", "PUT", "DELETE", "PATCH", "OPTIONS"] {
+        for target in PROTECTED {
+            let response = raw(addr, method, target, &[host.clone(), "Content-Length: 0".into()]);
+            assert_eq!(response.status, 405, "{method} {target}: {}", response.text());
+            assert!(response.head.contains("\r\nallow: get, head"), "{method} {target}: {}", response.head);
+            assert!(!response.text().contains("\"nodes\""), "{method} {target} answered the state");
+        }
+    }
+    let head = raw(addr, "HEAD", "/api/state", std::slice::from_ref(&host));
+    assert_eq!(head.status, 200);
+    assert!(head.body.is_empty(), "HEAD has no body");
+}
+
+/// Reads `/api/events` until `wanted` is in the stream; everything read.
+fn read_events_until(events: &mut TcpStream, seen: &mut String, wanted: &str) {
+    let mut buf = [0u8; 1024];
+    while !seen.contains(wanted) {
+        let n = events.read(&mut buf).unwrap_or_else(|e| panic!("waiting for {wanted:?} in {seen:?}: {e}"));
+        assert!(n > 0, "the event stream closed before {wanted:?}: {seen:?}");
+        seen.push_str(&String::from_utf8_lossy(&buf[..n]));
+    }
+}
+
+fn open_events(addr: &str) -> TcpStream {
+    let mut events = TcpStream::connect(addr).unwrap();
+    events.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    write!(events, "GET /api/events HTTP/1.1\r\nHost: {addr}\r\n\r\n").unwrap();
+    events
+}
+
+/// The JSON of the stream's `hello` event.
+fn hello(seen: &str) -> serde_json::Value {
+    let line = seen.lines().skip_while(|l| *l != "event: hello").find_map(|l| l.strip_prefix("data: ")).unwrap();
+    serde_json::from_str(line).unwrap()
+}
+
+#[test]
+fn the_event_stream_names_the_server_instance_and_says_it_is_alive() {
+    let dir = workspace();
+    let server = start(dir.path(), &["view", "g.ron"]);
+    let first = state(&server.addr);
+    let instance = first["instance"].as_str().expect("the state names the server instance").to_string();
+
+    let mut events = open_events(&server.addr);
+    let mut seen = String::new();
+    read_events_until(&mut events, &mut seen, "event: hello\n");
+    read_events_until(&mut events, &mut seen, "\n\n");
+    let said = hello(&seen);
+    assert_eq!(said["instance"], instance.as_str());
+    assert_eq!(said["generation"], first["generation"]);
+    assert!(seen.contains("retry: 1000"), "the browser retries after a second: {seen:?}");
+    // Quiet servers say they are alive (every 5 s), so a page can tell a quiet one from a gone one.
+    read_events_until(&mut events, &mut seen, "event: alive\n");
+
+    // Another start of the server is another instance.
+    let port = server.addr.rsplit(':').next().unwrap().to_string();
+    drop(server);
+    let again = start_on(dir.path(), &["view", "g.ron"], &port);
+    let restarted = state(&again.addr);
+    assert_eq!(again.addr.rsplit(':').next().unwrap(), port);
+    assert_ne!(restarted["instance"].as_str().unwrap(), instance, "a restart is seen");
 }

@@ -1,22 +1,26 @@
 //! The browser viewer behind `shellflow view` and `shellflow watch --view`: a small HTTP server
 //! on the loopback interface only (axum on a tokio runtime in a background thread of its own).
 //!
-//! It serves
+//! Every request first passes [`admission`]: the `Host` must be a loopback name with the served
+//! port, an `Origin` the viewer's own, the method GET or HEAD (a refusal is 400, 403 or 405 with
+//! its reason). It serves
 //! - `/` and `/app.js`, `/vendor/…`: the embedded page and three.js (vendored, see `README.md`
 //!   beside this file), so it works offline;
 //! - `/files/REL`: files below the graph's output folder (the graph folder's `out/`) and nothing
-//!   else: a path with `..`, a backslash, a `%` escape, an absolute path, or one whose canonical
-//!   form (symlinks resolved) leaves the folder is refused (403), a missing file is 404;
-//! - `/api/state`: JSON of the last run (node statuses and errors, the stats rows, the `.glb`
-//!   files below the state's `export_dirs`, the RobotExport folders relative to the output
-//!   folder) with a `generation` counter; with several graphs (`--beside`), the first one's at
-//!   the top level and every one's under `sources`;
+//!   else ([`files::resolve`]: 403 outside, 404 missing);
+//! - `/api/state`: JSON of the last run (node statuses and errors, the stats rows, per
+//!   RobotExport the files its `manifest.json` lists, see [`files`]) with a `generation` counter
+//!   and the server's `instance` (new at every start, so that a page sees a restart); with
+//!   several graphs (`--beside`), the first one's at the top level and every one's under
+//!   `sources`;
 //! - `/api/scene?node=ID[&source=K][&format=json|packed]`: that node's output (in graph K, 0 the
 //!   first) of the last run as the page's
 //!   layered scene (`shellflow.scene/1`, built by `shellflow_nodes::viewdata` on the first
 //!   request and kept while the output is unchanged; JSON, or packed for the page); 404 for an
 //!   unknown node or one without output, 415 for an output the page cannot draw;
-//! - `/api/events`: server-sent events, one `changed` message after every new state.
+//! - `/api/events`: server-sent events: `hello` first (the instance and generation), `changed`
+//!   after every new state, `alive` every [`ALIVE_INTERVAL`], so that a page hearing nothing
+//!   for a few intervals knows the server is gone.
 //!
 //! The command that owns the engine (a single run, or the watch loop) publishes each new state
 //! and the run's outputs to [`Shared`]; the event streams watch its generation counter.
@@ -25,19 +29,28 @@
 //! connection unserved when several arrive at once on a busy machine — the page then hung on one
 //! of its scripts while the first run was computing.)
 
+pub mod admission;
+pub mod files;
+
 use std::collections::HashMap;
 use std::net::SocketAddr;
-use std::path::{Component, Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use axum::extract::State;
+use axum::extract::{Request, State};
 use axum::http::{header, StatusCode, Uri};
-use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::middleware::Next;
+use axum::response::sse::{Event, Sse};
 use axum::response::{IntoResponse, Response};
 use futures_util::stream::{self, Stream};
 use shellflow_engine::{Hash, Value};
 use tokio::sync::watch;
+
+use admission::Admission;
+
+/// How often the event stream says it is alive.
+pub const ALIVE_INTERVAL: Duration = Duration::from_secs(5);
 
 /// The state shown by the page, shared by the runners and the server: one source per graph
 /// shown (the first is the one given first on the command line; its output folder is the one
@@ -50,6 +63,9 @@ pub struct Shared {
     out_dir: PathBuf,
     labels: Vec<String>,
     outputs: Vec<Mutex<Outputs>>,
+    /// Names this server process (the pid and the start time): a page that reconnects to
+    /// another instance knows the server restarted.
+    instance: String,
 }
 
 /// The outputs of a source's last run by node id, and the scenes built from them so far (by
@@ -71,13 +87,15 @@ impl Shared {
     /// A viewer of the graphs labelled `labels` (at least one), serving the first one's
     /// `out_dir`.
     pub fn new(out_dir: PathBuf, labels: Vec<String>) -> Arc<Shared> {
-        let empty = |label: &String| serde_json::json!({"label": label, "nodes": [], "stats": [], "glb": []});
+        let empty = |label: &String| serde_json::json!({"label": label, "nodes": [], "stats": [], "exports": []});
+        let started = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
         Arc::new(Shared {
             states: Mutex::new((0, labels.iter().map(empty).collect())),
             generation: watch::Sender::new(0),
             out_dir,
             outputs: labels.iter().map(|_| Mutex::new(Outputs::default())).collect(),
             labels,
+            instance: format!("{}-{:x}", std::process::id(), started.as_nanos()),
         })
     }
 
@@ -115,28 +133,20 @@ impl Shared {
         Ok(bytes)
     }
 
-    /// Replaces source `source`'s state (adding its label and, for the first source, the current
-    /// `.glb` list), bumps the generation and wakes the event streams.
+    /// Replaces source `source`'s state, bumps the generation and wakes the event streams.
+    /// `state["exports"]` lists the RobotExport nodes ([`files::ExportEntry`]); for the first
+    /// source (whose output folder is served) each gets the files its manifest lists now, for the
+    /// others nothing is listed.
     pub fn publish(&self, source: usize, mut state: serde_json::Value) {
-        let mut guard = self.states.lock().unwrap_or_else(|e| e.into_inner());
-        if source >= guard.1.len() {
+        if source >= self.labels.len() {
             return;
         }
-        guard.0 += 1;
         state["label"] = self.labels[source].clone().into();
-        let glb: Vec<String> = if source == 0 {
-            let dirs: Vec<String> = state["export_dirs"]
-                .as_array()
-                .map(|a| a.iter().filter_map(|d| d.as_str().map(str::to_string)).collect())
-                .unwrap_or_default();
-            glb_files(&self.out_dir)
-                .into_iter()
-                .filter(|f| dirs.iter().any(|d| d.is_empty() || f.starts_with(&format!("{d}/"))))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        state["glb"] = glb.into();
+        let exports: Vec<files::ExportEntry> = serde_json::from_value(state["exports"].take()).unwrap_or_default();
+        let listings = if source == 0 { files::export_listings(&self.out_dir, &exports) } else { Vec::new() };
+        state["exports"] = serde_json::to_value(listings).unwrap_or_default();
+        let mut guard = self.states.lock().unwrap_or_else(|e| e.into_inner());
+        guard.0 += 1;
         guard.1[source] = state;
         let generation = guard.0;
         drop(guard);
@@ -149,30 +159,18 @@ impl Shared {
         let guard = self.states.lock().unwrap_or_else(|e| e.into_inner());
         let mut state = guard.1[0].clone();
         state["generation"] = guard.0.into();
+        state["instance"] = self.instance.clone().into();
         state["sources"] = guard.1.clone().into();
         state.to_string()
     }
-}
 
-/// Every `.glb` file below `root` (symlinks not followed), as `/`-separated relative paths, sorted.
-pub fn glb_files(root: &Path) -> Vec<String> {
-    fn walk(dir: &Path, rel: &str, out: &mut Vec<String>) {
-        let Ok(entries) = std::fs::read_dir(dir) else { return };
-        for entry in entries.flatten() {
-            let Ok(ty) = entry.file_type() else { continue };
-            let name = entry.file_name().to_string_lossy().to_string();
-            let child = if rel.is_empty() { name.clone() } else { format!("{rel}/{name}") };
-            if ty.is_dir() {
-                walk(&entry.path(), &child, out);
-            } else if ty.is_file() && name.ends_with(".glb") {
-                out.push(child);
-            }
-        }
+    /// What the `hello` event says: this server's instance, the current generation and how often
+    /// the stream says `alive`.
+    fn hello(&self) -> String {
+        let generation = *self.generation.borrow();
+        let alive_ms = ALIVE_INTERVAL.as_millis() as u64;
+        serde_json::json!({"instance": self.instance, "generation": generation, "alive_ms": alive_ms}).to_string()
     }
-    let mut out = Vec::new();
-    walk(root, "", &mut out);
-    out.sort();
-    out
 }
 
 /// Starts the server on 127.0.0.1:`port` (0: any free port) in a background thread and returns
@@ -181,6 +179,7 @@ pub fn serve(port: u16, shared: Arc<Shared>) -> Result<SocketAddr, String> {
     let listener = std::net::TcpListener::bind(("127.0.0.1", port))
         .map_err(|e| format!("cannot listen on 127.0.0.1:{port}: {e}"))?;
     let addr = listener.local_addr().map_err(|e| format!("the server has no address: {e}"))?;
+    let admission = Arc::new(Admission::for_port(addr.port()));
     listener.set_nonblocking(true).map_err(|e| format!("cannot listen on {addr}: {e}"))?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -200,7 +199,8 @@ pub fn serve(port: u16, shared: Arc<Shared>) -> Result<SocketAddr, String> {
                 let app = axum::Router::new()
                     .route("/api/events", axum::routing::get(events))
                     .fallback(handle)
-                    .with_state(shared);
+                    .with_state(shared)
+                    .layer(axum::middleware::from_fn_with_state(admission, admit));
                 if let Err(e) = axum::serve(listener, app).await {
                     eprintln!("viewer: the server stopped: {e}");
                 }
@@ -230,6 +230,20 @@ fn reply(status: u16, content_type: &str, body: impl Into<axum::body::Body>) -> 
 
 fn plain(status: u16, message: impl Into<String>) -> Response {
     reply(status, "text/plain; charset=utf-8", message.into())
+}
+
+/// Serves a request only when [`Admission`] lets it in; otherwise answers why not.
+async fn admit(State(admission): State<Arc<Admission>>, request: Request, next: Next) -> Response {
+    match admission.check(request.method(), request.uri(), request.headers()) {
+        Ok(()) => next.run(request).await,
+        Err(refusal) => {
+            let mut response = plain(refusal.status().as_u16(), format!("{refusal}\n"));
+            if refusal.status() == StatusCode::METHOD_NOT_ALLOWED {
+                response.headers_mut().insert(header::ALLOW, header::HeaderValue::from_static("GET, HEAD"));
+            }
+            response
+        }
+    }
 }
 
 /// Every request but the event stream. The path is taken as sent (not decoded or normalized),
@@ -270,9 +284,9 @@ async fn handle(State(shared): State<Arc<Shared>>, uri: Uri) -> Response {
             }
         }
         path => match path.strip_prefix("/files/") {
-            Some(rel) => match resolve(&shared.out_dir, rel) {
+            Some(rel) => match files::resolve(&shared.out_dir, rel) {
                 Ok(file) => match tokio::fs::read(&file).await {
-                    Ok(bytes) => reply(200, content_type(&file), bytes),
+                    Ok(bytes) => reply(200, files::content_type(&file), bytes),
                     Err(_) => plain(404, "not found\n"),
                 },
                 Err(status) => plain(status, if status == 403 { "forbidden\n" } else { "not found\n" }),
@@ -282,46 +296,23 @@ async fn handle(State(shared): State<Arc<Shared>>, uri: Uri) -> Response {
     }
 }
 
-/// The file `rel` names below `root`, or the status to refuse it with (403 outside, 404 missing).
-pub fn resolve(root: &Path, rel: &str) -> Result<PathBuf, u16> {
-    if rel.is_empty() || rel.contains(['\\', '%', '\0']) || rel.starts_with('/') {
-        return Err(403);
-    }
-    let rel_path = Path::new(rel);
-    if !rel_path.components().all(|c| matches!(c, Component::Normal(_))) {
-        return Err(403);
-    }
-    let root = root.canonicalize().map_err(|_| 404u16)?;
-    let file = root.join(rel_path).canonicalize().map_err(|_| 404u16)?;
-    if !file.starts_with(&root) {
-        return Err(403);
-    }
-    if !file.is_file() {
-        return Err(404);
-    }
-    Ok(file)
-}
-
-fn content_type(path: &Path) -> &'static str {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("glb") => "model/gltf-binary",
-        Some("json") => "application/json",
-        Some("png") => "image/png",
-        Some("txt" | "script" | "obj" | "csv") => "text/plain; charset=utf-8",
-        _ => "application/octet-stream",
-    }
-}
-
-/// A server-sent event stream: a `hello` comment first, `changed` after every new state, a
-/// keep-alive comment every 15 s. Ends when the client goes away.
+/// A server-sent event stream: `hello` first (with a retry time of a second for the browser's
+/// reconnection), `changed` after every new state, `alive` every [`ALIVE_INTERVAL`]. Ends when
+/// the client goes away.
 async fn events(State(shared): State<Arc<Shared>>) -> Sse<impl Stream<Item = Result<Event, std::convert::Infallible>>> {
     let mut generation = shared.generation.subscribe();
     generation.mark_unchanged();
-    let hello = stream::once(async { Ok(Event::default().comment("hello")) });
+    let hello = Event::default().event("hello").retry(Duration::from_secs(1)).data(shared.hello());
+    let hello = stream::once(async { Ok(hello) });
     let changes = stream::unfold(generation, |mut generation| async move {
         generation.changed().await.ok()?;
         Some((Ok(Event::default().data("changed")), generation))
     });
-    Sse::new(futures_util::StreamExt::chain(hello, changes))
-        .keep_alive(KeepAlive::new().interval(Duration::from_secs(15)).text("keep-alive"))
+    let mut ticks = tokio::time::interval_at(tokio::time::Instant::now() + ALIVE_INTERVAL, ALIVE_INTERVAL);
+    ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let alive = stream::unfold(ticks, |mut ticks| async move {
+        ticks.tick().await;
+        Some((Ok(Event::default().event("alive").data("alive")), ticks))
+    });
+    Sse::new(futures_util::StreamExt::chain(hello, stream::select(changes, alive)))
 }

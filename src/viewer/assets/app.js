@@ -520,10 +520,37 @@ function renderNodes() {
   }
   $('nodes').innerHTML = html;
   $('errors').innerHTML = problems().map(p => '<pre class="error">' + escapeHtml(p) + '</pre>').join('');
-  $('files').innerHTML = (state.glb || []).map(f =>
-    '<div><a href="/files/' + f.split('/').map(encodeURIComponent).join('/') + '" download>' + escapeHtml(f) + '</a></div>').join('') ||
-    'no exported model yet';
+  renderFiles();
 }
+
+// Per RobotExport of the first graph, the files its manifest.json lists now (the server reads
+// it; files of an earlier run that the manifest no longer lists are not there), the piece
+// folders' files on one line each.
+function renderFiles() {
+  const link = f => '<a href="/files/' + f.split('/').map(encodeURIComponent).join('/') + '" download title="out/' +
+    escapeHtml(f) + '">' + escapeHtml(f.split('/').pop()) + '</a>';
+  let html = '';
+  for (const e of state.exports || []) {
+    html += '<div class="export"><b>' + escapeHtml(e.node) + '</b>' + (e.dir !== null ? ' → out/' + escapeHtml(e.dir) : '') + '</div>';
+    if (e.problem) html += '<div class="bad">' + escapeHtml(e.problem) + '</div>';
+    const prefix = e.dir ? e.dir + '/' : '';
+    const folders = new Map(); // '' for the export folder's own files, else a piece folder
+    for (const f of e.files) {
+      const rest = f.slice(prefix.length), cut = rest.indexOf('/');
+      const folder = cut < 0 ? '' : rest.slice(0, cut);
+      if (!folders.has(folder)) folders.set(folder, []);
+      folders.get(folder).push(f);
+    }
+    for (const [folder, files] of folders) {
+      html += '<div class="files">' + (folder ? escapeHtml(folder) + ': ' : '') + files.map(link).join(' · ') + '</div>';
+    }
+    if (e.missing.length) {
+      html += '<div class="bad">listed in the manifest but not there: ' + e.missing.map(escapeHtml).join(', ') + '</div>';
+    }
+  }
+  $('files').innerHTML = html || 'this graph exports nothing (no RobotExport node)';
+}
+
 
 function renderLegend(ranges) {
   const shown = panes.filter(p => p.visible && p.scene);
