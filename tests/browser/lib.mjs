@@ -11,10 +11,10 @@ export const repo = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..')
 // The binary: $SHELLFLOW_BIN, else target/debug/shellflow.
 export const bin = process.env.SHELLFLOW_BIN || join(repo, 'target', 'debug', 'shellflow');
 
-// Runs `shellflow ARGS --port 0` in `cwd`; resolves to {server, address} once it prints
-// "viewer at http://…".
-export function startViewer(args, cwd, timeoutMs = 300000) {
-  const server = spawn(bin, [...args, '--port', '0'], { cwd, stdio: ['ignore', 'pipe', 'inherit'] });
+// Runs `shellflow ARGS --port PORT` (0: any free port) in `cwd`; resolves to {server, address}
+// once it prints "viewer at http://…".
+export function startViewer(args, cwd, timeoutMs = 300000, port = 0) {
+  const server = spawn(bin, [...args, '--port', String(port)], { cwd, stdio: ['ignore', 'pipe', 'inherit'] });
   return new Promise((ok, fail) => {
     const timer = setTimeout(() => fail(new Error('no viewer address in ' + timeoutMs / 1000 + ' s')), timeoutMs);
     createInterface({ input: server.stdout }).on('line', line => {
@@ -25,11 +25,13 @@ export function startViewer(args, cwd, timeoutMs = 300000) {
   });
 }
 
-export function launchChromium() {
+// `extraArgs`: more Chromium switches (the test maps a made-up host name to 127.0.0.1 with
+// --host-resolver-rules, as a rebinding DNS server would).
+export function launchChromium(extraArgs = []) {
   return chromium.launch({
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-      '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader'],
+      '--disable-sync', '--no-first-run', '--enable-unsafe-swiftshader', ...extraArgs],
   });
 }
 

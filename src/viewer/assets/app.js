@@ -3,6 +3,13 @@
 // camera; shows the Table 1 row, the pieces, each node's status and the exported files; and
 // refreshes on every "changed" server-sent event, without a reload.
 //
+// It says what it cannot vouch for: when the server stops answering (the event stream breaks,
+// or stays silent for three of its `alive` intervals) a banner says so and every pane is marked
+// as what was served before, while the page reconnects (and reloads everything from a restarted
+// server); after a graph that no longer loads, each pane of that graph is marked as the last
+// good run. Pieces whose checks failed are outlined where they are drawn, with their failed
+// checks in words beside them (the text the scene carries, shown as it is).
+//
 // With graphs beside the first (`--beside`), a node of graph K is `K:id` (the first graph's are
 // plain ids). The view is in the URL
 // (?left=ribs&right=1:ribs&piece=U00&color=flow&side=V&printed=500&on=mesh&off=walls), so a view
@@ -11,7 +18,9 @@
 // paths, support, ribs and screws).
 //
 // Exposes window.shellflowState for tests: {loaded, generation, errors, pieces, compare,
-// panes: [{node, dataType, pieces, drawn: {layer: primitives drawn}}], timing}.
+// connection: {status: connecting | open | lost, instance, reconnects, restarts},
+// panes: [{node, dataType, pieces, stale: why or null, marked: [pieces outlined as failed],
+// drawn: {layer: primitives drawn}}], timing}.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { LineSegments2 } from 'three/addons/lines/LineSegments2.js';
@@ -19,16 +28,18 @@ import { LineSegmentsGeometry } from 'three/addons/lines/LineSegmentsGeometry.js
 import { LineMaterial } from 'three/addons/lines/LineMaterial.js';
 
 const LAYERS = ['mesh', 'edgesU', 'edgesV', 'singularities', 'patches', 'cuts', 'walls', 'paths', 'travel',
-  'support', 'ribs', 'screws', 'plate'];
+  'support', 'ribs', 'screws', 'plate', 'checks'];
 const DEFAULT_LAYERS = {
   Mesh: ['mesh', 'edgesU', 'edgesV', 'singularities'],
   Partition: ['patches', 'cuts', 'singularities'],
   // All pieces put back on the mesh: the support would stand off the surface in every direction.
-  pieces: ['walls', 'paths', 'ribs', 'screws'],
-  piece: ['walls', 'paths', 'support', 'ribs', 'screws', 'plate'],
+  pieces: ['walls', 'paths', 'ribs', 'screws', 'checks'],
+  piece: ['walls', 'paths', 'support', 'ribs', 'screws', 'plate', 'checks'],
 };
-// The colours of fab::view (the PNG renderer) for what the palette does not carry.
-const SHARED_CUT = '#00b4d8', SUPPORT = '#707070', SCAFFOLD = '#9a8a6a', TRAVEL = '#b0b0b0', SCREW = '#101010';
+// The colours of fab::view (the PNG renderer) for what the palette does not carry; the drawing
+// and the legend both read them here.
+const COLORS = { sharedCut: '#00b4d8', platform: '#707070', scaffold: '#9a8a6a', travel: '#b0b0b0', screw: '#101010',
+  failed: '#e0115f' };
 // fab::view::ramp, blue → green → yellow → red.
 const RAMP = [[0.16, 0.25, 0.75], [0.10, 0.60, 0.80], [0.20, 0.70, 0.30], [0.95, 0.80, 0.15], [0.85, 0.15, 0.10]];
 
@@ -38,7 +49,12 @@ const ui = {
   side: $('patch-side'), progress: $('progress'), boxes: [...document.querySelectorAll('#layers input[data-layer]')],
 };
 
-window.shellflowState = { loaded: false, generation: 0, errors: [], pieces: 0, compare: false, panes: [] };
+// The event stream's state (see "the connection to the server" below).
+const connection = { status: 'connecting', instance: null, lostAt: 0, heardAt: Date.now(), aliveMs: 5000,
+  reconnects: 0, restarts: 0, retries: 0 };
+
+window.shellflowState = { loaded: false, generation: 0, errors: [], pieces: 0, compare: false, panes: [],
+  connection: { status: 'connecting' } };
 
 // ---- the view's settings, from and to the URL -----------------------------------------------
 
@@ -89,6 +105,9 @@ class Pane {
     this.element = element;
     this.caption = element.querySelector('.caption');
     this.message = element.querySelector('.message');
+    this.staleNote = element.querySelector('.stale');
+    this.labelLayer = element.querySelector('.labels');
+    this.labels = []; // {element, anchor: THREE.Vector3 in `object`'s frame, object}
     this.node = null;
     this.scene = null; // the shellflow.scene/1 JSON
     this.world = new THREE.Scene();
@@ -133,7 +152,8 @@ function resize() {
   for (const m of lineMaterials) m.resolution.set(el.clientWidth || 400, el.clientHeight || 400);
   requestRender();
 }
-window.addEventListener('resize', resize);
+// The window, the panel or the connection banner may change the panes' size.
+new ResizeObserver(resize).observe($('views'));
 // Drawn on demand (a camera move, a new scene, a toggle), not every frame: an idle page costs
 // nothing, which matters on a machine that is also running the pipeline.
 let frameRequested = false;
@@ -142,7 +162,11 @@ function requestRender() {
   frameRequested = true;
   requestAnimationFrame(() => {
     frameRequested = false;
-    for (const pane of panes) if (pane.visible && pane.renderer) pane.renderer.render(pane.world, camera);
+    for (const pane of panes) {
+      if (!pane.visible || !pane.renderer) continue;
+      pane.renderer.render(pane.world, camera);
+      placeLabels(pane);
+    }
   });
 }
 for (const pane of panes) pane.controls.addEventListener('change', requestRender);
@@ -254,6 +278,9 @@ function build(pane, ranges) {
   pane.world.add(pane.root);
   pane.objects = Object.fromEntries(LAYERS.map(l => [l, []]));
   pane.counts = Object.fromEntries(LAYERS.map(l => [l, 0]));
+  pane.labelLayer.replaceChildren();
+  pane.labels = [];
+  pane.marked = [];
   const scene = pane.scene;
   if (!scene) return;
   const add = (layer, parent, [object, count]) => {
@@ -289,17 +316,17 @@ function build(pane, ranges) {
     add('patches', meshGroup, quadSurface(m.positions, m.quads,
       f => s.face_patch[f] === 4294967295 ? scene.palette.surface : patchColor(scene, s.face_patch[f]), surfaceMaterial()));
     add('cuts', meshGroup, fatLines(edgeSegments(m.positions, s.cut), null, scene.palette.cut, 3.5));
-    add('cuts', meshGroup, fatLines(edgeSegments(m.positions, s.shared), null, SHARED_CUT, 4.5));
+    add('cuts', meshGroup, fatLines(edgeSegments(m.positions, s.shared), null, COLORS.sharedCut, 4.5));
   }
 
   // Screw discs: 8 mm, or a 150th of the mesh where that is larger, to be seen from afar.
   const [lo, hi] = scene.bbox;
   const screwSize = Math.max(8, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 150);
   // The pieces, each in its print frame (one piece) or put back on the mesh (all).
+  // Each move's type is an index into segment_names.
   const names = scene.ranges.segment_names;
-  const code = n => names.indexOf(n);
-  const [WALL, RIB, TRANSITION, PLATFORM, SCAFFOLD, SUPPORT_TRANSITION] =
-    ['wall', 'rib', 'transition', 'platform', 'scaffold', 'support_transition'].map(code);
+  const segmentCode = Object.fromEntries(['wall', 'rib', 'transition', 'platform', 'scaffold', 'support_transition']
+    .map(n => [n, names.indexOf(n)]));
   const mode = ui.color.value;
   const span = (r, pad) => r[1] > r[0] ? r : [r[0] - pad, r[1] + pad];
   const [hLo, hHi] = span(ranges.h, 0.5), [fLo, fHi] = span(ranges.flow, 1);
@@ -332,17 +359,17 @@ function build(pane, ranges) {
           if (c) layer[1].push(c.r, c.g, c.b, c.r, c.g, c.b);
           layer[2].push(move);
         };
-        if (s === WALL) {
+        if (s === segmentCode.wall) {
           let c = famC;
           if (mode === 'height') c = ramp((path.h[i] - hLo) / (hHi - hLo));
           else if (mode === 'flow') c = ramp((path.flow[i] - fLo) / (fHi - fLo));
           else if (mode === 'strip') c = stripColor;
           push(seg.paths, c);
-        } else if (s === RIB) {
+        } else if (s === segmentCode.rib) {
           push(seg.ribs, null);
-        } else if (s === PLATFORM || s === SCAFFOLD) {
-          push(seg.support, linear(s === PLATFORM ? SUPPORT : SCAFFOLD));
-        } else if (s === TRANSITION || s === SUPPORT_TRANSITION) {
+        } else if (s === segmentCode.platform || s === segmentCode.scaffold) {
+          push(seg.support, linear(s === segmentCode.platform ? COLORS.platform : COLORS.scaffold));
+        } else if (s === segmentCode.transition || s === segmentCode.support_transition) {
           push(seg.travel, null);
         }
       }
@@ -357,10 +384,11 @@ function build(pane, ranges) {
     printed('paths', seg.paths, null, 1.6);
     printed('ribs', seg.ribs, scene.palette.cut, 2.6);
     printed('support', seg.support, null, 1.4);
-    printed('travel', seg.travel, TRAVEL, 1);
-    if (piece) add('screws', group, dots(p.screws, null, SCREW, 0, screwSize));
+    printed('travel', seg.travel, COLORS.travel, 1);
+    if (piece) add('screws', group, dots(p.screws, null, COLORS.screw, 0, screwSize));
+    if (p.failures.length) markFailed(pane, p, group, made => add('checks', group, made));
   }
-  if (!piece) add('screws', pane.root, dots(scene.screws, null, SCREW, 0, screwSize));
+  if (!piece) add('screws', pane.root, dots(scene.screws, null, COLORS.screw, 0, screwSize));
   if (piece && piece.on_plate) {
     const box = new THREE.Box3();
     for (let i = 0; i < piece.paths.length; i++) {
@@ -375,6 +403,95 @@ function build(pane, ranges) {
       grid.position.set(Math.round(c.x / 10) * 10, Math.round(c.y / 10) * 10, 0);
       add('plate', pane.root, [grid, 1]);
     }
+  }
+}
+
+// A piece whose checks failed: its outline where it is drawn (the border of its wall, in its
+// own frame, so it follows the piece onto the mesh or the plate; before Offset, without a wall,
+// the box of its wall paths) and a label on it with the failed checks, one line each, in the
+// words the scene carries.
+function markFailed(pane, p, group, add) {
+  const [segments, anchor] = p.wall && p.wall.quads.length ? wallBorder(p.wall) : pathBox(p.paths);
+  if (!segments.length) return;
+  const [outline] = fatLines(segments, null, COLORS.failed, 3);
+  add([outline, 1]);
+  const label = document.createElement('div');
+  label.className = 'check-label';
+  label.dataset.piece = p.name;
+  label.innerHTML = '<b>' + escapeHtml(p.name) + ': ' + p.failures.length + ' failed check' + (p.failures.length > 1 ? 's' : '') +
+    '</b>' + p.failures.map(f => '<div class="failure">' + escapeHtml(f) + '</div>').join('');
+  label.title = p.name + ' failed:\n' + p.failures.join('\n');
+  pane.labelLayer.appendChild(label);
+  pane.labels.push({ element: label, anchor, object: outline });
+  pane.marked.push(p.name);
+}
+
+// The edges of a wall that belong to one quad only, as segments, and the wall vertex nearest
+// its centroid (where the label goes: on the piece).
+function wallBorder({ positions, quads }) {
+  const n = positions.length / 3, uses = new Map();
+  for (let f = 0; f < quads.length; f += 4) {
+    for (let k = 0; k < 4; k++) {
+      const a = quads[f + k], b = quads[f + (k + 1) % 4], key = Math.min(a, b) * n + Math.max(a, b);
+      uses.set(key, (uses.get(key) || 0) + 1);
+    }
+  }
+  const segments = [];
+  for (const [key, count] of uses) {
+    if (count !== 1) continue;
+    const a = Math.floor(key / n), b = key % n;
+    segments.push(positions[a * 3], positions[a * 3 + 1], positions[a * 3 + 2], positions[b * 3], positions[b * 3 + 1], positions[b * 3 + 2]);
+  }
+  const centroid = new THREE.Vector3(), v = new THREE.Vector3();
+  for (let i = 0; i < n; i++) centroid.add(v.fromArray(positions, i * 3));
+  centroid.divideScalar(n || 1);
+  let nearest = centroid.clone(), best = Infinity;
+  for (let i = 0; i < n; i++) {
+    const d = v.fromArray(positions, i * 3).distanceToSquared(centroid);
+    if (d < best) { best = d; nearest.copy(v); }
+  }
+  return [segments, nearest];
+}
+
+// The twelve edges of the box of a piece's wall paths, and its top centre.
+function pathBox(paths) {
+  const box = new THREE.Box3(), v = new THREE.Vector3();
+  for (const path of paths) {
+    if (path.kind !== 'wall') continue;
+    for (let k = 0; k + 2 < path.points.length; k += 3) box.expandByPoint(v.fromArray(path.points, k));
+  }
+  if (box.isEmpty()) return [[], null];
+  const [a, b] = [box.min, box.max];
+  const corner = i => [i & 1 ? b.x : a.x, i & 2 ? b.y : a.y, i & 4 ? b.z : a.z];
+  const edges = [[0, 1], [2, 3], [4, 5], [6, 7], [0, 2], [1, 3], [4, 6], [5, 7], [0, 4], [1, 5], [2, 6], [3, 7]];
+  return [edges.flatMap(([i, j]) => [...corner(i), ...corner(j)]), new THREE.Vector3((a.x + b.x) / 2, (a.y + b.y) / 2, b.z)];
+}
+
+// Puts each failed piece's label on its piece as the camera sees it now (hidden with the
+// outline's layer, or out of view), inside the pane, a label that would cover another one moved
+// down below it.
+function placeLabels(pane) {
+  const width = pane.element.clientWidth, height = pane.element.clientHeight, v = new THREE.Vector3();
+  const shown = [];
+  for (const { element, anchor, object } of pane.labels) {
+    object.updateWorldMatrix(true, false);
+    v.copy(anchor).applyMatrix4(object.matrixWorld).project(camera);
+    const seen = object.visible && v.z < 1 && Math.abs(v.x) <= 1 && Math.abs(v.y) <= 1;
+    element.hidden = !seen;
+    if (!seen) continue;
+    const w = element.offsetWidth, h = element.offsetHeight;
+    // (x, y): the label's left edge and its bottom, where the anchor is.
+    shown.push({ element, w, h, x: Math.max(0, Math.min((v.x + 1) / 2 * width, width - w)), y: Math.max((1 - v.y) / 2 * height, h) });
+  }
+  shown.sort((a, b) => a.y - b.y);
+  const placed = [];
+  for (const label of shown) {
+    let over;
+    while ((over = placed.find(o => label.x < o.x + o.w && o.x < label.x + label.w && label.y - label.h < o.y && o.y - o.h < label.y))) {
+      label.y = over.y + label.h + 2;
+    }
+    placed.push(label);
+    label.element.style.transform = 'translate(' + label.x.toFixed(0) + 'px,' + (label.y - label.h).toFixed(0) + 'px)';
   }
 }
 
@@ -399,6 +516,7 @@ function applyVisibility(pane) {
   if (pane.objects.patches && pane.objects.patches.length && layerOn(pane, 'patches')) {
     for (const o of pane.objects.mesh) o.visible = false; // patches colour the same faces
   }
+  placeLabels(pane);
 }
 
 // Primitives drawn per layer: those of the visible objects, up to the print progress.
@@ -474,8 +592,7 @@ function renderPieces() {
     for (const p of pane.scene.pieces) {
       const r = p.row, ext = r.extent_mm.map(x => x.toFixed(0)).join('×');
       const checks = p.failures.length
-        ? '<span class="bad" title="' + escapeHtml(p.failures.join('\n')) + '">✗ ' + p.failures.length + '</span>'
-        : '<span class="good">ok</span>';
+        ? '<span class="bad">✗ ' + p.failures.length + ' failed</span>' : '<span class="good">ok</span>';
       html += '<tr data-piece="' + escapeHtml(p.name) + '" style="cursor:pointer"><td>' + escapeHtml(p.name) + '</td><td class="num">' + r.faces +
         '</td><td class="num">' + r.wall_paths + '+' + r.support_paths + '</td><td class="num">' + fmt(r.time_h, 2) +
         '</td><td class="num">' + fmt(r.support_share_pct, 0) + '%</td><td class="num">' + ext + '</td><td class="num">' +
@@ -483,9 +600,9 @@ function renderPieces() {
     }
     const failing = pane.scene.pieces.filter(p => p.failures.length);
     if (failing.length) {
-      html += '<tr><td colspan=8>' + failing.map(p => '<details><summary class="bad">' + escapeHtml(p.name) + ': ' +
-        p.failures.length + ' failed check' + (p.failures.length > 1 ? 's' : '') + '</summary><pre class="error">' +
-        escapeHtml(p.failures.join('\n')) + '</pre></details>').join('') + '</td></tr>';
+      html += '<tr><td colspan=8 class="failures">' + failing.map(p => '<div class="bad">' + escapeHtml(p.name) + ' failed ' +
+        p.failures.length + ' check' + (p.failures.length > 1 ? 's' : '') + ':</div><ul>' +
+        p.failures.map(f => '<li>' + escapeHtml(f) + '</li>').join('') + '</ul>').join('') + '</td></tr>';
     }
     if (pane.scene.decimated) {
       html += '<tr><td colspan=8>showing every ' + pane.scene.decimated.wall_path_stride + 'th wall path of ' +
@@ -551,7 +668,6 @@ function renderFiles() {
   $('files').innerHTML = html || 'this graph exports nothing (no RobotExport node)';
 }
 
-
 function renderLegend(ranges) {
   const shown = panes.filter(p => p.visible && p.scene);
   const s = shown.length ? shown[0].scene : null;
@@ -565,7 +681,7 @@ function renderLegend(ranges) {
   if (drawnAnywhere('patches')) {
     items.push(ui.side.value === 'UV' ? 'patches of side U (left), V (right)' : 'patches of side ' + ui.side.value);
   }
-  if (drawnAnywhere('cuts')) items.push(swatch(s.palette.cut, 'cut') + swatch(SHARED_CUT, 'cut on both sides'));
+  if (drawnAnywhere('cuts')) items.push(swatch(s.palette.cut, 'cut') + swatch(COLORS.sharedCut, 'cut on both sides'));
   if (drawnAnywhere('singularities')) items.push(['2', '6', '8'].map(v => swatch(singularityColor(s, v), 'D' + v)).join(''));
   if (drawnAnywhere('paths')) {
     const mode = ui.color.value;
@@ -581,9 +697,10 @@ function renderLegend(ranges) {
     }
   }
   if (drawnAnywhere('ribs')) items.push(swatch(s.palette.cut, 'ribs'));
-  if (drawnAnywhere('support')) items.push(swatch(SUPPORT, 'platform') + swatch(SCAFFOLD, 'scaffold'));
-  if (drawnAnywhere('travel')) items.push(swatch(TRAVEL, 'moves without extrusion'));
-  if (drawnAnywhere('screws')) items.push(swatch(SCREW, 'screw points'));
+  if (drawnAnywhere('support')) items.push(swatch(COLORS.platform, 'platform') + swatch(COLORS.scaffold, 'scaffold'));
+  if (drawnAnywhere('travel')) items.push(swatch(COLORS.travel, 'moves without extrusion'));
+  if (drawnAnywhere('screws')) items.push(swatch(COLORS.screw, 'screw points'));
+  if (drawnAnywhere('checks')) items.push(swatch(COLORS.failed, 'piece with failed checks'));
   $('legend').innerHTML = items.map(i => '<div>' + i + '</div>').join('');
 }
 
@@ -705,23 +822,59 @@ function redraw({ reframe = false } = {}) {
       ? nodeName(pane.node) + ' · ' + type + (ui.piece.value !== '__all__' ? ' · ' + ui.piece.value : '') : '';
   }
   for (const box of ui.boxes) box.checked = layerOn(panes[0], box.dataset.layer);
+  markStale();
   renderLegend(ranges);
   renderPieces();
   // Frame again when what is shown moves to another frame (another piece, mesh ↔ print frame).
   const key = ui.piece.value + '|' + panes.filter(p => p.visible).map(p => p.scene ? p.scene.data_type : '').join('|');
   if (reframe || key !== framedFor) { if (frame()) framedFor = key; }
+  for (const pane of panes) if (pane.visible) placeLabels(pane);
   requestRender();
 }
 
 // `timing`: how long the last update took to fetch the state, the scenes and to draw, in ms.
 function publishState(errors, timing = window.shellflowState.timing) {
   const shown = panes.filter(p => p.visible);
+  const { status, instance, reconnects, restarts } = connection;
   window.shellflowState = {
-    loaded: true, generation: state.generation || 0, errors, compare: ui.compare.checked, timing,
+    loaded: state.generation !== undefined, generation: state.generation || 0, errors, compare: ui.compare.checked,
+    timing, connection: { status, instance, reconnects, restarts },
     pieces: panes[0].scene ? panes[0].scene.pieces.length : 0,
     panes: shown.map(p => ({ node: p.node, dataType: p.scene ? p.scene.data_type : null,
-      pieces: p.scene ? p.scene.pieces.length : 0, drawn: drawn(p) })),
+      pieces: p.scene ? p.scene.pieces.length : 0, stale: p.stale || null, marked: p.marked || [], drawn: drawn(p) })),
   };
+}
+
+// ---- what the page cannot vouch for ------------------------------------------------------------
+
+const clock = ms => new Date(ms).toLocaleTimeString();
+
+// Why what `pane` shows may not be the graph's current run, or null.
+function staleness(pane) {
+  if (!pane.node) return null;
+  if (connection.status === 'lost') {
+    return 'Not current: the server is not answering since ' + clock(connection.lostAt) + '; this is what it served before.';
+  }
+  const src = sources()[parseKey(pane.node).source] || {};
+  if (src.load_error) {
+    return 'Last good run' + (src.finished_ms ? ', finished ' + clock(src.finished_ms) : '') +
+      ': the graph as saved now did not run (its error is in the panel).';
+  }
+  return null;
+}
+
+// The panes' marks and the connection banner, as things are now.
+function markStale() {
+  for (const pane of panes) {
+    pane.stale = pane.visible ? staleness(pane) : null;
+    pane.staleNote.hidden = !pane.stale;
+    pane.staleNote.textContent = pane.stale || '';
+    pane.element.classList.toggle('is-stale', !!pane.stale);
+  }
+  const banner = $('connection');
+  banner.hidden = connection.status !== 'lost';
+  banner.textContent = banner.hidden ? '' : 'The viewer\'s server is not answering since ' + clock(connection.lostAt) +
+    ' (stopped, restarted or busy): the page shows what it served before and reconnects as soon as it can.';
 }
 
 let work = Promise.resolve();
@@ -821,6 +974,57 @@ window.shellflowView = {
   camera: () => ({ position: camera.position.toArray(), targets: panes.map(p => p.controls.target.toArray()) }),
 };
 
-const events = new EventSource('/api/events');
-events.onmessage = e => { if (e.data === 'changed') changed({ fetchState: true }); };
+// ---- the connection to the server --------------------------------------------------------------
+
+// `hello` opens every stream (the server's instance, its generation, how often it says `alive`),
+// `changed` follows every new state. A broken stream or three alive intervals of silence make
+// the page say the server is gone; the browser reconnects by itself (a second after, as the
+// server asks) and the page does when the browser gives up or the stream went silent. On
+// reconnecting, whatever it missed is loaded again: everything, from a restarted server.
+let events = null;
+
+function connect() {
+  if (events) events.close();
+  events = new EventSource('/api/events');
+  events.addEventListener('hello', e => {
+    const hello = JSON.parse(e.data);
+    heard();
+    if (connection.status === 'lost') connection.reconnects++;
+    if (connection.instance && hello.instance !== connection.instance) connection.restarts++;
+    Object.assign(connection, { status: 'open', instance: hello.instance, aliveMs: hello.alive_ms || 5000, retries: 0 });
+    work.then(() => {
+      if (hello.instance !== state.instance || hello.generation !== state.generation) changed({ fetchState: true });
+      else connectionChanged();
+    });
+  });
+  events.addEventListener('alive', heard);
+  events.onmessage = e => { heard(); if (e.data === 'changed') changed({ fetchState: true }); };
+  events.onerror = () => {
+    lost();
+    if (events.readyState === EventSource.CLOSED) {
+      setTimeout(connect, Math.min(10000, 1000 * 2 ** connection.retries++));
+    }
+  };
+}
+
+function heard() { connection.heardAt = Date.now(); }
+
+function lost() {
+  if (connection.status === 'lost') return;
+  connection.status = 'lost';
+  connection.lostAt = Date.now();
+  connectionChanged();
+}
+
+function connectionChanged() {
+  markStale();
+  publishState(window.shellflowState.errors);
+}
+
+// A server that stops without closing the stream (a suspended process, a sleeping machine).
+setInterval(() => {
+  if (connection.status === 'open' && Date.now() - connection.heardAt > 3 * connection.aliveMs) { lost(); connect(); }
+}, 1000);
+
+connect();
 changed({ fetchState: true });
