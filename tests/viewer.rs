@@ -530,10 +530,13 @@ fn only_get_and_head_are_answered() {
     assert!(head.body.is_empty(), "HEAD has no body");
 }
 
-/// Reads `/api/events` until `wanted` is in the stream; everything read.
+/// Reads `/api/events` until `wanted` is in the stream (for at most two minutes); everything
+/// read is in `seen`.
 fn read_events_until(events: &mut TcpStream, seen: &mut String, wanted: &str) {
+    let deadline = Instant::now() + Duration::from_secs(120);
     let mut buf = [0u8; 1024];
     while !seen.contains(wanted) {
+        assert!(Instant::now() < deadline, "no {wanted:?} in two minutes: {seen:?}");
         let n = events.read(&mut buf).unwrap_or_else(|e| panic!("waiting for {wanted:?} in {seen:?}: {e}"));
         assert!(n > 0, "the event stream closed before {wanted:?}: {seen:?}");
         seen.push_str(&String::from_utf8_lossy(&buf[..n]));
