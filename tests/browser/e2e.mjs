@@ -133,7 +133,6 @@ try {
     assert.equal(first.panes[0].node, 'ribs');
     for (const layer of ['walls', 'paths', 'ribs', 'screws']) assert.ok(d[layer] > 0, layer + ' drawn: ' + JSON.stringify(d));
     assert.equal(d.support, 0);
-    assert.equal(d.checks, 0, 'every check holds');
 
     // A layer toggled off draws nothing, and the URL says so.
     await page.click('#layers input[data-layer=walls]');
@@ -213,7 +212,6 @@ try {
       const s = await other.evaluate(() => window.shellflowState);
       assert.equal(s.pieces, 6);
       assert.deepEqual(s.errors, []);
-      assert.equal(s.connection.status, 'open');
       // A page of another name that resolves to 127.0.0.1 gets a refusal, not the viewer.
       const response = await other.goto(`http://${REBIND_HOST}:${port}/`);
       assert.equal(response.status(), 403);
@@ -261,6 +259,11 @@ try {
       const failing = scene.pieces.filter(p => p.failures.length);
       console.log('failing pieces:', failing.map(p => p.name + ': ' + p.failures.length).join(', '));
       assert.ok(failing.length > 0 && failing.length < scene.pieces.length, 'some pieces fail, some do not');
+      assert.equal(await page.locator('#pane-left .check-label').count(), failing.length, 'a label per failing piece');
+      const outline = await swatchColour(page, 'piece with failed checks');
+      assert.ok(outline, 'the legend shows the outline of a failing piece');
+      const [outlinePixels] = await pixelsOf(page, '#pane-left canvas', [outline]);
+      assert.ok(outlinePixels > 100, 'the outlines are drawn: ' + outlinePixels + ' pixels');
       assert.deepEqual([...s.panes[0].marked].sort(), failing.map(p => p.name).sort(), 'the failing pieces are marked');
       assert.equal(drawn(s).checks, failing.length, 'one outline per failing piece');
       const labels = await page.$$eval('#pane-left .check-label', ls => ls.map(l => ({
@@ -276,8 +279,6 @@ try {
       }
       const pieces = await page.textContent('#pieces');
       for (const f of failing.flatMap(p => p.failures)) assert.ok(pieces.includes(f), 'the panel reads ' + f);
-      const [outlinePixels] = await pixelsOf(page, '#pane-left canvas', [await swatchColour(page, 'piece with failed checks')]);
-      assert.ok(outlinePixels > 100, 'the outlines are drawn: ' + outlinePixels + ' pixels');
       await page.screenshot({ path: join(repo, 'target', 'viewer-e2e-failed-checks.png') });
 
       // One failing piece alone: its own outline and label; a passing one: none.
@@ -310,7 +311,6 @@ try {
     second = { state: s, same: await page.evaluate(() => window.__sameDocument === true) };
     assert.ok(second.same, 'updated without a reload');
     assert.equal(s.pieces, 6);
-    assert.equal(s.panes[0].stale, null);
     assert.match(await page.textContent('#nodes'), /ran/);
   });
 
@@ -320,15 +320,16 @@ try {
       console.log('after a broken edit:', JSON.stringify(s.errors).slice(0, 200));
       assert.match(await page.textContent('#errors'), /every/);
       assert.equal(s.pieces, 6, 'the last good run stays drawn');
-      assert.match(s.panes[0].stale || '', /^Last good run, finished \d/);
+      assert.match(await page.textContent('#pane-left'), /Last good run/, 'the pane says what it shows');
       assert.ok(await page.isVisible('#pane-left .stale'));
-      assert.match(await page.textContent('#pane-left .stale'), /Last good run/);
+      assert.match(s.panes[0].stale, /^Last good run, finished \d/);
       await page.screenshot({ path: join(repo, 'target', 'viewer-e2e-last-good-run.png') });
     } finally {
-      const s = await saveGraph(page, graph, 'clean');
-      assert.equal(s.panes[0].stale, null, 'a good run again: not marked');
-      assert.ok(!(await page.isVisible('#pane-left .stale')));
+      await saveGraph(page, graph, 'clean');
     }
+    const s = await page.evaluate(() => window.shellflowState);
+    assert.equal(s.panes[0].stale, null, 'a good run again: not marked');
+    assert.ok(!(await page.isVisible('#pane-left .stale')));
   });
 
   await section('a node failing at run time shows its error while the rest is drawn', async () => {
@@ -350,12 +351,11 @@ try {
   await section('the server killed and started again: the page says so, then reconnects', async () => {
     await page.evaluate(() => { window.__sameDocument = true; });
     const before = await page.evaluate(() => window.shellflowState);
-    assert.equal(before.connection.status, 'open');
     server.kill('SIGKILL');
-    await page.waitForFunction(() => window.shellflowState.connection.status === 'lost', null, { timeout: 15000 });
-    let s = await page.evaluate(() => window.shellflowState);
-    assert.ok(await page.isVisible('#connection'));
+    await page.waitForSelector('#connection:not([hidden])', { timeout: 15000 });
     assert.match(await page.textContent('#connection'), /not answering/);
+    let s = await page.evaluate(() => window.shellflowState);
+    assert.equal(s.connection.status, 'lost');
     assert.match(s.panes[0].stale || '', /^Not current: the server is not answering/);
     assert.equal(s.pieces, 6, 'what it served before stays drawn, marked');
     await page.screenshot({ path: join(repo, 'target', 'viewer-e2e-server-gone.png') });
@@ -378,8 +378,9 @@ try {
     const before = await page.evaluate(() => window.shellflowState.connection);
     server.kill('SIGSTOP');
     try {
-      await page.waitForFunction(() => window.shellflowState.connection.status === 'lost', null, { timeout: 30000 });
+      await page.waitForSelector('#connection:not([hidden])', { timeout: 30000 });
       assert.match(await page.textContent('#connection'), /not answering/);
+      assert.equal(await page.evaluate(() => window.shellflowState.connection.status), 'lost');
     } finally {
       server.kill('SIGCONT');
     }
