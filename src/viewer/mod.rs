@@ -18,9 +18,9 @@
 //!   layered scene (`shellflow.scene/1`, built by `shellflow_nodes::viewdata` on the first
 //!   request and kept while the output is unchanged; JSON, or packed for the page); 404 for an
 //!   unknown node or one without output, 415 for an output the page cannot draw;
-//! - `/api/events`: server-sent events: `hello` first (the instance and generation), `changed`
-//!   after every new state, `alive` every [`ALIVE_INTERVAL`], so that a page hearing nothing
-//!   for a few intervals knows the server is gone.
+//! - `/api/events`: server-sent events: `hello` first (the instance, the generation and the alive
+//!   interval), `changed` after every new state, `alive` every [`ALIVE_INTERVAL`], so that a
+//!   page hearing nothing for a few intervals knows the server is gone.
 //!
 //! The command that owns the engine (a single run, or the watch loop) publishes each new state
 //! and the run's outputs to [`Shared`]; the event streams watch its generation counter.
