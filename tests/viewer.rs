@@ -234,10 +234,12 @@ fn the_files_listed_are_those_of_the_current_manifest_only() {
 #[test]
 fn an_export_that_failed_in_this_run_lists_none_of_its_folders_files() {
     let dir = workspace();
-    // A first run writes the export; then a layer height the flow cannot follow fails it.
+    // A first run writes the export; then a speed whose flow the robot's analog output cannot
+    // carry fails it.
     drop(start(dir.path(), &["view", "g.ron"]));
     assert!(dir.path().join("out/model/export/manifest.json").is_file());
-    std::fs::write(dir.path().join("g.ron"), GRAPH.replace("layer_height_mm: 2.0", "layer_height_mm: 90.0")).unwrap();
+    let fast = GRAPH.replace("layer_height_mm: 2.0", "layer_height_mm: 2.0, speed_mm_s: 500.0");
+    std::fs::write(dir.path().join("g.ron"), fast).unwrap();
     let server = start(dir.path(), &["view", "g.ron"]);
     let state = state(&server.addr);
     let robot = state["nodes"].as_array().unwrap().iter().find(|n| n["id"] == "robot").unwrap().clone();

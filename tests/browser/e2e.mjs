@@ -334,7 +334,8 @@ try {
 
   await section('a node failing at run time shows its error while the rest is drawn', async () => {
     try {
-      await saveGraph(page, graph.replace('layer_height_mm: 2.0', 'layer_height_mm: 90.0'), 'errors');
+      // A speed whose flow the robot's analog output cannot carry.
+      await saveGraph(page, graph.replace('layer_height_mm: 2.0', 'layer_height_mm: 2.0, speed_mm_s: 500.0'), 'errors');
       assert.match(await page.textContent('#errors'), /robot: .*flow/);
       assert.match(await page.textContent('#nodes'), /failed/);
       const s = await page.evaluate(() => window.shellflowState);
