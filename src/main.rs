@@ -7,6 +7,25 @@
 
 mod viewer;
 
+// Everything this binary prints can quote a user's bytes (graph text, node ids, paths, a mesh
+// file's lines), so the printing macros of this file are replaced by ones that show the text
+// through `escape_controls`: no control character reaches the terminal. JSON documents go out
+// with `std::println!` after `escape_controls_json`.
+macro_rules! print {
+    ($($arg:tt)*) => { std::print!("{}", shellflow_engine::escape_controls(&format!($($arg)*))) };
+}
+macro_rules! println {
+    () => { std::println!() };
+    ($($arg:tt)*) => { std::println!("{}", shellflow_engine::escape_controls(&format!($($arg)*))) };
+}
+macro_rules! eprint {
+    ($($arg:tt)*) => { std::eprint!("{}", shellflow_engine::escape_controls(&format!($($arg)*))) };
+}
+macro_rules! eprintln {
+    () => { std::eprintln!() };
+    ($($arg:tt)*) => { std::eprintln!("{}", shellflow_engine::escape_controls(&format!($($arg)*))) };
+}
+
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -256,7 +275,7 @@ fn run(registry: &Registry, args: RunArgs) -> ExitCode {
     let finals = final_nodes(&graph, &args.nodes);
     let (report, outputs) = engine.run_with_outputs(&graph, &run_options(&args.exec, targets), &finals);
     match args.report {
-        ReportFormat::Json => println!("{}", report.to_json()),
+        ReportFormat::Json => std::println!("{}", shellflow_engine::escape_controls_json(&report.to_json())),
         ReportFormat::Text => {
             print!("{}", node_table(&report));
             let rows = stats_rows(&graph, &finals, &outputs, &model_name(&args.graph.graph));
@@ -842,7 +861,10 @@ fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
                 })
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&kinds).expect("json"));
+        std::println!(
+            "{}",
+            shellflow_engine::escape_controls_json(&serde_json::to_string_pretty(&kinds).expect("json"))
+        );
         return ExitCode::SUCCESS;
     }
     for kind in registry.kinds() {

@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::text::escape_controls;
+
 /// Stable names of load problems (tests and tools match on these, not on wording).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -59,20 +61,24 @@ pub struct Diagnostic {
     pub hint: Option<String>,
 }
 
+/// The file, node, message and hint can all carry the graph file's own bytes (or a path's), so
+/// each is shown through [`escape_controls`].
 impl fmt::Display for Diagnostic {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let file = self.file.display().to_string();
+        let file = escape_controls(&file);
         if self.line > 0 {
-            write!(f, "{}:{}:{}: ", self.file.display(), self.line, self.column)?;
+            write!(f, "{file}:{}:{}: ", self.line, self.column)?;
         } else {
-            write!(f, "{}: ", self.file.display())?;
+            write!(f, "{file}: ")?;
         }
         write!(f, "error[{}]", self.code.as_str())?;
         if let Some(node) = &self.node {
-            write!(f, " in node \"{node}\"")?;
+            write!(f, " in node \"{}\"", escape_controls(node))?;
         }
-        write!(f, ": {}", self.message)?;
+        write!(f, ": {}", escape_controls(&self.message))?;
         if let Some(hint) = &self.hint {
-            write!(f, "\n  hint: {hint}")?;
+            write!(f, "\n  hint: {}", escape_controls(hint))?;
         }
         Ok(())
     }

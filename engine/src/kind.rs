@@ -271,9 +271,11 @@ impl NodeError {
     }
 }
 
+/// The message often quotes a file's bytes or a path, so it is shown through
+/// [`crate::text::escape_controls`]; `message` keeps the text as it was made.
 impl fmt::Display for NodeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
+        f.write_str(&crate::text::escape_controls(&self.message))
     }
 }
 

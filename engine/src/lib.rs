@@ -29,6 +29,7 @@ mod panic_capture;
 pub mod registry;
 pub mod report;
 pub mod run;
+pub mod text;
 pub mod value;
 pub mod watch;
 
@@ -43,5 +44,6 @@ pub use load::{load_file, load_str, Override};
 pub use registry::Registry;
 pub use report::{NodeReport, RunReport, Status};
 pub use run::{Engine, RunOptions};
+pub use text::{escape_controls, escape_controls_json};
 pub use value::{Data, DataType, Hash, Value};
 pub use watch::{Watch, WatchEvent, WatchOptions};

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+use crate::text::escape_controls;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
@@ -62,7 +64,8 @@ impl RunReport {
         serde_json::to_string_pretty(self).expect("reports serialize")
     }
 
-    /// One line: which nodes ran, which came from cache, failures, and the time.
+    /// One line: which nodes ran, which came from cache, failures, and the time (node ids are
+    /// the graph's text, so the line is shown through [`escape_controls`]).
     pub fn summary(&self) -> String {
         let mut out = String::new();
         let list = |ids: Vec<&str>| if ids.is_empty() { "-".to_string() } else { ids.join(", ") };
@@ -81,10 +84,10 @@ impl RunReport {
         if !blocked.is_empty() {
             let _ = write!(out, " · blocked: {}", blocked.join(", "));
         }
-        out
+        escape_controls(&out).into_owned()
     }
 
-    /// The errors, one block per failed node.
+    /// The errors, one block per failed node, for a terminal (through [`escape_controls`]).
     pub fn errors(&self) -> String {
         let mut out = String::new();
         for node in self.nodes.iter().filter(|n| n.status == Status::Failed) {
@@ -97,6 +100,6 @@ impl RunReport {
                 node.error.as_deref().unwrap_or("")
             );
         }
-        out
+        escape_controls(&out).into_owned()
     }
 }
