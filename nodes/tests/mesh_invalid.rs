@@ -38,8 +38,8 @@ fn raw(positions: &[[f64; 3]], faces: &[&[u32]]) -> RawMesh {
 // ---- the files of the shared invalid folder ----
 
 fn shared_invalid(name: &str) -> Option<MeshError> {
-    let dir = common::shared_data()?;
-    Some(common::load(&dir.join("invalid").join(name)).expect_err("should be refused"))
+    let path = common::shared_file(&format!("invalid/{name}"))?;
+    Some(common::load(&path).expect_err("should be refused"))
 }
 
 #[test]
@@ -81,7 +81,7 @@ fn the_enneper_triangle_mesh_is_refused_as_a_triangle_mesh_not_an_sdq_mesh() {
 
 #[test]
 fn every_file_in_the_shared_invalid_folder_is_refused_and_has_a_specification() {
-    let Some(dir) = common::shared_data() else { return };
+    let Some(dir) = common::shared_dir("invalid") else { return };
     let known = [
         "quadwild_joint_odd_valence.obj",
         "cylinder_ngon_caps.obj",
@@ -89,7 +89,7 @@ fn every_file_in_the_shared_invalid_folder_is_refused_and_has_a_specification() 
         "crossvault_interior_triangles.obj",
         "enneper_triangles.obj",
     ];
-    for entry in std::fs::read_dir(dir.join("invalid")).unwrap() {
+    for entry in std::fs::read_dir(dir).unwrap() {
         let p = entry.unwrap().path();
         let name = p.file_name().unwrap().to_string_lossy().into_owned();
         assert!(known.contains(&name.as_str()), "{name} has no test of its message yet");
@@ -112,14 +112,12 @@ fn an_empty_file_or_one_without_faces_is_refused() {
 }
 
 #[test]
-fn an_off_file_numbered_from_one_is_refused_with_a_hint() {
-    let e = off("OFF\n6 2 0\n0 0 0\n1 0 0\n2 0 0\n0 1 0\n1 1 0\n2 1 0\n4 1 2 5 4\n4 2 3 6 5\n");
+fn an_off_file_that_fits_neither_numbering_is_refused() {
+    // Index 0 and index 6 (the vertex count) both used: neither 0-based nor 1-based. (A file
+    // that fits only a 1-based reading is read as one: see mesh_one_based.)
+    let e = off("OFF\n6 2 0\n0 0 0\n1 0 0\n2 0 0\n0 1 0\n1 1 0\n2 1 0\n4 0 1 4 3\n4 2 3 6 5\n");
     assert_eq!(e.location, Location::Face(1));
-    assert_eq!(
-        e.to_string(),
-        "face 1 (line 10) refers to vertex 6, but the file has 6 vertices (indices 0..5); \
-         the file looks 1-based (no face uses vertex 0)"
-    );
+    assert_eq!(e.to_string(), "face 1 (line 10) refers to vertex 6, but the file has 6 vertices (indices 0..5)");
 }
 
 #[test]
@@ -328,8 +326,8 @@ fn garbage_and_damaged_files_are_refused_without_panicking() {
         (MeshFormat::Off, b"OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n".to_vec()),
         (MeshFormat::Obj, b"v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 -1//1\n".to_vec()),
     ];
-    if let Some(dir) = common::shared_data() {
-        seeds.push((MeshFormat::Off, std::fs::read(dir.join("sdq/six_2xd6.off")).unwrap()));
+    if let Some(path) = common::shared_file("sdq/six_2xd6.off") {
+        seeds.push((MeshFormat::Off, std::fs::read(path).unwrap()));
     }
     let alphabet = b" \n\t-+/0123456789.#eEfvlnaiOFx\xff";
     let mut state = 0x2545_f491_4f6c_dd1du64;

@@ -2,10 +2,13 @@
 //!
 //! Every message is a whole sentence that names the place (line, vertex, face or edge, with
 //! indices 0-based into the file as read) and the defect, and where it helps, what to do about
-//! it. This module only describes errors; the readers and `SdqMesh::build` decide when to raise
-//! them.
+//! it. Messages quote the file's text where it helps (a line that cannot be read); control
+//! characters in it are escaped when the error is shown. This module only describes errors; the
+//! readers and `SdqMesh::build` decide when to raise them.
 
 use std::fmt;
+
+use shellflow_engine::escape_controls;
 
 /// Where in the input a defect is. Indices are 0-based into the file as read (faces in file
 /// order, vertices by their first occurrence); lines are 1-based.
@@ -23,6 +26,18 @@ pub enum Location {
     Mesh,
 }
 
+impl Location {
+    /// The location with its vertex numbers counted as `numbering` says.
+    pub fn renumbered(&self, numbering: Numbering) -> Location {
+        let v = |x: u32| numbering.vertex(x);
+        match *self {
+            Location::Vertex(x) => Location::Vertex(v(x)),
+            Location::Edge(a, b) => Location::Edge(v(a), v(b)),
+            ref other => other.clone(),
+        }
+    }
+}
+
 impl fmt::Display for Location {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -36,17 +51,76 @@ impl fmt::Display for Location {
 }
 
 /// A mesh that cannot be read or is not a valid SDQ mesh. `Display` gives one clear sentence
-/// (the [`MeshErrorKind`]'s message, which names the place itself).
+/// (the [`MeshErrorKind`]'s message, which names the place itself); with [`MeshError::file`]
+/// it starts with the line of the place and counts vertices as the file does. The message can
+/// quote the file's own text, so it is shown through [`escape_controls`].
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{kind}")]
+#[error("{}", escape_controls(&self.message()))]
 pub struct MeshError {
+    /// Where, 0-based as read (whatever the file's own numbering).
     pub location: Location,
+    /// What, with vertex numbers 0-based as read.
     pub kind: MeshErrorKind,
+    /// How the file names the place, when the error was found after reading (by validation):
+    /// set by `import`, `None` for errors of the readers (their messages have the line).
+    pub file: Option<FilePlace>,
+}
+
+/// How a mesh file numbers its vertices.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Numbering {
+    /// From 0 (OFF), or read as such (OBJ's 1-based and relative indices are resolved to the
+    /// 0-based file index of the contract).
+    #[default]
+    ZeroBased,
+    /// From 1: an OFF file whose faces never use index 0 and reach the vertex count.
+    OneBased,
+}
+
+impl Numbering {
+    /// The number the file gives to the vertex that is `v` counted from 0.
+    pub fn vertex(self, v: u32) -> u32 {
+        match self {
+            Numbering::ZeroBased => v,
+            Numbering::OneBased => v.saturating_add(1),
+        }
+    }
+}
+
+/// The file's own view of an error's place: its vertex numbering and the line of the record
+/// (vertex or face) the location names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FilePlace {
+    pub numbering: Numbering,
+    pub line: Option<usize>,
 }
 
 impl MeshError {
     pub fn new(location: Location, kind: MeshErrorKind) -> Self {
-        MeshError { location, kind }
+        MeshError { location, kind, file: None }
+    }
+
+    /// This error as the file names its place (see [`MeshError::file`]).
+    pub fn in_file(mut self, place: FilePlace) -> Self {
+        self.file = Some(place);
+        self
+    }
+
+    /// The sentence, before escaping: `line 14 (vertex 12): …` with the file's place, vertex
+    /// numbers as the file counts them (and said so when that is from 1).
+    fn message(&self) -> String {
+        let Some(place) = self.file else {
+            return self.kind.to_string();
+        };
+        let kind = self.kind.renumbered(place.numbering);
+        let mut out = match place.line {
+            Some(line) => format!("line {line} ({}): {kind}", self.location.renumbered(place.numbering)),
+            None => kind.to_string(),
+        };
+        if place.numbering == Numbering::OneBased {
+            out.push_str(" (vertices numbered from 1, as in the file; faces counted from 0 in file order)");
+        }
+        out
     }
 }
 
@@ -235,6 +309,48 @@ pub enum MeshErrorKind {
         holonomy_hint(holes)
     )]
     OddHolonomy { a: u32, b: u32, face_a: u32, face_b: u32, holes: Vec<OddHole> },
+}
+
+impl MeshErrorKind {
+    /// The same defect with every vertex number counted as `numbering` says (face numbers and
+    /// everything else unchanged). The one place that knows which fields are vertices.
+    pub fn renumbered(&self, numbering: Numbering) -> MeshErrorKind {
+        let v = |x: u32| numbering.vertex(x);
+        let mut k = self.clone();
+        match &mut k {
+            MeshErrorKind::NonFinite { vertex, .. }
+            | MeshErrorKind::RepeatedVertex { vertex, .. }
+            | MeshErrorKind::NonManifoldVertex { vertex, .. } => *vertex = v(*vertex),
+            MeshErrorKind::WeldCollapse { a, b, .. }
+            | MeshErrorKind::NonManifoldEdge { a, b, .. }
+            | MeshErrorKind::InconsistentOrientation { a, b, .. } => {
+                (*a, *b) = (v(*a), v(*b));
+            }
+            MeshErrorKind::OddValence { groups } => {
+                groups.iter_mut().flat_map(|(_, vs)| vs.iter_mut()).for_each(|x| *x = v(*x));
+            }
+            MeshErrorKind::OddHolonomy { a, b, holes, .. } => {
+                (*a, *b) = (v(*a), v(*b));
+                holes.iter_mut().flat_map(|h| h.odd_vertices.iter_mut()).for_each(|x| *x = v(*x));
+            }
+            MeshErrorKind::IndexOutOfRange { index, .. } => {
+                if numbering == Numbering::OneBased {
+                    *index += 1;
+                }
+            }
+            MeshErrorKind::Empty
+            | MeshErrorKind::NoFaces { .. }
+            | MeshErrorKind::Syntax { .. }
+            | MeshErrorKind::Unsupported { .. }
+            | MeshErrorKind::Truncated { .. }
+            | MeshErrorKind::BadOption { .. }
+            | MeshErrorKind::TooLarge { .. }
+            | MeshErrorKind::TooFewSides { .. }
+            | MeshErrorKind::ZeroArea { .. }
+            | MeshErrorKind::NonQuad { .. } => {}
+        }
+        k
+    }
 }
 
 /// What an out-of-range index suggests about the file's numbering.

@@ -1,12 +1,14 @@
 //! From a mesh file's bytes to a validated [`SdqMesh`] in one call, as the `Import` node does:
-//! read (OBJ or OFF), scale or fit to a size, weld duplicate vertices, build.
+//! read (OBJ or OFF), scale or fit to a size, weld duplicate vertices, build. A defect found
+//! after reading is told the file's way: the line of the vertex or face record, vertices counted
+//! as the file counts them (from 1 in a 1-based OFF file).
 //!
 //! This module does not touch the file system or the engine: the caller reads (and hashes) the
 //! file and passes its bytes.
 
 use std::path::Path;
 
-use super::error::{Location, MeshError, MeshErrorKind};
+use super::error::{FilePlace, Location, MeshError, MeshErrorKind, Numbering};
 use super::model::{BuildOptions, SdqMesh, UChoice};
 use super::raw::DEFAULT_WELD;
 use super::{obj, off, RawMesh};
@@ -68,18 +70,61 @@ impl Default for ImportOptions {
 
 /// Reads bytes of the given format into a [`RawMesh`].
 pub fn read(bytes: &[u8], format: MeshFormat) -> Result<RawMesh, MeshError> {
+    read_numbered(bytes, format).map(|(raw, _)| raw)
+}
+
+/// [`read`], and how the file numbers its vertices.
+fn read_numbered(bytes: &[u8], format: MeshFormat) -> Result<(RawMesh, Numbering), MeshError> {
     match format {
-        MeshFormat::Obj => obj::read_obj(bytes),
-        MeshFormat::Off => off::read_off(bytes),
+        MeshFormat::Obj => obj::read_obj(bytes).map(|raw| (raw, Numbering::ZeroBased)),
+        MeshFormat::Off => off::read_off_numbered(bytes),
     }
+}
+
+/// The line of the record (vertex or face) a location names, in a file the reader accepted.
+fn record_line(bytes: &[u8], format: MeshFormat, location: &Location) -> Option<usize> {
+    let line = match (format, location) {
+        (MeshFormat::Off, Location::Vertex(v)) => *off::record_lines(bytes)?.vertices.get(*v as usize)?,
+        (MeshFormat::Off, Location::Face(f)) => *off::record_lines(bytes)?.faces.get(*f as usize)?,
+        (MeshFormat::Obj, Location::Vertex(v)) => obj::vertex_line(bytes, *v as usize)? as u32,
+        (MeshFormat::Obj, Location::Face(f)) => obj::face_line(bytes, *f as usize)? as u32,
+        _ => return None,
+    };
+    Some(line as usize)
+}
+
+/// Something about an accepted file the caller may want to show the user.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ImportNote {
+    /// An OFF file numbers its vertices from 1; it was read as such.
+    #[error(
+        "the file numbers its vertices from 1 (no face uses index 0 and the largest index is the \
+         vertex count, {vertices}), so it was read as 1-based; messages about it count vertices as \
+         the file does, outputs (partition.json, OBJ) count from 0"
+    )]
+    OneBasedOff { vertices: usize },
+}
+
+/// A mesh imported, with what the caller may want to tell the user about its file.
+#[derive(Clone, Debug)]
+pub struct Imported {
+    pub mesh: SdqMesh,
+    pub notes: Vec<ImportNote>,
 }
 
 fn bad_option(option: &'static str, message: String) -> MeshError {
     MeshError::new(Location::Mesh, MeshErrorKind::BadOption { option, message })
 }
 
-/// Reads, scales (or fits), welds and builds. Errors name file indices.
+/// Reads, scales (or fits), welds and builds. Errors name file indices; those found after
+/// reading also carry the file's view of the place ([`MeshError::file`]). The notes of
+/// [`import_with_notes`] are dropped.
 pub fn import(bytes: &[u8], format: MeshFormat, opts: &ImportOptions) -> Result<SdqMesh, MeshError> {
+    import_with_notes(bytes, format, opts).map(|imported| imported.mesh)
+}
+
+/// [`import`], with the notes about the file (a 1-based OFF file read as such).
+pub fn import_with_notes(bytes: &[u8], format: MeshFormat, opts: &ImportOptions) -> Result<Imported, MeshError> {
     if !(opts.scale.is_finite() && opts.scale > 0.0) {
         return Err(bad_option("scale", format!("must be a positive number, not {}", opts.scale)));
     }
@@ -91,7 +136,12 @@ pub fn import(bytes: &[u8], format: MeshFormat, opts: &ImportOptions) -> Result<
     if !(opts.weld.is_finite() && opts.weld >= 0.0) {
         return Err(bad_option("weld", format!("must be 0 (off) or a small positive fraction, not {}", opts.weld)));
     }
-    let mut raw = read(bytes, format)?;
+    let (mut raw, numbering) = read_numbered(bytes, format)?;
+    let vertices = raw.positions.len();
+    let in_file = |e: MeshError| {
+        let line = record_line(bytes, format, &e.location);
+        e.in_file(FilePlace { numbering, line })
+    };
     match opts.fit_mm {
         Some(len) => {
             raw.fit_mm(len);
@@ -101,10 +151,15 @@ pub fn import(bytes: &[u8], format: MeshFormat, opts: &ImportOptions) -> Result<
     }
     let weld = raw.weld(opts.weld);
     if let Some((face, a, b)) = weld.collapsed {
-        return Err(MeshError::new(
+        return Err(in_file(MeshError::new(
             Location::Face(face),
             MeshErrorKind::WeldCollapse { face, a, b, tolerance: weld.tolerance, relative: opts.weld },
-        ));
+        )));
     }
-    SdqMesh::build(raw, &BuildOptions { u: opts.u })
+    let mesh = SdqMesh::build(raw, &BuildOptions { u: opts.u }).map_err(in_file)?;
+    let notes = match numbering {
+        Numbering::OneBased => vec![ImportNote::OneBasedOff { vertices }],
+        Numbering::ZeroBased => Vec::new(),
+    };
+    Ok(Imported { mesh, notes })
 }

@@ -8,7 +8,8 @@
 //! - [`read_obj`], [`read_off`]: bytes → [`RawMesh`] (the caller reads and hashes files);
 //! - [`RawMesh::scale`], [`RawMesh::fit_mm`], [`RawMesh::weld`]: transforms before validation;
 //! - [`SdqMesh::build`]: validation and the model (half-edges, colouring, strips, topology);
-//! - [`import`]: all of it in one call, as the `Import` node does.
+//! - [`import`], [`import_with_notes`]: all of it in one call, as the `Import` node does; errors
+//!   found after reading name the line of the place and count vertices as the file does.
 
 mod build;
 pub mod error;
@@ -19,11 +20,11 @@ pub mod off;
 pub mod raw;
 mod strips;
 
-pub use error::{Location, MeshError, MeshErrorKind, OddHole, RangeHint};
-pub use import::{import, read, ImportOptions, MeshFormat};
+pub use error::{FilePlace, Location, MeshError, MeshErrorKind, Numbering, OddHole, RangeHint};
+pub use import::{import, import_with_notes, read, ImportNote, ImportOptions, Imported, MeshFormat};
 pub use model::{BuildOptions, Outgoing, SdqMesh, Singularity, Strip, UChoice, NO_TWIN};
 pub use obj::read_obj;
-pub use off::read_off;
+pub use off::{read_off, read_off_numbered};
 pub use raw::{Weld, DEFAULT_WELD};
 
 /// Polygons as read or generated, before any validation: the common input of

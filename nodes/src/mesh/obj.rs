@@ -484,6 +484,18 @@ fn fast_face(
     true
 }
 
+/// The line (1-based) of the `v` record of file vertex `i`, for messages.
+pub(crate) fn vertex_line(bytes: &[u8], i: usize) -> Option<usize> {
+    vertex_records(&String::from_utf8_lossy(bytes)).nth(i).map(|(_, line, _)| line)
+}
+
+/// The line (1-based) of the `f` record of face `i` (faces in file order), for messages.
+pub(crate) fn face_line(bytes: &[u8], i: usize) -> Option<usize> {
+    let text = String::from_utf8_lossy(bytes);
+    let mut faces = text.split('\n').enumerate().filter(|(_, line)| line.split_whitespace().next() == Some("f"));
+    faces.nth(i).map(|(ln, _)| ln + 1)
+}
+
 /// `(vertex index, line, rest of the line after "v")` for every `v` record.
 fn vertex_records(text: &str) -> impl Iterator<Item = (usize, usize, &str)> {
     text.split('\n')

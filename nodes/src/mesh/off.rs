@@ -5,16 +5,18 @@
 //! the counts), `#` comments anywhere, blank lines, extra columns after a vertex's x y z
 //! (colours, normals, texture coordinates), colour columns after a face's indices, and vertex
 //! or face records split over several lines (a face record ends after its `n` indices; the rest
-//! of that line is ignored). Indices are 0-based; an out-of-range index is an error that says
-//! when the file looks 1-based. Not accepted: binary OFF, `4OFF` (homogeneous coordinates) and
-//! `nOFF` (other dimensions), each refused with a message.
+//! of that line is ignored). Indices are 0-based; a file numbered from 1 is read as such when
+//! that is the only reading (no face uses index 0 and the largest index is the vertex count, so
+//! as 0-based it would point past the last vertex), and says so ([`Numbering::OneBased`]); any
+//! other out-of-range index is an error. Not accepted: binary OFF, `4OFF` (homogeneous
+//! coordinates) and `nOFF` (other dimensions), each refused with a message.
 //!
 //! This module does not validate topology or weld: that is `SdqMesh::build` and
 //! `RawMesh::weld`.
 
 use glam::DVec3;
 
-use super::error::{Location, MeshError, MeshErrorKind, RangeHint};
+use super::error::{Location, MeshError, MeshErrorKind, Numbering, RangeHint};
 use super::RawMesh;
 
 /// The non-empty lines of the file with comments removed, with 1-based line numbers.
@@ -54,8 +56,33 @@ fn unsupported(what: String) -> MeshError {
     MeshError::new(Location::Line(1), MeshErrorKind::Unsupported { format: "OFF", what })
 }
 
-/// Reads an OFF file's bytes. Faces keep file order; indices are 0-based into the vertex list.
+/// Reads an OFF file's bytes. Faces keep file order; indices are 0-based into the vertex list
+/// (a 1-based file is renumbered; [`read_off_numbered`] says when).
 pub fn read_off(bytes: &[u8]) -> Result<RawMesh, MeshError> {
+    read_off_numbered(bytes).map(|(raw, _)| raw)
+}
+
+/// [`read_off`], and how the file numbers its vertices.
+pub fn read_off_numbered(bytes: &[u8]) -> Result<(RawMesh, Numbering), MeshError> {
+    parse(bytes, None)
+}
+
+/// The line (1-based) of each vertex record and of each face record (where the record starts),
+/// for messages about a file [`read_off`] accepted; `None` for a file it refuses.
+pub(crate) fn record_lines(bytes: &[u8]) -> Option<RecordLines> {
+    let mut lines = RecordLines::default();
+    parse(bytes, Some(&mut lines)).ok()?;
+    Some(lines)
+}
+
+/// Where each record of an OFF file starts.
+#[derive(Default)]
+pub(crate) struct RecordLines {
+    pub vertices: Vec<u32>,
+    pub faces: Vec<u32>,
+}
+
+fn parse(bytes: &[u8], mut record_lines: Option<&mut RecordLines>) -> Result<(RawMesh, Numbering), MeshError> {
     let text = String::from_utf8_lossy(bytes);
     if text.trim().is_empty() {
         return Err(MeshError::new(Location::Mesh, MeshErrorKind::Empty));
@@ -160,6 +187,9 @@ pub fn read_off(bytes: &[u8]) -> Result<RawMesh, MeshError> {
                 got += 1;
             }
         }
+        if let Some(r) = record_lines.as_deref_mut() {
+            r.vertices.push(line_of_vertex as u32);
+        }
         let p = DVec3::from_array(xyz);
         if !p.is_finite() {
             return Err(MeshError::new(
@@ -184,6 +214,9 @@ pub fn read_off(bytes: &[u8]) -> Result<RawMesh, MeshError> {
         let Some((l, s)) = lines.next() else {
             return Err(truncated(lines.last));
         };
+        if let Some(r) = record_lines.as_deref_mut() {
+            r.faces.push(l as u32);
+        }
         let mut words = s.split_whitespace();
         let nw = words.next().unwrap_or("");
         let n: usize = nw
@@ -217,10 +250,9 @@ pub fn read_off(bytes: &[u8]) -> Result<RawMesh, MeshError> {
                 max_used = max_used.max(i);
                 if i >= nv as i64 {
                     out_of_range.get_or_insert((fi as u32, i, line));
-                    face.push(u32::MAX);
-                } else {
-                    face.push(i as u32);
                 }
+                // `nv` itself is kept: it is the last vertex of a 1-based file
+                face.push(if i <= nv as i64 { i as u32 } else { u32::MAX });
                 if face.len() == n {
                     break;
                 }
@@ -237,17 +269,23 @@ pub fn read_off(bytes: &[u8]) -> Result<RawMesh, MeshError> {
         }
         faces.push(face);
     }
+    let mut numbering = Numbering::ZeroBased;
     if let Some((face, index, line)) = out_of_range {
-        let hint = if min_used >= 1 && max_used == nv as i64 { RangeHint::LooksOneBased } else { RangeHint::None };
-        return Err(MeshError::new(
-            Location::Face(face),
-            MeshErrorKind::IndexOutOfRange { face, index, vertices: nv, line: Some(line), hint },
-        ));
+        // Only a 1-based reading fits: no face uses 0, and the largest index is the last vertex.
+        if min_used >= 1 && max_used == nv as i64 {
+            numbering = Numbering::OneBased;
+            faces.iter_mut().flatten().for_each(|i| *i -= 1);
+        } else {
+            return Err(MeshError::new(
+                Location::Face(face),
+                MeshErrorKind::IndexOutOfRange { face, index, vertices: nv, line: Some(line), hint: RangeHint::None },
+            ));
+        }
     }
     if faces.is_empty() {
         return Err(MeshError::new(Location::Mesh, MeshErrorKind::NoFaces { vertices: nv }));
     }
-    Ok(RawMesh { positions, faces })
+    Ok((RawMesh { positions, faces }, numbering))
 }
 
 #[cfg(test)]
@@ -265,14 +303,26 @@ mod tests {
     }
 
     #[test]
-    fn one_based_files_get_a_hint() {
+    fn a_file_numbered_from_one_is_read_as_such_and_says_so() {
         let off = "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 1 2 3 4\n";
+        let (m, numbering) = read_off_numbered(off.as_bytes()).unwrap();
+        assert_eq!(numbering, Numbering::OneBased);
+        assert_eq!(m.faces, vec![vec![0, 1, 2, 3]]);
+    }
+
+    #[test]
+    fn a_file_using_both_index_0_and_the_vertex_count_is_refused() {
+        let off = "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 2 3 4\n";
         let e = read_off(off.as_bytes()).unwrap_err();
         assert_eq!(e.location, Location::Face(0));
-        assert_eq!(
-            e.to_string(),
-            "face 0 (line 7) refers to vertex 4, but the file has 4 vertices (indices 0..3); \
-             the file looks 1-based (no face uses vertex 0)"
-        );
+        assert_eq!(e.to_string(), "face 0 (line 7) refers to vertex 4, but the file has 4 vertices (indices 0..3)");
+    }
+
+    #[test]
+    fn record_lines_name_where_each_record_starts() {
+        let off = "OFF\n# c\n3 1 0\n0 0 0\n1\n 0 0\n0 1 0\n\n3 0\n1 2\n";
+        let lines = record_lines(off.as_bytes()).unwrap();
+        assert_eq!(lines.vertices, [4, 5, 7]);
+        assert_eq!(lines.faces, [9]);
     }
 }
