@@ -1,8 +1,8 @@
 //! Specifications of the topological cut on every real SDQ mesh (the shared data folder, skipped
 //! with a note when absent, and the project's MIT copies in `tests/data`) and on the analytic
 //! generators: the result passes the feasibility check, with the patch counts the paper's rules
-//! give (Section 4.1, Fig. 4), bounded D2 overlaps, and seams exactly where a stack of strips
-//! closes a cycle.
+//! give (Section 4.1, Fig. 4), every stack alternating sides, bounded D2 overlaps, and seams
+//! exactly where a stack of strips closes a cycle.
 
 mod common;
 
@@ -21,6 +21,7 @@ fn partition_with(name: &str, mesh: SdqMesh, opts: &TopoOptions) -> Partition {
     let p = topological_cut(&mesh, opts).unwrap_or_else(|e| panic!("{name}: {e}"));
     let report = check_feasibility(&p, opts.d_q);
     assert!(report.is_feasible(), "{name}: {:?}", &report.problems[..report.problems.len().min(5)]);
+    common::assert_stacks_alternate(name, &p);
     assert!(p.shared_edges_report.is_empty(), "{name}: unexplained shared edges {:?}", p.shared_edges_report);
     eprintln!(
         "| {name:30} | {:2} | {:3} | {:3} | {} + {} | {:?} | {} + {} |",
@@ -47,13 +48,7 @@ fn build(raw: RawMesh, u: UChoice) -> SdqMesh {
 /// A mesh file: from the shared data folder when present, else the MIT copy in `tests/data`
 /// when there is one; `None` (with a note) otherwise.
 fn mesh_file(name: &str) -> Option<PathBuf> {
-    let shared = common::shared_data().map(|d| d.join("sdq").join(name)).filter(|p| p.is_file());
-    let local = Some(common::repo_data().join("sdq").join(name)).filter(|p| p.is_file());
-    let found = shared.or(local);
-    if found.is_none() {
-        eprintln!("skipping {name}: not in the shared data folder nor in tests/data");
-    }
-    found
+    common::sdq_file(name)
 }
 
 fn load(name: &str, u: UChoice) -> Option<SdqMesh> {
@@ -73,8 +68,8 @@ fn all_strips_closed(p: &Partition, family: Family) -> bool {
 #[test]
 fn every_real_mesh_partitions_feasibly_for_both_u_choices() {
     let mut files = Vec::new();
-    if let Some(dir) = common::shared_data() {
-        files.extend(std::fs::read_dir(dir.join("sdq")).unwrap().map(|e| e.unwrap().path()));
+    if let Some(dir) = common::shared_dir("sdq") {
+        files.extend(std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()));
     }
     files.extend(std::fs::read_dir(common::repo_data().join("sdq")).unwrap().map(|e| e.unwrap().path()));
     files.sort();

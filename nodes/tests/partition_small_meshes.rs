@@ -127,19 +127,24 @@ fn the_first_printed_strip_is_at_the_end_that_leaves_fewer_faces_unsupported() {
 }
 
 #[test]
-fn a_branching_stack_is_split_by_a_seam_along_the_cheapest_shared_run() {
+fn a_branching_stack_is_split_by_seams_along_the_cheapest_shared_runs() {
     // A row of 7 with three arms standing on it: 2 × 2 on the left, one quad in the middle,
-    // 2 wide × 3 high on the right. The row has three neighbouring strips on side U.
+    // 2 wide × 3 high on the right. The row has three neighbouring strips on side U, all on its
+    // upper side. A stack keeps one of them there (two would fold the stack back: one arm
+    // printed down onto the row, the other up from it), so two arms are cut off, the middle one
+    // (one shared edge) and one of the two wide ones (two).
     let mut c: Vec<(i32, i32)> = (0..7).map(|i| (i, 0)).collect();
     c.extend([(0, 1), (1, 1), (0, 2), (1, 2), (3, 1), (5, 1), (6, 1), (5, 2), (6, 2), (5, 3), (6, 3)]);
     let mesh = build(cells(&c));
     let p = topo(&mesh, 3);
+    common::assert_stacks_alternate("a row with three arms", &p);
     let u = p.side(Family::U);
-    // The middle arm shares one edge with the row, the others two: it is cut off.
-    assert_eq!(u.seams.len(), 1);
-    assert_eq!(u.seams[0].reason, SeamReason::Branch);
-    assert_eq!(u.seams[0].edges.len(), 1);
-    assert_eq!(u.patches.len(), 2);
+    assert_eq!(u.seams.len(), 2);
+    assert!(u.seams.iter().all(|s| s.reason == SeamReason::Branch));
+    let mut cut: Vec<usize> = u.seams.iter().map(|s| s.edges.len()).collect();
+    cut.sort_unstable();
+    assert_eq!(cut, [1, 2]);
+    assert_eq!(u.patches.len(), 3);
     let middle = 7 + 4; // the face of cell (3, 1)
     assert_eq!(u.patches[u.face_patch[middle] as usize].faces, [middle as u32]);
     // Side V: columns 3, 3, 1, 2, 1, 4, 4 high stack left to right: no seam.

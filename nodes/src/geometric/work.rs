@@ -14,6 +14,7 @@ use glam::DVec3;
 
 use super::pca::{self, Principal};
 use crate::mesh::{Family, SdqMesh};
+use crate::partition::{simple_stack, Touch};
 
 pub(crate) const NONE: u32 = u32::MAX;
 
@@ -45,7 +46,7 @@ pub(crate) struct View {
     /// Per face of `faces` (same index): its strip and its chain.
     pub strip_of: Vec<u32>,
     pub chain_of: Vec<u32>,
-    /// Strips in stack order, when the strips form a simple path (else `None`).
+    /// Strips in stack order, when the strips are a simple stack (else `None`).
     pub stack: Option<Vec<u32>>,
     /// Per strip, its position in `stack`.
     pub stack_pos: Vec<u32>,
@@ -368,9 +369,9 @@ impl Work {
         let strips = self.chains_marked(side, &faces, side.other(), epoch);
         let strip_of: Vec<u32> = faces.iter().map(|&f| self.face_tag[f as usize]).collect();
 
-        // Strip adjacency across non-cut side edges inside the set (`face_tag` still holds each
-        // face's strip).
-        let mut pairs: Vec<(u32, u32, u32)> = Vec::new();
+        // Strip adjacency across non-cut side edges inside the set, with the side of each strip
+        // (`face_tag` still holds each face's strip).
+        let mut pairs: Vec<Touch> = Vec::new();
         for &f in &faces {
             for h in half_edges_of(&mesh, f, side) {
                 let e = mesh.edge(h);
@@ -382,58 +383,37 @@ impl Work {
                 if self.face_mark[g as usize] != epoch || g < f {
                     continue;
                 }
-                let (a, b) = (self.face_tag[f as usize], self.face_tag[g as usize]);
-                pairs.push((a.min(b), a.max(b), e));
+                pairs.push(Touch {
+                    a: self.face_tag[f as usize],
+                    side_a: mesh.strip_side(side, h),
+                    b: self.face_tag[g as usize],
+                    side_b: mesh.strip_side(side, t),
+                    edge: e,
+                });
             }
         }
         let chains = self.chains_marked(side, &faces, side, epoch);
         let chain_of: Vec<u32> = faces.iter().map(|&f| self.face_tag[f as usize]).collect();
-        // Distinct neighbours per strip (a strip of a simple stack has at most 2; a third is
-        // enough to know it is not one).
+        // Whether the strips are a simple stack is the partition's one rule.
         let n = strips.len();
-        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
-        let mut self_adjacent = false;
-        let mut distinct = 0usize;
-        for &(a, b, _) in &pairs {
-            if a == b {
-                self_adjacent = true;
-                continue;
-            }
-            if !nbrs[a as usize].contains(&b) {
-                nbrs[a as usize].push(b);
-                nbrs[b as usize].push(a);
-                distinct += 1;
-            }
-        }
-        let is_path = !self_adjacent && distinct + 1 == n && nbrs.iter().all(|v| v.len() <= 2);
         let mut stack_pos = vec![NONE; n];
-        let (stack, boundaries, blocked) = if is_path {
-            let start = (0..n).find(|&i| nbrs[i].len() <= 1).unwrap_or(0);
-            let mut order = Vec::with_capacity(n);
-            let (mut prev, mut cur) = (NONE, start as u32);
-            loop {
-                stack_pos[cur as usize] = order.len() as u32;
-                order.push(cur);
-                match nbrs[cur as usize].iter().copied().find(|&x| x != prev) {
-                    Some(nx) if stack_pos[nx as usize] == NONE => {
-                        prev = cur;
-                        cur = nx;
-                    }
-                    _ => break,
+        let (stack, boundaries, blocked) = match simple_stack(n, &pairs) {
+            Ok(order) => {
+                for (k, &strip) in order.iter().enumerate() {
+                    stack_pos[strip as usize] = k as u32;
                 }
+                let mut boundaries = vec![Vec::new(); n.saturating_sub(1)];
+                let mut blocked = vec![false; n.saturating_sub(1)];
+                for t in &pairs {
+                    let (pa, pb) = (stack_pos[t.a as usize], stack_pos[t.b as usize]);
+                    let i = pa.min(pb) as usize;
+                    debug_assert_eq!(pa.abs_diff(pb), 1);
+                    boundaries[i].push(t.edge);
+                    blocked[i] |= self.cut[other][t.edge as usize];
+                }
+                (Some(order), boundaries, blocked)
             }
-            let mut boundaries = vec![Vec::new(); n.saturating_sub(1)];
-            let mut blocked = vec![false; n.saturating_sub(1)];
-            for &(a, b, e) in &pairs {
-                let (pa, pb) = (stack_pos[a as usize], stack_pos[b as usize]);
-                let i = pa.min(pb) as usize;
-                debug_assert_eq!(pa.abs_diff(pb), 1);
-                boundaries[i].push(e);
-                blocked[i] |= self.cut[other][e as usize];
-            }
-            (Some(order), boundaries, blocked)
-        } else {
-            (None, Vec::new(), Vec::new())
+            Err(_) => (None, Vec::new(), Vec::new()),
         };
         View { faces, strips, chains, strip_of, chain_of, stack, stack_pos, boundaries, blocked }
     }

@@ -1,11 +1,14 @@
 //! Kinds that partition a mesh into patches: `TopologicalCut` (and, on top of it, the size and
-//! angle cuts). Every one outputs a [`Partition`] (type `Partition`) that passed the
-//! feasibility check; `save` writes the `shellflow.partition/1` JSON contract.
+//! angle cuts), and `ImportPartition`, which reads the cuts of a `partition.json` file. Every one
+//! outputs a [`Partition`] (type `Partition`) that passed the feasibility check; `save` writes
+//! the `shellflow.partition/1` JSON contract.
 
 use std::path::Path;
 use std::sync::Arc;
 
-use shellflow_engine::{Data, FnKind, KindSpec, NodeError, ParamSpec, ParamType, Registry, RunContext, Value};
+use shellflow_engine::{
+    Data, FnKind, KindSpec, NodeError, ParamSpec, ParamType, PathRole, Registry, RunContext, Value,
+};
 
 use super::{get, value};
 use crate::geometric::{self, AngleOptions, SizeOptions, Strategy, DEFAULT_BOX_MM, DEFAULT_GAMMA_DEG};
@@ -40,6 +43,15 @@ fn topological_cut(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let opts = TopoOptions { d_q, cut_closed_strips: ctx.params.bool("cut_closed_strips") };
     let mut p = partition::topological_cut(&mesh, &opts).map_err(|e| NodeError::new(e.to_string()))?;
     p.record = CutRecord { d_q, ..CutRecord::default() };
+    checked(p, d_q)
+}
+
+fn import_partition(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
+    let mesh: Arc<SdqMesh> = ctx.input::<SdqMesh>(0)?;
+    let file = ctx.file("path")?;
+    let d_q = ctx.params.i64("d_q") as u32;
+    let p = partition::read_partition_json(&mesh, &file.bytes, d_q)
+        .map_err(|e| NodeError::new(format!("{}: {e}", file.written)))?;
     checked(p, d_q)
 }
 
@@ -116,6 +128,25 @@ pub fn register(registry: &mut Registry) {
                 "also open closed strips (rings) with a rung cut instead of printing them as closed paths",
             )),
             topological_cut,
+        )
+        .with_save(save_partition),
+    );
+    registry.register(
+        FnKind::new(
+            KindSpec::new::<Partition>(
+                "ImportPartition",
+                1,
+                "Read the cuts of a partition.json file (hand-made, or from another tool or run) for this mesh; patches and print order are derived from them.",
+            )
+            .input("mesh", "Mesh", "the mesh the file partitions (the same vertex and face numbering)")
+            .param(ParamSpec::required("path", ParamType::Path(PathRole::Read), "the partition.json file"))
+            .param(ParamSpec::int(
+                "d_q",
+                ParamType::Int { min: 1, max: 1000 },
+                3,
+                "edges from a D2 singularity within which both sides may cut the same edges",
+            )),
+            import_partition,
         )
         .with_save(save_partition),
     );

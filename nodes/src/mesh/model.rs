@@ -331,6 +331,23 @@ impl SdqMesh {
         (s as usize, p as usize)
     }
 
+    /// Which side of its face's strip of `family` a half-edge of `family`'s colour (a side edge
+    /// of that strip) lies on: 0 or 1, the same side for every face along the strip (side 0 is
+    /// the one on the right of the strip's direction, seen from the front). So two strips that
+    /// touch can say on which of their sides they touch.
+    #[inline]
+    pub fn strip_side(&self, family: Family, he: u32) -> u8 {
+        let f = face_he(he) as usize;
+        let [s, p] = self.face_strip[family.index()][f];
+        // The face is entered through this rung; its edge after the entry is side 0.
+        let entry_rung = self.strips[family.index()][s as usize].rungs[p as usize];
+        if self.he_edge[prev_he(he) as usize] == entry_rung {
+            0
+        } else {
+            1
+        }
+    }
+
     // ---- geometry ----
 
     /// The axis-aligned bounding box `(min, max)`.

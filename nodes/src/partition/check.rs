@@ -4,8 +4,9 @@
 //! Per side: every face in exactly one patch (and `face_patch` agreeing); every patch connected
 //! across non-cut edges, and no non-cut edge between two patches; every strip a chain of the
 //! patch's faces through non-cut rungs, maximal, closed only if its ends join, the strips
-//! covering the patch once; no strip adjacent to itself; strips in print order a simple path
-//! (strip `k` adjacent to `k − 1` and `k + 1` only, and to `k − 1` always); every singular
+//! covering the patch once; strips in print order a simple stack by the rule of `stack` (no
+//! strip adjacent to itself; strip `k` adjacent to `k − 1` and `k + 1` only, and to `k − 1`
+//! always; `k − 1` and `k + 1` on different sides of `k`, each on one side only); every singular
 //! vertex on a cut (every edge of the side's colour at a D6/D8 cut, both edges at a D2). Across
 //! sides: every edge cut on both sides lies within `d_q` edges of a D2 vertex along one of its
 //! separatrices (so at most `d_q` per separatrix), or is listed, with its reason, in
@@ -17,6 +18,7 @@
 use crate::mesh::{Family, SdqMesh};
 
 use super::derive::face_half_edges_of;
+use super::stack::{self, StackDefect, Touch};
 use super::topo::d2_overlaps;
 use super::{D2Overlap, Partition};
 
@@ -88,6 +90,13 @@ pub enum ProblemKind {
     NotAStack { a: usize, b: usize, edge: u32 },
     #[error("strip {strip} has no neighbour in strip {} before it", strip - 1)]
     GapInStack { strip: usize },
+    #[error(
+        "strips {} and {} (print order) both touch strip {strip} on the same side: the stack folds back",
+        strip - 1, strip + 1
+    )]
+    FoldsBack { strip: usize },
+    #[error("strip {neighbour} touches strip {strip} (print order) on both of its sides: not a simple stack")]
+    WrapsAround { strip: usize, neighbour: usize },
     #[error("lists unsupported faces {listed:?}, recomputed {found:?} (first differences)")]
     UnsupportedMismatch { listed: Vec<u32>, found: Vec<u32> },
     #[error("singular vertex {vertex} (valence {valence}) has edge {edge} at it not cut")]
@@ -296,7 +305,7 @@ fn check_side(mesh: &SdqMesh, p: &Partition, family: Family, report: &mut Feasib
         if bad_cover {
             continue;
         }
-        let mut has_prev = vec![false; patch.strips.len()];
+        let mut touches: Vec<Touch> = Vec::new();
         for (k, strip) in patch.strips.iter().enumerate() {
             let fs = &strip.faces;
             for w in fs.windows(2) {
@@ -317,23 +326,39 @@ fn check_side(mesh: &SdqMesh, p: &Partition, family: Family, report: &mut Feasib
                     }
                 }
             }
+            // Every non-cut side edge inside the patch, once, with the sides it joins.
             for &f in fs {
-                for (g, e) in across(mesh, &cut, family, f) {
-                    let kg = strip_pos[g as usize] as usize;
-                    if kg == k {
-                        report.push(s, pp, ProblemKind::SelfAdjacent { strip: k, edge: e });
-                    } else if kg + 1 == k {
-                        has_prev[k] = true;
-                    } else if kg != k + 1 && kg < k {
-                        report.push(s, pp, ProblemKind::NotAStack { a: kg, b: k, edge: e });
+                for h in face_half_edges_of(mesh, f, family) {
+                    let e = mesh.edge(h);
+                    let Some(t) = mesh.twin(h).filter(|&t| !cut[e as usize] && h < t) else { continue };
+                    let g = mesh.face(t);
+                    if side.face_patch[g as usize] != pi as u32 {
+                        continue; // reported above as not separated
                     }
+                    touches.push(Touch {
+                        a: k as u32,
+                        side_a: mesh.strip_side(family, h),
+                        b: strip_pos[g as usize],
+                        side_b: mesh.strip_side(family, t),
+                        edge: e,
+                    });
                 }
             }
         }
-        for (k, &ok) in has_prev.iter().enumerate().skip(1) {
-            if !ok {
-                report.push(s, pp, ProblemKind::GapInStack { strip: k });
-            }
+        let positions: Vec<u32> = (0..patch.strips.len() as u32).collect();
+        for defect in stack::defects(&positions, &touches) {
+            let kind = match defect {
+                StackDefect::SelfAdjacent { strip, edge } => ProblemKind::SelfAdjacent { strip: strip as usize, edge },
+                StackDefect::NotConsecutive { a, b, edge } => {
+                    ProblemKind::NotAStack { a: a as usize, b: b as usize, edge }
+                }
+                StackDefect::Gap { strip } => ProblemKind::GapInStack { strip: strip as usize },
+                StackDefect::FoldsBack { strip, .. } => ProblemKind::FoldsBack { strip: strip as usize },
+                StackDefect::Wraps { strip, neighbour } => {
+                    ProblemKind::WrapsAround { strip: strip as usize, neighbour: neighbour as usize }
+                }
+            };
+            report.push(s, pp, kind);
         }
         // Unsupported faces, recomputed.
         let mut unsupported = Vec::new();

@@ -7,17 +7,20 @@
 //!    always joins two consecutive faces of one mesh strip, so these pieces are exactly the
 //!    maximal chains of faces through non-cut rungs.
 //! 2. **Patches**: strips joined by non-cut side edges (union–find); numbered by lowest face.
-//! 3. **Adjacency**: for each non-cut interior side edge, the pair of strips on its two sides,
-//!    counted (a pair `(s, s)` is a strip adjacent to itself).
-//! 4. **Print order**: when a patch's adjacency is a simple path, strips follow it from one
-//!    end; the end is the one that leaves fewer unsupported faces, ties broken by the longer
-//!    first strip, then by the lower strip number. Otherwise (an infeasible patch) a
-//!    breadth-first order from a strip of least degree, so the result is still deterministic.
+//! 3. **Adjacency**: for each non-cut interior side edge, the strips on its two sides and the
+//!    side of each strip it lies on, counted per strip pair and pair of sides (a pair `(s, s)`
+//!    is a strip adjacent to itself).
+//! 4. **Print order**: when a patch's strips are a simple stack (the rule of `stack`), strips
+//!    follow it from one end; the end is the one that leaves fewer unsupported faces, ties
+//!    broken by the longer first strip, then by the lower strip number. Otherwise (an
+//!    infeasible patch) a breadth-first order from a strip of least degree, so the result is
+//!    still deterministic.
 //!
 //! It does not decide where cuts go and never fails: feasibility is judged elsewhere.
 
 use crate::mesh::{Family, SdqMesh};
 
+use super::stack::{simple_stack, StackDefect, Touch};
 use super::{Patch, PatchStrip, Seam, SidePartition};
 
 /// A strip of the partition: a piece of one mesh strip.
@@ -29,14 +32,30 @@ pub(crate) struct Seg {
     pub mesh_strip: u32,
 }
 
-/// Strips `a ≤ b` share `count` non-cut side edges, `shared` of which the other side has cut
-/// (counted only when the other side's cuts are given).
+/// Strip `a` on its side `side_a` and strip `b` on its side `side_b` (`(a, side_a) ≤ (b,
+/// side_b)`) share `count` non-cut side edges, the first of them `edge`; `shared` of them the
+/// other side has cut (counted only when the other side's cuts are given).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Adj {
     pub a: u32,
+    pub side_a: u8,
     pub b: u32,
+    pub side_b: u8,
     pub count: u32,
     pub shared: u32,
+    pub edge: u32,
+}
+
+impl Adj {
+    /// The key of the side edge between `(strip_h, side_h)` and `(strip_t, side_t)`: the two
+    /// (strip, side) ends in order.
+    pub fn key(strip_h: u32, side_h: u8, strip_t: u32, side_t: u8) -> (u32, u8, u32, u8) {
+        if (strip_h, side_h) <= (strip_t, side_t) {
+            (strip_h, side_h, strip_t, side_t)
+        } else {
+            (strip_t, side_t, strip_h, side_h)
+        }
+    }
 }
 
 /// One side, derived from its cut mask.
@@ -49,8 +68,9 @@ pub(crate) struct Analysis {
     pub patch_faces: Vec<Vec<u32>>,
     /// Per patch its strips in print order.
     pub patch_order: Vec<Vec<u32>>,
-    /// Per patch, whether its adjacency is a simple path without self-adjacency.
-    pub patch_is_path: Vec<bool>,
+    /// Per patch, why its strips are not a simple stack (the first defect, strips named by
+    /// their number in `strips`), `None` when they are one.
+    pub patch_defect: Vec<Option<StackDefect>>,
     /// Per patch its unsupported faces (sorted) in the chosen order.
     pub patch_unsupported: Vec<Vec<u32>>,
     /// Adjacent pairs sorted by (patch, a, b).
@@ -143,7 +163,7 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
 
     // Adjacent pairs across non-cut interior side edges, and the patches they make.
     let mut uf = UnionFind::new(strips.len());
-    let mut pairs: Vec<(u32, u32, bool)> = Vec::new();
+    let mut pairs: Vec<((u32, u8, u32, u8), u32, bool)> = Vec::new();
     for (e, &fam) in mesh.edge_family.iter().enumerate() {
         if fam != family || cut[e] {
             continue;
@@ -151,9 +171,9 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
         let (h, t) = mesh.edge_half_edges(e as u32);
         let Some(t) = t else { continue };
         let (sa, sb) = (face_strip[mesh.face(h) as usize], face_strip[mesh.face(t) as usize]);
-        let (a, b) = (sa.min(sb), sa.max(sb));
-        pairs.push((a, b, other.is_some_and(|o| o[e])));
-        uf.union(a, b);
+        let key = Adj::key(sa, mesh.strip_side(family, h), sb, mesh.strip_side(family, t));
+        pairs.push((key, e as u32, other.is_some_and(|o| o[e])));
+        uf.union(sa, sb);
     }
 
     // Patches numbered in order of their lowest face.
@@ -176,17 +196,17 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
     // Count the pairs, then group them by patch.
     pairs.sort_unstable();
     let mut adjacency: Vec<Adj> = Vec::new();
-    for &(a, b, shared) in &pairs {
+    for &((a, side_a, b, side_b), edge, shared) in &pairs {
         match adjacency.last_mut() {
-            Some(last) if last.a == a && last.b == b => {
+            Some(last) if (last.a, last.side_a, last.b, last.side_b) == (a, side_a, b, side_b) => {
                 last.count += 1;
                 last.shared += shared as u32;
             }
-            _ => adjacency.push(Adj { a, b, count: 1, shared: shared as u32 }),
+            _ => adjacency.push(Adj { a, side_a, b, side_b, count: 1, shared: shared as u32, edge }),
         }
     }
     drop(pairs);
-    adjacency.sort_by_key(|x| (strip_patch[x.a as usize], x.a, x.b));
+    adjacency.sort_by_key(|x| (strip_patch[x.a as usize], x.a, x.side_a, x.b, x.side_b));
     let mut adj_start = vec![0usize; n_p + 1];
     for x in &adjacency {
         adj_start[strip_patch[x.a as usize] as usize + 1] += 1;
@@ -203,7 +223,7 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
     let mut local = vec![u32::MAX; strips.len()];
     let mut pos = vec![u32::MAX; strips.len()];
     let mut patch_order = Vec::with_capacity(n_p);
-    let mut patch_is_path = Vec::with_capacity(n_p);
+    let mut patch_defect = Vec::with_capacity(n_p);
     let mut patch_unsupported = Vec::with_capacity(n_p);
     for p in 0..n_p {
         let members = &patch_strips[p];
@@ -211,14 +231,14 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
             local[s as usize] = i as u32;
         }
         let adj = &adjacency[adj_start[p]..adj_start[p + 1]];
-        let (order, is_path) = order_strips(members, adj, &local);
+        let (order, defect) = order_strips(members, adj, &local);
         for (k, &s) in order.iter().enumerate() {
             pos[s as usize] = k as u32;
         }
         let (order, unsupported) =
             choose_direction(mesh, family, cut, &strips, &face_strip, &patch_faces[p], &mut pos, order);
         patch_order.push(order);
-        patch_is_path.push(is_path);
+        patch_defect.push(defect);
         patch_unsupported.push(unsupported);
     }
 
@@ -229,53 +249,47 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
         face_patch,
         patch_faces,
         patch_order,
-        patch_is_path,
+        patch_defect,
         patch_unsupported,
         adjacency,
         adj_start,
     }
 }
 
-/// A patch's strips in path order (and `true`) when their adjacency is a simple path without
-/// self-adjacency; otherwise a breadth-first order from a strip of least degree (and `false`).
-/// `local[s]` is strip `s`'s index in `members`.
-fn order_strips(members: &[u32], adj: &[Adj], local: &[u32]) -> (Vec<u32>, bool) {
-    let n = members.len();
-    if n == 1 {
-        return (members.to_vec(), adj.is_empty());
-    }
-    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
-    let mut self_adjacent = false;
-    for x in adj {
-        if x.a == x.b {
-            self_adjacent = true;
-            continue;
-        }
-        let (la, lb) = (local[x.a as usize], local[x.b as usize]);
-        nbrs[la as usize].push(lb);
-        nbrs[lb as usize].push(la);
-    }
-    let edges: usize = nbrs.iter().map(Vec::len).sum::<usize>() / 2;
-    let is_path = !self_adjacent && edges == n - 1 && nbrs.iter().all(|v| v.len() <= 2);
-    // Start at a strip of least degree (lowest index among them); for a path that is the end
-    // with the lower strip number.
-    let start = (0..n).min_by_key(|&i| (nbrs[i].len(), i)).expect("a patch has a strip");
-    let mut seen = vec![false; n];
-    let mut order = Vec::with_capacity(n);
-    let mut queue = std::collections::VecDeque::from([start as u32]);
-    seen[start] = true;
-    while let Some(i) = queue.pop_front() {
-        order.push(members[i as usize]);
-        let mut next: Vec<u32> = nbrs[i as usize].iter().copied().filter(|&j| !seen[j as usize]).collect();
-        next.sort_unstable();
-        for j in next {
-            seen[j as usize] = true;
-            queue.push_back(j);
+/// A patch's strips in print order (up to direction), and why they are not a simple stack
+/// (`None` when they are one; strips named by their number in the side's list), by the rule of
+/// `stack`. `local[s]` is strip `s`'s index in `members`.
+fn order_strips(members: &[u32], adj: &[Adj], local: &[u32]) -> (Vec<u32>, Option<StackDefect>) {
+    let touches: Vec<Touch> = adj
+        .iter()
+        .map(|x| Touch {
+            a: local[x.a as usize],
+            side_a: x.side_a,
+            b: local[x.b as usize],
+            side_b: x.side_b,
+            edge: x.edge,
+        })
+        .collect();
+    let global = |order: Vec<u32>| order.into_iter().map(|i| members[i as usize]).collect::<Vec<u32>>();
+    match simple_stack(members.len(), &touches) {
+        Ok(order) => (global(order), None),
+        Err((order, defect)) => {
+            // The defect names positions in `order`; name the strips instead.
+            let strip = |k: u32| members[order[k as usize] as usize];
+            let named = match defect {
+                StackDefect::SelfAdjacent { strip: k, edge } => StackDefect::SelfAdjacent { strip: strip(k), edge },
+                StackDefect::NotConsecutive { a, b, edge } => {
+                    StackDefect::NotConsecutive { a: strip(a), b: strip(b), edge }
+                }
+                StackDefect::Gap { strip: k } => StackDefect::Gap { strip: strip(k) },
+                StackDefect::FoldsBack { strip: k, side } => StackDefect::FoldsBack { strip: strip(k), side },
+                StackDefect::Wraps { strip: k, neighbour } => {
+                    StackDefect::Wraps { strip: strip(k), neighbour: strip(neighbour) }
+                }
+            };
+            (global(order), Some(named))
         }
     }
-    // A patch is connected through its strips' adjacency, so every strip is reached.
-    debug_assert_eq!(order.len(), n);
-    (order, is_path)
 }
 
 /// Picks which end of `order` is printed first (fewer unsupported faces, then the longer first
@@ -332,6 +346,11 @@ fn choose_direction(
 }
 
 impl Analysis {
+    /// Whether patch `p`'s strips are a simple stack.
+    pub fn patch_is_stack(&self, p: usize) -> bool {
+        self.patch_defect[p].is_none()
+    }
+
     /// The strips of patch `p` that are adjacent to themselves or to another strip, as pairs.
     pub fn patch_adjacency(&self, p: usize) -> &[Adj] {
         &self.adjacency[self.adj_start[p]..self.adj_start[p + 1]]

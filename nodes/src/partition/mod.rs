@@ -4,8 +4,10 @@
 //! connected across edges that are not cut; a patch's **strips** are the maximal chains of its
 //! faces through rungs (edges of the other family's colour) that are not cut; two strips are
 //! **adjacent** when faces of them share a side edge (an edge of the side's own colour) that is
-//! not cut. A patch is printable when its strips, in print order, form a simple path: strip `k`
-//! adjacent to `k − 1` and `k + 1` only, no strip adjacent to itself. A face of strip `k ≥ 1`
+//! not cut. A patch is printable when its strips, in print order, form a simple stack: strip `k`
+//! adjacent to `k − 1` and `k + 1` only, no strip adjacent to itself, and the stack alternating
+//! sides (`k − 1` on one side of `k`, `k + 1` on the other; the rule is in `stack`, used by every
+//! stage and by the check). A face of strip `k ≥ 1`
 //! with no neighbour in strip `k − 1` is **unsupported** (its path would be printed on air); the
 //! first strip rests on the support and is not counted.
 //!
@@ -16,7 +18,8 @@
 //!   overlap at D2 vertices of the paper's Section 4.1 and Fig. 4) and adds seams parallel to the
 //!   strips until every patch is a simple stack.
 //! - [`check_feasibility`] checks a partition independently of how it was made.
-//! - [`to_partition_json`] writes the `shellflow.partition/1` contract of the design brief.
+//! - [`to_partition_json`] writes the `shellflow.partition/1` contract of the design brief;
+//!   [`read_partition_json`] reads one back for a mesh (its cuts; the rest is derived again).
 //! - [`side_scene`] draws a side's patches and cuts for looking at them.
 //!
 //! This module does not do geometric partitioning (size, angle), paths, or anything about
@@ -26,6 +29,7 @@ mod check;
 mod derive;
 mod json;
 mod render;
+mod stack;
 mod topo;
 mod trace;
 
@@ -34,8 +38,9 @@ use std::sync::Arc;
 use crate::mesh::{Family, SdqMesh};
 
 pub use check::{check_feasibility, FeasibilityReport, Problem, ProblemKind, UnsupportedFaces};
-pub use json::{to_partition_json, write_partition_json, PARTITION_FORMAT};
+pub use json::{read_partition_json, to_partition_json, write_partition_json, PartitionFileError, PARTITION_FORMAT};
 pub use render::side_scene;
+pub(crate) use stack::{simple_stack, Touch};
 pub use topo::{topological_cut, TopoError, TopoOptions};
 
 /// Both sides' partitions of one mesh.
@@ -163,7 +168,8 @@ pub struct Seam {
 pub enum SeamReason {
     /// The strips' adjacency closed a cycle (a cyclic stack: tubes, annuli, handles).
     Cycle,
-    /// A strip had more than two neighbours (a branching stack).
+    /// A side of a strip touched more than one strip (a branching stack, or one that folds back
+    /// with both neighbours of a strip on one side).
     Branch,
     /// A strip was adjacent to itself.
     SelfAdjacent,

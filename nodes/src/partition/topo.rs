@@ -16,20 +16,23 @@
 //!    stub's region from branching into the strips above. Side V cuts the D2's V separatrix in
 //!    full and its U one for `d_q` edges, so the sides share at most `d_q` edges per separatrix
 //!    (the paper's cyan overlap): [`D2Overlap`].
-//! 4. **Seams**: while some patch's strips do not form a simple path (a cyclic stack on a tube
-//!    or an annulus, stacks around a handle, a strip adjacent to itself, a strip with three or
-//!    more neighbours), cut whole shared side-edge runs between adjacent strips. Per patch, on
-//!    the graph of its strips (an edge per adjacent pair, its cost the number of shared side
-//!    edges, an edge the other side has already cut counting as more than all others together):
-//!    every self-adjacency is cut; at each strip with more than two neighbours, every choice of
-//!    two neighbours to keep is tried (when there are at most 4,096 combinations), and each cycle
-//!    left is opened at its cheapest pair; the choice leaving the fewest pieces, then the
-//!    cheapest, wins. With more branching strips than that, a greedy maximum-weight linear
-//!    forest (pairs kept from the most expensive down while they keep degrees ≤ 2 and close no
-//!    cycle) decides instead. One seam opens a cycle and stays inside one piece; a seam that
-//!    breaks a branch may split the patch. Each round is followed by re-deriving the patches; in
-//!    practice one round suffices, and after [`MAX_ROUNDS`] the cut fails with
-//!    [`TopoError::NotConverged`] naming the patch.
+//! 4. **Seams**: while some patch's strips are not a simple stack (the rule of `stack`: a
+//!    cyclic stack on a tube or an annulus, stacks around a handle, a strip adjacent to itself,
+//!    a strip with three or more neighbours, or a stack that folds back, with both neighbours of
+//!    a strip on one of its sides), cut whole shared side-edge runs between the sides of adjacent
+//!    strips. Per patch, on the graph of its strips' sides (an edge per pair of sides that touch,
+//!    its cost the number of shared side edges, an edge the other side has already cut counting
+//!    as more than all others together): every self-adjacency is cut; at each strip side touched
+//!    by more than one strip, every choice of the one to keep is tried (when there are at most
+//!    4,096 combinations), and each cycle of strips left is opened at its cheapest pair; the
+//!    choice leaving the fewest pieces, then the cheapest, wins. With more crowded sides than
+//!    that, a greedy maximum-weight linear forest (pairs kept from the most expensive down while
+//!    each side keeps at most one neighbour and no cycle closes) decides instead. What is kept
+//!    then alternates sides along every path of strips, which is what a stack needs. One seam
+//!    opens a cycle and stays inside one piece; a seam that breaks a branch or a fold may split
+//!    the patch. Each round is followed by re-deriving the patches; in practice one round
+//!    suffices, and after [`MAX_ROUNDS`] the cut fails with [`TopoError::NotConverged`] naming
+//!    the patch.
 //! 5. **Closed strips** (rings) stacked in a line are printable as closed paths, like a vase,
 //!    and are left alone by default. With [`TopoOptions::cut_closed_strips`], every closed strip
 //!    gets one rung cut, so it prints as an open path starting and ending at the cut: a cut
@@ -49,7 +52,8 @@ use std::sync::Arc;
 
 use crate::mesh::{Family, SdqMesh};
 
-use super::derive::{analyse, Analysis};
+use super::derive::{analyse, Adj, Analysis};
+use super::stack::StackDefect;
 use super::trace::{line_edges, trace, SideCuts, TraceEnd};
 use super::{CutOrigin, D2Overlap, Partition, PartitionError, Seam, SeamReason, SharedEdge};
 
@@ -122,7 +126,7 @@ pub fn topological_cut(mesh: &Arc<SdqMesh>, opts: &TopoOptions) -> Result<Partit
             let extra = open_closed_strips(mesh, family, &analyses[k], &mut cuts[k], &before[1 - k]);
             seams[k].extend(extra);
             analyses[k] = analyse(mesh, family, &cuts[k].mask, None);
-            if let Some(p) = analyses[k].patch_is_path.iter().position(|ok| !ok) {
+            if let Some(p) = analyses[k].patch_defect.iter().position(Option::is_some) {
                 return Err(not_converged(&analyses[k], family, p, MAX_ROUNDS));
             }
         }
@@ -198,17 +202,17 @@ fn add_seams(
         let an = analyse(mesh, family, &cuts.mask, Some(other));
         local.clear();
         local.resize(an.strips.len(), u32::MAX);
-        // (a, b, reason) for every strip pair to separate.
-        let mut chosen: Vec<(u32, u32, SeamReason)> = Vec::new();
+        // (strip sides, reason) for every touching pair of strip sides to separate.
+        let mut chosen: Vec<(SideKey, SeamReason)> = Vec::new();
         for p in 0..an.patch_faces.len() {
-            if !an.patch_is_path[p] {
+            if !an.patch_is_stack(p) {
                 choose_seams(&an, p, mesh.num_edges(), &mut local, &mut chosen);
             }
         }
         if chosen.is_empty() {
             return Ok((seams, an));
         }
-        chosen.sort_unstable_by_key(|&(a, b, _)| (a, b));
+        chosen.sort_unstable_by_key(|&(key, _)| key);
         let mut edges: Vec<Vec<u32>> = vec![Vec::new(); chosen.len()];
         for (e, &fam) in mesh.edge_family.iter().enumerate() {
             if fam != family || cuts.is_cut(e as u32) {
@@ -216,12 +220,12 @@ fn add_seams(
             }
             let (h, Some(t)) = mesh.edge_half_edges(e as u32) else { continue };
             let (sa, sb) = (an.face_strip[mesh.face(h) as usize], an.face_strip[mesh.face(t) as usize]);
-            let key = (sa.min(sb), sa.max(sb));
-            if let Ok(i) = chosen.binary_search_by_key(&key, |&(a, b, _)| (a, b)) {
+            let key = Adj::key(sa, mesh.strip_side(family, h), sb, mesh.strip_side(family, t));
+            if let Ok(i) = chosen.binary_search_by_key(&key, |&(k, _)| k) {
                 edges[i].push(e as u32);
             }
         }
-        for ((_, _, reason), edges) in chosen.into_iter().zip(edges) {
+        for ((_, reason), edges) in chosen.into_iter().zip(edges) {
             for &e in &edges {
                 cuts.cut(e, CutOrigin::Seam);
             }
@@ -229,41 +233,42 @@ fn add_seams(
         }
     }
     let an = analyse(mesh, family, &cuts.mask, None);
-    match an.patch_is_path.iter().position(|ok| !ok) {
+    match an.patch_defect.iter().position(Option::is_some) {
         None => Ok((seams, an)),
         Some(p) => Err(not_converged(&an, family, p, MAX_ROUNDS)),
     }
 }
 
-/// The most combinations of kept edges at branching strips [`choose_seams`] tries exhaustively.
+/// The most combinations of kept edges at crowded strip sides [`choose_seams`] tries
+/// exhaustively.
 const MAX_COMBINATIONS: u64 = 4096;
 
-/// The strip pairs of patch `p` to cut so that what is left is a linear forest (see the module
-/// docs), appended to `chosen`. `local` is scratch space of one slot per strip.
-fn choose_seams(an: &Analysis, p: usize, n_edges: usize, local: &mut [u32], chosen: &mut Vec<(u32, u32, SeamReason)>) {
+/// Two touching strip sides, `(strip, side, strip, side)` in order ([`Adj::key`]).
+type SideKey = (u32, u8, u32, u8);
+
+/// The touching strip sides of patch `p` to cut so that what is left is a linear forest of
+/// strips that alternates sides (see the module docs), appended to `chosen`. `local` is scratch
+/// space of one slot per strip.
+fn choose_seams(an: &Analysis, p: usize, n_edges: usize, local: &mut [u32], chosen: &mut Vec<(SideKey, SeamReason)>) {
     let members = &an.patch_order[p];
     for (i, &s) in members.iter().enumerate() {
         local[s as usize] = i as u32;
     }
+    let key = |x: &Adj| (x.a, x.side_a, x.b, x.side_b);
     let adjacency = an.patch_adjacency(p);
     for x in adjacency.iter().filter(|x| x.a == x.b) {
-        chosen.push((x.a, x.b, SeamReason::SelfAdjacent));
+        chosen.push((key(x), SeamReason::SelfAdjacent));
     }
-    // Local edges (a, b, cost), in (a, b) order.
-    let edges: Vec<(u32, u32, u64)> = adjacency
+    // Local edges between strip sides (port 2·strip + side), with their cost.
+    let between: Vec<&Adj> = adjacency.iter().filter(|x| x.a != x.b).collect();
+    let port = |strip: u32, side: u8| 2 * local[strip as usize] + side as u32;
+    let edges: Vec<(u32, u32, u64)> = between
         .iter()
-        .filter(|x| x.a != x.b)
-        .map(|x| (local[x.a as usize], local[x.b as usize], seam_cost(x.count, x.shared, n_edges)))
+        .map(|x| (port(x.a, x.side_a), port(x.b, x.side_b), seam_cost(x.count, x.shared, n_edges)))
         .collect();
-    let global = |e: usize| {
-        let (a, b, _) = edges[e];
-        let (sa, sb) = (members[a as usize], members[b as usize]);
-        (sa.min(sb), sa.max(sb))
-    };
     let cuts = best_linear_forest(members.len(), &edges).unwrap_or_else(|| greedy_linear_forest(members.len(), &edges));
     for (e, reason) in cuts {
-        let (a, b) = global(e);
-        chosen.push((a, b, reason));
+        chosen.push((key(between[e]), reason));
     }
 }
 
@@ -276,21 +281,21 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
-/// The edges to cut (by index, with why) so that the graph of `n` nodes and `edges` becomes a
-/// linear forest with as few paths (pieces) as possible, then as cheap a cut as possible: every
-/// way of keeping two edges at each node of degree > 2 is tried, and each cycle left is opened
-/// at its cheapest edge. `None` when there are too many ways.
+/// The edges to cut (by index, with why) so that `n` strips joined by `edges` between their
+/// sides (ports `2·strip + side`, with a cost) become a linear forest in which every strip side
+/// keeps at most one neighbour, with as few paths (pieces) as possible, then as cheap a cut as
+/// possible: every way of keeping one edge at each side touched by several is tried, and each
+/// cycle of strips left is opened at its cheapest edge. `None` when there are too many ways.
 fn best_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Option<Vec<(usize, SeamReason)>> {
-    let mut incident: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut incident: Vec<Vec<usize>> = vec![Vec::new(); 2 * n];
     for (e, &(a, b, _)) in edges.iter().enumerate() {
         incident[a as usize].push(e);
         incident[b as usize].push(e);
     }
-    let junctions: Vec<usize> = (0..n).filter(|&v| incident[v].len() > 2).collect();
+    let junctions: Vec<usize> = (0..2 * n).filter(|&port| incident[port].len() > 1).collect();
     let mut combinations: u64 = 1;
     for &j in &junctions {
-        let d = incident[j].len() as u64;
-        combinations = combinations.checked_mul(d * (d - 1) / 2)?;
+        combinations = combinations.checked_mul(incident[j].len() as u64)?;
         if combinations > MAX_COMBINATIONS {
             return None;
         }
@@ -298,32 +303,21 @@ fn best_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Option<Vec<(usize,
     if combinations.saturating_mul((n + edges.len()) as u64) > 20_000_000 {
         return None;
     }
-    // For combination `c`, which edges the junctions drop.
+    // For combination `c`, which edges the junctions drop: each keeps one of its edges.
     let dropped = |mut c: u64, drop: &mut Vec<bool>| {
         drop.iter_mut().for_each(|d| *d = false);
         for &j in &junctions {
             let inc = &incident[j];
-            let d = inc.len() as u64;
-            let options = d * (d - 1) / 2;
-            let mut k = c % options;
-            c /= options;
-            // The k-th pair (x, y), x < y, of the incident edges is kept.
-            let (mut x, mut y) = (0usize, 1usize);
-            while k > 0 {
-                y += 1;
-                if y as u64 == d {
-                    x += 1;
-                    y = x + 1;
-                }
-                k -= 1;
-            }
+            let keep = (c % inc.len() as u64) as usize;
+            c /= inc.len() as u64;
             for (i, &e) in inc.iter().enumerate() {
-                if i != x && i != y {
+                if i != keep {
                     drop[e] = true;
                 }
             }
         }
     };
+    let strip = |port: u32| port / 2;
     // Components, then cut cost, of the forest left by `drop`; with each cycle's cheapest edge.
     let evaluate = |drop: &[bool], parent: &mut Vec<u32>, cheapest: &mut Vec<Option<usize>>, cyclic: &mut Vec<bool>| {
         parent.clear();
@@ -344,7 +338,7 @@ fn best_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Option<Vec<(usize,
                 cost += c;
                 continue;
             }
-            let (ra, rb) = (find(parent, a), find(parent, b));
+            let (ra, rb) = (find(parent, strip(a)), find(parent, strip(b)));
             if ra == rb {
                 cyclic[ra as usize] = true;
                 cheapest[ra as usize] = better(cheapest[ra as usize], Some(e));
@@ -386,26 +380,27 @@ fn best_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Option<Vec<(usize,
     Some(cuts)
 }
 
-/// The fallback of [`best_linear_forest`] for graphs with many branching nodes: edges from the
-/// most expensive to cut to the cheapest are kept while they keep every node at ≤ 2 neighbours
-/// and close no cycle (a maximum-weight linear forest, greedily); the others are cut.
+/// The fallback of [`best_linear_forest`] for graphs with many crowded strip sides: edges from
+/// the most expensive to cut to the cheapest are kept while both their strip sides are still free
+/// and they close no cycle of strips (a maximum-weight linear forest, greedily); the others are
+/// cut.
 fn greedy_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Vec<(usize, SeamReason)> {
     let mut order: Vec<usize> = (0..edges.len()).collect();
     order.sort_by_key(|&e| (std::cmp::Reverse(edges[e].2), e));
     let mut parent: Vec<u32> = (0..n as u32).collect();
-    let mut degree = vec![0u8; n];
+    let mut taken = vec![false; 2 * n];
     let mut cuts = Vec::new();
     for e in order {
         let (a, b, _) = edges[e];
-        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        let (ra, rb) = (find(&mut parent, a / 2), find(&mut parent, b / 2));
         if ra == rb {
             cuts.push((e, SeamReason::Cycle));
-        } else if degree[a as usize] >= 2 || degree[b as usize] >= 2 {
+        } else if taken[a as usize] || taken[b as usize] {
             cuts.push((e, SeamReason::Branch));
         } else {
             parent[ra.max(rb) as usize] = ra.min(rb);
-            degree[a as usize] += 1;
-            degree[b as usize] += 1;
+            taken[a as usize] = true;
+            taken[b as usize] = true;
         }
     }
     cuts
@@ -413,21 +408,41 @@ fn greedy_linear_forest(n: usize, edges: &[(u32, u32, u64)]) -> Vec<(usize, Seam
 
 /// Why patch `p` of `an` is not a simple stack, in words.
 pub(crate) fn why_not_a_path(an: &Analysis, p: usize) -> String {
+    let face = |s: u32| an.strips[s as usize].faces[0];
     let adj = an.patch_adjacency(p);
-    if let Some(x) = adj.iter().find(|x| x.a == x.b) {
-        let f = an.strips[x.a as usize].faces[0];
-        return format!("the strip through face {f} is adjacent to itself along {} side edges", x.count);
+    match an.patch_defect[p] {
+        None => "it is a simple stack".to_string(),
+        Some(StackDefect::SelfAdjacent { strip, edge }) => {
+            format!("the strip through face {} is adjacent to itself across edge {edge}", face(strip))
+        }
+        Some(StackDefect::FoldsBack { strip, .. }) => format!(
+            "the strips before and after the strip through face {} both touch it on one side (the stack folds back)",
+            face(strip)
+        ),
+        Some(StackDefect::Wraps { strip, neighbour }) => format!(
+            "the strip through face {} touches the strip through face {} on both of its sides",
+            face(neighbour),
+            face(strip)
+        ),
+        Some(StackDefect::NotConsecutive { .. } | StackDefect::Gap { .. }) => {
+            let mut neighbours = std::collections::BTreeMap::<u32, Vec<u32>>::new();
+            for x in adj.iter().filter(|x| x.a != x.b) {
+                neighbours.entry(x.a).or_default().push(x.b);
+                neighbours.entry(x.b).or_default().push(x.a);
+            }
+            let branching = neighbours.iter_mut().find_map(|(&s, list)| {
+                list.sort_unstable();
+                list.dedup();
+                (list.len() > 2).then_some((s, list.len()))
+            });
+            match branching {
+                Some((s, d)) => {
+                    format!("the strip through face {} has {d} neighbouring strips (a branching stack)", face(s))
+                }
+                None => format!("its {} strips and {} adjacencies close a cycle", an.patch_order[p].len(), adj.len()),
+            }
+        }
     }
-    let mut degree = std::collections::BTreeMap::new();
-    for x in adj {
-        *degree.entry(x.a).or_insert(0u32) += 1;
-        *degree.entry(x.b).or_insert(0u32) += 1;
-    }
-    if let Some((&s, &d)) = degree.iter().find(|(_, &d)| d > 2) {
-        let f = an.strips[s as usize].faces[0];
-        return format!("the strip through face {f} has {d} neighbouring strips (a branching stack)");
-    }
-    format!("its {} strips and {} adjacencies close a cycle", an.patch_order[p].len(), adj.len())
 }
 
 fn not_converged(an: &Analysis, side: Family, p: usize, rounds: u32) -> TopoError {
@@ -507,9 +522,21 @@ pub(crate) fn d2_overlaps(mesh: &SdqMesh, shared_edges: &[u32], d_q: u32) -> Vec
 mod tests {
     use super::*;
 
-    /// A cycle 1-2-3-5-4-1 with a pendant 0 on 1, listed so that a greedy choice keeps the
-    /// cycle's edges at 1 first and has to cut the pendant off.
-    const EDGES: [(u32, u32, u64); 6] = [(1, 2, 5), (1, 4, 5), (2, 3, 5), (3, 5, 5), (4, 5, 5), (0, 1, 5)];
+    /// The port of a strip's side.
+    const fn port(strip: u32, side: u32) -> u32 {
+        2 * strip + side
+    }
+
+    /// A cycle 1-2-3-5-4-1 with a pendant 0 on 1 (on the side of 1 that also touches 4), listed
+    /// so that a greedy choice keeps the cycle's edges at 1 first and has to cut the pendant off.
+    const EDGES: [(u32, u32, u64); 6] = [
+        (port(1, 0), port(2, 0), 5),
+        (port(1, 1), port(4, 0), 5),
+        (port(2, 1), port(3, 0), 5),
+        (port(3, 1), port(5, 0), 5),
+        (port(4, 1), port(5, 1), 5),
+        (port(0, 0), port(1, 1), 5),
+    ];
 
     #[test]
     fn the_best_linear_forest_keeps_one_path_where_a_greedy_one_leaves_two() {
@@ -521,16 +548,31 @@ mod tests {
 
     #[test]
     fn a_pure_cycle_is_opened_at_its_cheapest_pair() {
-        let ring = [(0, 1, 4), (1, 2, 2), (2, 3, 4), (0, 3, 4)];
+        let ring = [
+            (port(0, 1), port(1, 0), 4),
+            (port(1, 1), port(2, 0), 2),
+            (port(2, 1), port(3, 0), 4),
+            (port(3, 1), port(0, 0), 4),
+        ];
         assert_eq!(best_linear_forest(4, &ring).unwrap(), [(1, SeamReason::Cycle)]);
-        assert!(best_linear_forest(3, &[(0, 1, 1), (1, 2, 1)]).unwrap().is_empty());
+        let path = [(port(0, 1), port(1, 0), 1), (port(1, 1), port(2, 0), 1)];
+        assert!(best_linear_forest(3, &path).unwrap().is_empty());
     }
 
     #[test]
-    fn too_many_branching_strips_fall_back_to_the_greedy_choice() {
-        // A comb: a spine of 40 nodes, each with a tooth: 38 nodes of degree 3, 3^38 choices.
-        let mut edges: Vec<(u32, u32, u64)> = (0..39).map(|i| (i, i + 1, 10)).collect();
-        edges.extend((0..40).map(|i| (i, 40 + i, 1)));
+    fn two_neighbours_on_one_side_keep_only_one_of_them() {
+        // Strip 1 has 0 and 2 both on its side 1: a path of neighbours, but a fold.
+        let fold = [(port(0, 0), port(1, 1), 3), (port(1, 1), port(2, 0), 2)];
+        assert_eq!(best_linear_forest(3, &fold).unwrap(), [(1, SeamReason::Branch)]);
+        assert_eq!(greedy_linear_forest(3, &fold), [(1, SeamReason::Branch)]);
+    }
+
+    #[test]
+    fn too_many_crowded_sides_fall_back_to_the_greedy_choice() {
+        // A comb: a spine of 40 strips, each with a tooth on the side it touches the strip
+        // before it with: 38 crowded sides, 2^38 choices.
+        let mut edges: Vec<(u32, u32, u64)> = (0..39).map(|i| (port(i, 1), port(i + 1, 0), 10)).collect();
+        edges.extend((0..40).map(|i| (port(i, if i == 39 { 1 } else { 0 }), port(40 + i, 0), 1)));
         assert!(best_linear_forest(80, &edges).is_none());
         let cuts = greedy_linear_forest(80, &edges);
         assert_eq!(cuts.len(), 38, "every inner tooth is cut, the spine kept");

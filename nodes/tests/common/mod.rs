@@ -7,29 +7,33 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use shellflow_nodes::mesh::{import, ImportOptions, MeshError, MeshFormat, RawMesh, SdqMesh};
 
+pub mod shared_data;
+#[allow(unused_imports)]
+pub use shared_data::{shared_dir, shared_file};
+
 /// The workspace root (the parent of this crate's folder).
 pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("the nodes crate sits inside the workspace").to_path_buf()
 }
 
-/// The team's shared data folder: `$SHELLFLOW_SHARED_DATA`, or else
-/// `<workspace root>/../shared/data`. `None` (after printing a note) when it is absent.
-pub fn shared_data() -> Option<PathBuf> {
-    let dir = match std::env::var_os("SHELLFLOW_SHARED_DATA") {
-        Some(d) => PathBuf::from(d),
-        None => workspace_root().join("..").join("shared").join("data"),
-    };
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipping: shared data not found at {}", dir.display());
-        None
-    }
-}
-
 /// The project's own copies of the MIT-licensed meshes (`tests/data`).
 pub fn repo_data() -> PathBuf {
     workspace_root().join("tests").join("data")
+}
+
+/// A mesh of the `sdq/` folders by file name: the shared copy, else the project's own
+/// (`tests/data`), else, as [`shared_file`] says, skipped with a note (or a failure when shared
+/// data is required).
+pub fn sdq_file(name: &str) -> Option<PathBuf> {
+    let shared = shared_data::shared_folder().join("sdq").join(name);
+    let local = repo_data().join("sdq").join(name);
+    if shared.is_file() {
+        Some(shared)
+    } else if local.is_file() {
+        Some(local)
+    } else {
+        shared_file(&format!("sdq/{name}"))
+    }
 }
 
 /// Imports a file with the default options.
@@ -113,6 +117,107 @@ pub fn pentagon_annulus() -> RawMesh {
         }
     }
     RawMesh { positions, faces }
+}
+
+/// A flat mesh with one D8 vertex at the origin and a ring of quads around a hole in each of
+/// its four quadrants: four square annuli of 4 quads each (outer square 2 × 2, hole 1 × 1)
+/// meeting at the origin, 16 quads, 25 vertices, five boundary loops (the outer square and the
+/// four holes). The strips through the rings' radial edges run from one ring into the next
+/// across the axes and, once the D8's separatrices are cut, stack around the origin with both
+/// neighbours of each axis strip on the same side: the stack folds back.
+pub fn d8_four_holes() -> RawMesh {
+    let outer =
+        [DVec3::new(0.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(2.0, 2.0, 0.0), DVec3::new(0.0, 2.0, 0.0)];
+    let inner =
+        [DVec3::new(0.5, 0.5, 0.0), DVec3::new(1.5, 0.5, 0.0), DVec3::new(1.5, 1.5, 0.0), DVec3::new(0.5, 1.5, 0.0)];
+    let mut positions: Vec<DVec3> = Vec::new();
+    let mut index = std::collections::HashMap::new();
+    let mut vid = |p: DVec3| -> u32 {
+        let key = ((p.x * 1e6).round() as i64, (p.y * 1e6).round() as i64);
+        *index.entry(key).or_insert_with(|| {
+            positions.push(p);
+            positions.len() as u32 - 1
+        })
+    };
+    let mut faces = Vec::new();
+    for quadrant in 0..4 {
+        // Rotating keeps every quad counter-clockwise seen from +z.
+        let rotate = glam::DQuat::from_rotation_z(std::f64::consts::FRAC_PI_2 * quadrant as f64);
+        for i in 0..4 {
+            let j = (i + 1) % 4;
+            let quad = [outer[i], outer[j], inner[j], inner[i]];
+            faces.push(quad.iter().map(|&p| vid(rotate * p)).collect());
+        }
+    }
+    RawMesh { positions, faces }
+}
+
+/// Asserts, with a rule of its own and from the geometry alone, that every patch of both sides
+/// of `p` stacks alternating sides: for each strip, the strip before it touches it on one side
+/// only, the strip after it on one side only, and the two are not on the same side. A side is the
+/// sign of (strip direction × towards the shared edge) along the face normal, the strip
+/// direction from face centroid to the next face's along the strip (for a strip of one face,
+/// from one of its rungs to the other).
+pub fn assert_stacks_alternate(what: &str, p: &shellflow_nodes::partition::Partition) {
+    use shellflow_nodes::mesh::Family;
+    let mesh = &*p.mesh;
+    let mid = |h: u32| (mesh.positions[mesh.origin(h) as usize] + mesh.positions[mesh.target(h) as usize]) * 0.5;
+    for family in Family::BOTH {
+        let side = p.side(family);
+        for (pi, patch) in side.patches.iter().enumerate() {
+            let mut position = std::collections::HashMap::new();
+            for (k, strip) in patch.strips.iter().enumerate() {
+                for &f in &strip.faces {
+                    position.insert(f, k);
+                }
+            }
+            for (k, strip) in patch.strips.iter().enumerate() {
+                // signs[0]: sides the strip before touches; signs[1]: the strip after.
+                let mut signs: [Vec<i8>; 2] = [Vec::new(), Vec::new()];
+                for (i, &f) in strip.faces.iter().enumerate() {
+                    let c = |g: u32| mesh.face_centroid(g);
+                    let direction = match strip.faces.len() {
+                        1 => {
+                            let rungs: Vec<u32> = (0..4)
+                                .map(|j| 4 * f + j)
+                                .filter(|&h| mesh.edge_family[mesh.edge(h) as usize] != family)
+                                .collect();
+                            mid(rungs[1]) - mid(rungs[0])
+                        }
+                        n if i + 1 < n => c(strip.faces[i + 1]) - c(f),
+                        _ => c(f) - c(strip.faces[i - 1]),
+                    };
+                    for h in (0..4).map(|j| 4 * f + j) {
+                        let e = mesh.edge(h);
+                        if mesh.edge_family[e as usize] != family || side.is_cut(e) {
+                            continue;
+                        }
+                        let Some(t) = mesh.twin(h) else { continue };
+                        let Some(&kg) = position.get(&mesh.face(t)) else { continue };
+                        let which = if kg + 1 == k {
+                            0
+                        } else if kg == k + 1 {
+                            1
+                        } else {
+                            continue;
+                        };
+                        let s = mesh.face_normal(f).dot(direction.cross(mid(h) - c(f)));
+                        signs[which].push(if s > 0.0 { 1 } else { -1 });
+                    }
+                }
+                for list in &mut signs {
+                    list.sort_unstable();
+                    list.dedup();
+                }
+                let at = format!("{what}: side {family:?} patch {pi} ({} strips) strip {k}", patch.strips.len());
+                assert!(signs[0].len() <= 1, "{at}: the strip before touches it on both sides");
+                assert!(signs[1].len() <= 1, "{at}: the strip after touches it on both sides");
+                if let ([a], [b]) = (&signs[0][..], &signs[1][..]) {
+                    assert_ne!(a, b, "{at}: the strips before and after touch it on the same side (a fold)");
+                }
+            }
+        }
+    }
 }
 
 /// The fastest of `runs` runs of `f` (the least disturbed by the rest of the machine), and the

@@ -89,27 +89,12 @@ pub fn load_fit(path: &Path, fit_mm: f64) -> SdqMesh {
 /// A mesh file by name: from the shared data folder, else the project's MIT copies; `None`
 /// (with a note) when neither has it.
 pub fn data_file(name: &str) -> Option<PathBuf> {
-    if let Some(dir) = common::shared_data() {
-        let p = dir.join("sdq").join(name);
-        if p.is_file() {
-            return Some(p);
-        }
-    }
-    let p = common::repo_data().join("sdq").join(name);
-    if p.is_file() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {name} not found");
-        None
-    }
+    common::sdq_file(name)
 }
 
 /// Every real mesh file: the shared folder's when present, else the project's copies.
 pub fn data_files() -> Vec<PathBuf> {
-    let dir = match common::shared_data() {
-        Some(d) => d.join("sdq"),
-        None => common::repo_data().join("sdq"),
-    };
+    let dir = common::shared_dir("sdq").unwrap_or_else(|| common::repo_data().join("sdq"));
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
     files.sort();
     files
@@ -149,7 +134,8 @@ pub fn pipeline(
 }
 
 /// Every constraint of the paper's Section 3.2 on a geometric partition: topologically feasible
-/// (`check_feasibility` with the D2 bound scaled by the refinements), every patch inside the box
+/// (`check_feasibility` with the D2 bound scaled by the refinements), every stack alternating
+/// sides (checked from the geometry, independently of the check), every patch inside the box
 /// along its principal axes, every patch's A_max ≤ γ (when given), and no edge cut on both sides
 /// beyond what the topological partition `topo` shared (mapped through the refinements).
 pub fn assert_constraints(
@@ -166,6 +152,7 @@ pub fn assert_constraints(
         "{what}: not feasible: {:?}",
         report.problems.iter().take(5).map(|x| x.to_string()).collect::<Vec<_>>()
     );
+    common::assert_stacks_alternate(what, p);
     let bounds = pca::sorted_box([box_mm; 3]);
     for (k, side) in measure_partition(p).iter().enumerate() {
         for (i, m) in side.iter().enumerate() {
