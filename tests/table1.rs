@@ -1,25 +1,14 @@
 //! The paper's Table 1 row for the one-D6 Enneper surface (`enneper_d6.obj`, the SDQ tool
 //! authors' own mesh, GPL-3.0: read from the shared data folder, skipped with a note when absent).
 
-use std::path::PathBuf;
 use std::process::Command;
 
-fn shared_data() -> Option<PathBuf> {
-    let dir = std::env::var_os("SHELLFLOW_SHARED_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    if dir.join("sdq/enneper_d6.obj").is_file() {
-        Some(dir)
-    } else {
-        println!("skipping: shared data not found at {} (set SHELLFLOW_SHARED_DATA)", dir.display());
-        None
-    }
-}
+#[path = "../nodes/tests/common/shared_data.rs"]
+mod shared_data;
 
 fn row(gamma: f64) -> Option<serde_json::Value> {
-    let data = shared_data()?;
+    let mesh = shared_data::shared_file("sdq/enneper_d6.obj")?.canonicalize().unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let mesh = data.join("sdq/enneper_d6.obj").canonicalize().unwrap();
     let graph = format!(
         r#"Graph(
     version: 1,

@@ -88,8 +88,8 @@ fn off_face_records_may_span_several_lines() {
 
 #[test]
 fn the_inspired_conjugate_mesh_with_split_face_records_reads_as_all_quads() {
-    let Some(dir) = common::shared_data() else { return };
-    let bytes = std::fs::read(dir.join("sdq/inspired_conjugate.off")).unwrap();
+    let Some(path) = common::shared_file("sdq/inspired_conjugate.off") else { return };
+    let bytes = std::fs::read(path).unwrap();
     let m = read_off(&bytes).unwrap();
     assert_eq!((m.positions.len(), m.faces.len()), (1749, 1633));
     assert!(m.faces.iter().all(|f| f.len() == 4));

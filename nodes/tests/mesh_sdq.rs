@@ -131,8 +131,8 @@ const TABLE: &[Expected] = &[
 /// Every valid mesh we have: the shared folder's (if present) and the project's copies.
 fn all_meshes() -> Vec<(PathBuf, SdqMesh)> {
     let mut paths = Vec::new();
-    if let Some(dir) = common::shared_data() {
-        let mut shared: Vec<PathBuf> = std::fs::read_dir(dir.join("sdq")).unwrap().map(|e| e.unwrap().path()).collect();
+    if let Some(dir) = common::shared_dir("sdq") {
+        let mut shared: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
         shared.sort();
         paths.extend(shared);
     }
@@ -173,8 +173,8 @@ fn check_row(m: &SdqMesh, row: &Expected, what: &str) {
 
 #[test]
 fn every_shared_sdq_mesh_builds_with_the_properties_recorded_in_sources_md() {
-    let Some(dir) = common::shared_data() else { return };
-    let mut files: Vec<String> = std::fs::read_dir(dir.join("sdq"))
+    let Some(dir) = common::shared_dir("sdq") else { return };
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".obj") || n.ends_with(".off"))
@@ -182,7 +182,7 @@ fn every_shared_sdq_mesh_builds_with_the_properties_recorded_in_sources_md() {
     files.sort();
     for name in &files {
         let row = TABLE.iter().find(|r| r.file == name).unwrap_or_else(|| panic!("{name} is not in the test table"));
-        let m = common::load(&dir.join("sdq").join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let m = common::load(&dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         check_row(&m, row, name);
     }
     assert_eq!(files.len(), TABLE.len(), "every table row has its file");
@@ -351,8 +351,8 @@ fn boundary_loops_are_cycles_of_boundary_half_edges_whose_counts_fit_euler() {
 
 #[test]
 fn vertices_keep_their_file_numbers_and_the_enneper_d6_is_file_vertex_201() {
-    let Some(dir) = common::shared_data() else { return };
-    let m = common::load(&dir.join("sdq/enneper_d6.obj")).unwrap();
+    let Some(path) = common::shared_file("sdq/enneper_d6.obj") else { return };
+    let m = common::load(&path).unwrap();
     assert_eq!(m.vertex_source, (0..427).collect::<Vec<u32>>());
     assert_eq!(m.singularities.len(), 1);
     assert_eq!(m.file_vertex(m.singularities[0].vertex), 201, "OBJ vertex 202, 0-based 201");
@@ -360,8 +360,8 @@ fn vertices_keep_their_file_numbers_and_the_enneper_d6_is_file_vertex_201() {
 
 #[test]
 fn enneper_d6_separatrices_run_straight_eight_edges_to_the_boundary_keeping_their_colour() {
-    let Some(dir) = common::shared_data() else { return };
-    let m = common::load(&dir.join("sdq/enneper_d6.obj")).unwrap();
+    let Some(path) = common::shared_file("sdq/enneper_d6.obj") else { return };
+    let m = common::load(&path).unwrap();
     let d6 = m.singularities[0].vertex;
     let mut per_family = BTreeMap::new();
     for h in m.outgoing(d6) {
@@ -454,8 +454,8 @@ fn a_ring_of_quads_is_one_closed_strip_and_a_tube_with_two_boundary_loops() {
 
 #[test]
 fn flat_bar_normals_all_face_the_same_way() {
-    let Some(dir) = common::shared_data() else { return };
-    let m = common::load(&dir.join("sdq/bar2d_flat.off")).unwrap();
+    let Some(path) = common::shared_file("sdq/bar2d_flat.off") else { return };
+    let m = common::load(&path).unwrap();
     let n0 = m.face_normal(0);
     assert!((n0.z.abs() - 1.0).abs() < 1e-9);
     assert!((0..m.num_faces() as u32).all(|f| m.face_normal(f).dot(n0) > 0.999));

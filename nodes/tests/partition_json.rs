@@ -139,8 +139,8 @@ fn a_welded_vertex_is_named_by_its_first_occurrence_in_the_file() {
 #[test]
 fn the_json_of_every_real_mesh_follows_the_contract() {
     let mut files = Vec::new();
-    if let Some(dir) = common::shared_data() {
-        files.extend(std::fs::read_dir(dir.join("sdq")).unwrap().map(|e| e.unwrap().path()));
+    if let Some(dir) = common::shared_dir("sdq") {
+        files.extend(std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()));
     }
     files.extend(std::fs::read_dir(common::repo_data().join("sdq")).unwrap().map(|e| e.unwrap().path()));
     for path in files {

@@ -159,8 +159,8 @@ fn the_enneper_partition_renders_to_a_real_picture() {
     keep(dir, "torus", &sheet(&t, &views));
 
     let mut files = Vec::new();
-    if let Some(shared) = common::shared_data() {
-        files.extend(std::fs::read_dir(shared.join("sdq")).unwrap().map(|e| e.unwrap().path()));
+    if let Some(shared) = common::shared_dir("sdq") {
+        files.extend(std::fs::read_dir(shared).unwrap().map(|e| e.unwrap().path()));
     } else {
         files.extend(std::fs::read_dir(common::repo_data().join("sdq")).unwrap().map(|e| e.unwrap().path()));
     }

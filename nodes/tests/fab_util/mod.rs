@@ -81,8 +81,8 @@ pub fn load_fit(path: &std::path::Path, fit_mm: f64) -> SdqMesh {
 /// shared file are left out.
 pub fn mesh_files() -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = Vec::new();
-    if let Some(dir) = common::shared_data() {
-        for e in std::fs::read_dir(dir.join("sdq")).unwrap() {
+    if let Some(dir) = common::shared_dir("sdq") {
+        for e in std::fs::read_dir(dir).unwrap() {
             files.push(e.unwrap().path());
         }
     }
@@ -99,11 +99,8 @@ pub fn mesh_files() -> Vec<PathBuf> {
 /// The Enneper D6 test mesh: the shared file fitted to 300 mm, or (without the shared data)
 /// the generator's order-2 surface at the same size.
 pub fn enneper_d6() -> (String, SdqMesh) {
-    if let Some(dir) = common::shared_data() {
-        let p = dir.join("sdq").join("enneper_d6.obj");
-        if p.exists() {
-            return ("enneper_d6.obj".into(), load_fit(&p, 300.0));
-        }
+    if let Some(p) = common::shared_file("sdq/enneper_d6.obj") {
+        return ("enneper_d6.obj".into(), load_fit(&p, 300.0));
     }
     eprintln!("note: enneper_d6.obj not found, using the generated order-2 Enneper surface");
     ("enneper(2, 300, 8)".into(), build(generate::enneper(2, 300.0, 8).unwrap()))
