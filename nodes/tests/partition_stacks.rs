@@ -105,3 +105,51 @@ fn the_size_and_angle_cuts_keep_every_stack_alternating_on_the_d8_mesh() {
         }
     }
 }
+
+#[test]
+fn the_side_rule_of_the_check_agrees_with_the_geometry_on_random_cuts() {
+    // Random cuts of both colours on both sides make patches of every shape: stacks, folds,
+    // wraps, branches. Whatever the check says about the strips' sides, the geometry says too.
+    let mut meshes = vec![("D8 with four holes".to_string(), d8_mesh())];
+    for name in ["wave_cablenet.obj", "complete01_8xd6.obj", "evolute_tube.obj", "gnet1_annulus.obj"] {
+        if let Some(path) = common::sdq_file(name) {
+            meshes.push((name.to_string(), Arc::new(common::load(&path).unwrap())));
+        }
+    }
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut random = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut folds, mut agreed) = (0, 0);
+    for (name, mesh) in &meshes {
+        for round in 0..60 {
+            let share = [5, 10, 20, 40][round % 4];
+            // Each edge cut on one side at most, so no shared edges crowd the report.
+            let mut cuts = [Vec::new(), Vec::new()];
+            for e in 0..mesh.num_edges() as u32 {
+                let r = random();
+                if r % 100 < share {
+                    cuts[(r >> 32) as usize % 2].push(e);
+                }
+            }
+            let p = Partition::from_cuts(mesh, cuts).unwrap();
+            let report = check_feasibility(&p, 3);
+            if report.more_problems > 0 {
+                continue; // the list is cut short: a fold may be among those only counted
+            }
+            let by_rule = report.problems.iter().any(|pr| {
+                let text = pr.to_string();
+                text.contains("folds back") || text.contains("on both of its sides")
+            });
+            let by_geometry = common::stacks_alternate(&p).is_err();
+            assert_eq!(by_rule, by_geometry, "{name}, round {round}: {:?}", common::stacks_alternate(&p));
+            folds += by_rule as usize;
+            agreed += 1;
+        }
+    }
+    assert!(folds > 0, "no random partition folded: the comparison saw only stacks ({agreed} partitions)");
+    assert!(agreed >= 80, "only {agreed} partitions compared");
+}

@@ -186,6 +186,7 @@ fn check_side(mesh: &SdqMesh, p: &Partition, family: Family, report: &mut Feasib
     let side = &p.sides[family.index()];
     let s = Some(family);
     let n_f = mesh.num_faces();
+    let problems_before = report.problems.len() + report.more_problems;
     if side.family != family {
         report.push(s, None, ProblemKind::WrongFamily { found: side.family, expected: family });
     }
@@ -231,7 +232,9 @@ fn check_side(mesh: &SdqMesh, p: &Partition, family: Family, report: &mut Feasib
             report.push(s, None, ProblemKind::FaceNotInOnePatch { face: f as u32, count: c as usize });
         }
     }
-    if !report.problems.is_empty() {
+    // Patches that do not cover the faces once cannot be judged further (this side's only:
+    // the other side's problems do not stop this one's check).
+    if report.problems.len() + report.more_problems > problems_before {
         return Some(cut);
     }
 

@@ -159,6 +159,14 @@ pub fn d8_four_holes() -> RawMesh {
 /// direction from face centroid to the next face's along the strip (for a strip of one face,
 /// from one of its rungs to the other).
 pub fn assert_stacks_alternate(what: &str, p: &shellflow_nodes::partition::Partition) {
+    if let Err(why) = stacks_alternate(p) {
+        panic!("{what}: {why}");
+    }
+}
+
+/// [`assert_stacks_alternate`]'s rule: `Err` naming the first strip (side, patch, strip in print
+/// order) whose neighbours do not alternate sides.
+pub fn stacks_alternate(p: &shellflow_nodes::partition::Partition) -> Result<(), String> {
     use shellflow_nodes::mesh::Family;
     let mesh = &*p.mesh;
     let mid = |h: u32| (mesh.positions[mesh.origin(h) as usize] + mesh.positions[mesh.target(h) as usize]) * 0.5;
@@ -209,15 +217,22 @@ pub fn assert_stacks_alternate(what: &str, p: &shellflow_nodes::partition::Parti
                     list.sort_unstable();
                     list.dedup();
                 }
-                let at = format!("{what}: side {family:?} patch {pi} ({} strips) strip {k}", patch.strips.len());
-                assert!(signs[0].len() <= 1, "{at}: the strip before touches it on both sides");
-                assert!(signs[1].len() <= 1, "{at}: the strip after touches it on both sides");
+                let at = format!("side {family:?} patch {pi} ({} strips) strip {k}", patch.strips.len());
+                if signs[0].len() > 1 {
+                    return Err(format!("{at}: the strip before touches it on both sides"));
+                }
+                if signs[1].len() > 1 {
+                    return Err(format!("{at}: the strip after touches it on both sides"));
+                }
                 if let ([a], [b]) = (&signs[0][..], &signs[1][..]) {
-                    assert_ne!(a, b, "{at}: the strips before and after touch it on the same side (a fold)");
+                    if a == b {
+                        return Err(format!("{at}: the strips before and after touch it on the same side (a fold)"));
+                    }
                 }
             }
         }
     }
+    Ok(())
 }
 
 /// The fastest of `runs` runs of `f` (the least disturbed by the rest of the machine), and the
