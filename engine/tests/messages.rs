@@ -53,7 +53,7 @@ fn node_errors_and_run_reports_write_out_control_characters() {
     let counter = Counter::default();
     let registry = registry(&counter);
     let id = "bad\u{1b}[2J";
-    let text = graph_text(&format!("\"{id}\": Source(value: 1.0),\n\"f\": Fail(x: \"{id}\"),"));
+    let text = graph_text(&format!("\"a\": Source(value: 1.0),\n\"{id}\": Fail(x: \"a\"),"));
     let graph = load_str(Path::new("g.ron"), &text, &registry, &[]).unwrap();
     let report = run(&memory_engine(), &graph);
     for shown in [report.summary(), report.errors()] {
