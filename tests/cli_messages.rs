@@ -44,28 +44,27 @@ fn a_mesh_line_with_terminal_escapes_is_shown_escaped_by_run() {
     assert_terminal_safe("run's stderr", &out.stderr);
     assert_terminal_safe("run's stdout", &out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        stderr.contains("bad.obj: line 5: cannot read `4\\u{1b}[2J\\u{1b}]0;owned\\u{7}\\r\\u{9b}31m\\u{202e}"),
-        "{stderr}"
-    );
+    // The carriage return ends the word (it is white space); the rest of the line is not quoted.
+    assert!(stderr.contains("bad.obj: line 5: cannot read `4\\u{1b}[2J\\u{1b}]0;owned\\u{7}`"), "{stderr}");
 
     let out = shellflow(dir.path(), &["run", "g.ron", "--no-cache", "--report", "json"]);
     assert_terminal_safe("--report json", &out.stdout);
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("the report is JSON");
     let error = report["nodes"][0]["error"].as_str().unwrap();
-    assert!(error.contains(&format!("4{HOSTILE}")), "the JSON keeps the file's text as data: {error:?}");
+    // The message was escaped where it was made (the mesh error), so the JSON carries it so.
+    assert!(error.contains("cannot read `4\\u{1b}[2J\\u{1b}]0;owned\\u{7}`"), "{error:?}");
 }
 
 #[test]
 fn graph_text_and_overrides_with_control_characters_are_shown_escaped_by_check() {
     let graph = format!("Graph(version: 1, nodes: {{ \"{HOSTILE}\": Enneper(order: \"{HOSTILE}\") }})");
     let dir = workspace(&graph, &[]);
-    let out = shellflow(dir.path(), &["check", "g.ron", "--set", &format!("{HOSTILE}.order=2")]);
+    let out = shellflow(dir.path(), &["check", "g.ron", "--set", &format!("x{HOSTILE}.order=2")]);
     assert_eq!(out.status.code(), Some(2));
     assert_terminal_safe("check's stderr", &out.stderr);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("in node \"\\u{1b}[2J"), "{stderr}");
-    assert!(stderr.contains("--set \\u{1b}[2J"), "{stderr}");
+    assert!(stderr.contains("--set x\\u{1b}[2J"), "{stderr}");
 }
 
 #[test]
