@@ -46,10 +46,13 @@ pub(crate) struct Adj {
     pub edge: u32,
 }
 
+/// Two touching strip sides, `(strip, side, strip, side)` in order ([`Adj::key`]).
+pub(crate) type SideKey = (u32, u8, u32, u8);
+
 impl Adj {
     /// The key of the side edge between `(strip_h, side_h)` and `(strip_t, side_t)`: the two
     /// (strip, side) ends in order.
-    pub fn key(strip_h: u32, side_h: u8, strip_t: u32, side_t: u8) -> (u32, u8, u32, u8) {
+    pub fn key(strip_h: u32, side_h: u8, strip_t: u32, side_t: u8) -> SideKey {
         if (strip_h, side_h) <= (strip_t, side_t) {
             (strip_h, side_h, strip_t, side_t)
         } else {
@@ -163,7 +166,7 @@ pub(crate) fn analyse(mesh: &SdqMesh, family: Family, cut: &[bool], other: Optio
 
     // Adjacent pairs across non-cut interior side edges, and the patches they make.
     let mut uf = UnionFind::new(strips.len());
-    let mut pairs: Vec<((u32, u8, u32, u8), u32, bool)> = Vec::new();
+    let mut pairs: Vec<(SideKey, u32, bool)> = Vec::new();
     for (e, &fam) in mesh.edge_family.iter().enumerate() {
         if fam != family || cut[e] {
             continue;

@@ -52,7 +52,7 @@ use std::sync::Arc;
 
 use crate::mesh::{Family, SdqMesh};
 
-use super::derive::{analyse, Adj, Analysis};
+use super::derive::{analyse, Adj, Analysis, SideKey};
 use super::stack::StackDefect;
 use super::trace::{line_edges, trace, SideCuts, TraceEnd};
 use super::{CutOrigin, D2Overlap, Partition, PartitionError, Seam, SeamReason, SharedEdge};
@@ -242,9 +242,6 @@ fn add_seams(
 /// The most combinations of kept edges at crowded strip sides [`choose_seams`] tries
 /// exhaustively.
 const MAX_COMBINATIONS: u64 = 4096;
-
-/// Two touching strip sides, `(strip, side, strip, side)` in order ([`Adj::key`]).
-type SideKey = (u32, u8, u32, u8);
 
 /// The touching strip sides of patch `p` to cut so that what is left is a linear forest of
 /// strips that alternates sides (see the module docs), appended to `chosen`. `local` is scratch
