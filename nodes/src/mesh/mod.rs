@@ -1,9 +1,10 @@
 //! SDQ meshes: reading them, checking them, and the half-edge model the rest of the pipeline
 //! works on.
 //!
-//! This module knows nothing about the engine or about partitioning. It turns polygons (from a
-//! file, a generator or a refinement) into a validated [`SdqMesh`], or refuses them with a
-//! [`MeshError`] that names the place and the defect.
+//! This module knows nothing about the engine (it only shows its messages through the engine's
+//! `escape_controls`) or about partitioning. It turns polygons (from a file, a generator or a
+//! refinement) into a validated [`SdqMesh`], or refuses them with a [`MeshError`] that names
+//! the place and the defect.
 //!
 //! - [`read_obj`], [`read_off`]: bytes → [`RawMesh`] (the caller reads and hashes files);
 //! - [`RawMesh::scale`], [`RawMesh::fit_mm`], [`RawMesh::weld`]: transforms before validation;
