@@ -31,6 +31,7 @@ mod panic_capture;
 pub mod registry;
 pub mod report;
 pub mod run;
+pub mod text;
 pub mod value;
 pub mod watch;
 pub mod write_rules;
@@ -46,5 +47,6 @@ pub use load::{load_file, load_file_with, load_str, load_str_with, LoadOptions, 
 pub use registry::Registry;
 pub use report::{NodeReport, RunReport, Status};
 pub use run::{Engine, RunOptions};
+pub use text::{escape_controls, escape_controls_json};
 pub use value::{Data, DataType, Hash, Value};
 pub use watch::{Watch, WatchEvent, WatchOptions};

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+use crate::text::escape_controls;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
@@ -67,7 +69,8 @@ impl RunReport {
         serde_json::to_string_pretty(self).expect("reports serialize")
     }
 
-    /// One line: which nodes ran, which came from cache, failures, and the time.
+    /// One line: which nodes ran, which came from cache, failures, and the time (node ids are
+    /// the graph's text, so the line is shown through [`escape_controls`]).
     pub fn summary(&self) -> String {
         let mut out = String::new();
         let list = |ids: Vec<&str>| if ids.is_empty() { "-".to_string() } else { ids.join(", ") };
@@ -86,7 +89,7 @@ impl RunReport {
         if !blocked.is_empty() {
             let _ = write!(out, " · blocked: {}", blocked.join(", "));
         }
-        out
+        escape_controls(&out).into_owned()
     }
 
     /// The notes about nodes' files, one line each, after the node's id.
@@ -97,10 +100,10 @@ impl RunReport {
                 let _ = writeln!(out, "note for node \"{}\": {note}", node.id);
             }
         }
-        out
+        escape_controls(&out).into_owned()
     }
 
-    /// The errors, one block per failed node.
+    /// The errors, one block per failed node, for a terminal (through [`escape_controls`]).
     pub fn errors(&self) -> String {
         let mut out = String::new();
         for node in self.nodes.iter().filter(|n| n.status == Status::Failed) {
@@ -113,6 +116,6 @@ impl RunReport {
                 node.error.as_deref().unwrap_or("")
             );
         }
-        out
+        escape_controls(&out).into_owned()
     }
 }

@@ -1,14 +1,16 @@
 //! SDQ meshes: reading them, checking them, and the half-edge model the rest of the pipeline
 //! works on.
 //!
-//! This module knows nothing about the engine or about partitioning. It turns polygons (from a
-//! file, a generator or a refinement) into a validated [`SdqMesh`], or refuses them with a
-//! [`MeshError`] that names the place and the defect.
+//! This module knows nothing about the engine (it only shows its messages through the engine's
+//! `escape_controls`) or about partitioning. It turns polygons (from a file, a generator or a
+//! refinement) into a validated [`SdqMesh`], or refuses them with a [`MeshError`] that names
+//! the place and the defect.
 //!
 //! - [`read_obj`], [`read_off`]: bytes → [`RawMesh`] (the caller reads and hashes files);
 //! - [`RawMesh::scale`], [`RawMesh::fit_mm`], [`RawMesh::weld`]: transforms before validation;
 //! - [`SdqMesh::build`]: validation and the model (half-edges, colouring, strips, topology);
-//! - [`import`]: all of it in one call, as the `Import` node does;
+//! - [`import`], [`import_with_notes`]: all of it in one call, as the `Import` node does; errors
+//!   found after reading name the line of the place and count vertices as the file does;
 //! - [`normals`]: vertex normals and the offset directions the walls are built with.
 
 mod build;
@@ -21,11 +23,11 @@ pub mod off;
 pub mod raw;
 mod strips;
 
-pub use error::{Location, MeshError, MeshErrorKind, OddHole, RangeHint};
-pub use import::{import, read, ImportOptions, MeshFormat};
+pub use error::{FilePlace, Location, MeshError, MeshErrorKind, Numbering, OddHole, RangeHint};
+pub use import::{import, import_with_notes, read, ImportNote, ImportOptions, Imported, MeshFormat};
 pub use model::{BuildOptions, Outgoing, SdqMesh, Singularity, Strip, UChoice, NO_TWIN};
 pub use obj::read_obj;
-pub use off::read_off;
+pub use off::{read_off, read_off_numbered};
 pub use raw::{Weld, DEFAULT_WELD};
 
 /// Polygons as read or generated, before any validation: the common input of
