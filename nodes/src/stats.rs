@@ -3,8 +3,8 @@
 //!
 //! Everything here is read off the last stage's output ([`FabricatedPieces`]): the mesh it was
 //! made from, the partition record the cut stages left in its parameters, and the pieces'
-//! totals. Nothing is recomputed; nothing is written (the export stage and the command line do
-//! that).
+//! totals; the export adds each piece's robot preflight ([`Stats::preflight`]). Nothing is
+//! recomputed; nothing is written (the export stage and the command line do that).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -12,6 +12,7 @@ use std::fmt::Write as _;
 use serde::{Deserialize, Serialize};
 use shellflow_engine::Value;
 
+use crate::export::Preflight;
 use crate::fab::{summary::fab_summary, FabricatedPieces};
 
 pub const STATS_FORMAT: &str = "shellflow.stats/1";
@@ -49,6 +50,10 @@ pub struct Stats {
     pub largest_piece_extent_mm: f64,
     /// Global refinements the cut stages made to meet a bound.
     pub refinements: u32,
+    /// Per piece (by name), the robot program's inverse-kinematics preflight, as in
+    /// `manifest.json` (empty until the export has run).
+    #[serde(default)]
+    pub preflight: BTreeMap<String, Preflight>,
 }
 
 /// The statistics of a finished chain.
@@ -73,6 +78,7 @@ pub fn stats(pieces: &FabricatedPieces, model: &str) -> Stats {
         max_angle_variation_deg: record.max_angle_variation_deg.map(|[u, v]| PerSide { u, v }),
         largest_piece_extent_mm: summary.largest_piece_extent_mm,
         refinements: record.refinements,
+        preflight: BTreeMap::new(),
     }
 }
 

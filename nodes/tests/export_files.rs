@@ -20,7 +20,7 @@ use shellflow_nodes::fab::{FabricatedPieces, PathKind, SegmentType};
 use shellflow_nodes::mesh::Family;
 
 fn all_files(stage: &FabricatedPieces) -> Vec<ExportFile> {
-    export(stage, &ExportOptions::default()).expect("export")
+    export(stage, &ExportOptions::default()).expect("export").files
 }
 
 fn file<'a>(files: &'a [ExportFile], path: &str) -> &'a ExportFile {
@@ -69,7 +69,7 @@ fn the_folder_has_a_folder_per_piece_with_scripts_print_points_obj_and_glb_and_t
         manifest["files"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
     assert_eq!(listed.len() + 1, paths.len(), "the manifest lists every other file");
     // Only what is asked for.
-    let only = export(stage, &ExportOptions::only(&[Format::Gltf])).unwrap();
+    let only = export(stage, &ExportOptions::only(&[Format::Gltf])).unwrap().files;
     assert!(only
         .iter()
         .all(|f| f.path.extension().is_some_and(|e| e == "glb") || f.path == std::path::Path::new("manifest.json")));
@@ -302,8 +302,10 @@ fn print_point_frames_follow_the_tool_axis_option() {
     let opts = ExportOptions {
         formats: vec![Format::PrintPoints],
         robot: RobotOptions { tool_axis: ToolAxis::AlongT, ..Default::default() },
+        // A tool pointing up, away from the overhead robot: the frames are what this is about.
+        strict: false,
     };
-    let files = export(stage, &opts).unwrap();
+    let files = export(stage, &opts).unwrap().files;
     let piece = &stage.pieces[0];
     let n = piece_name(piece);
     let doc: serde_json::Value =

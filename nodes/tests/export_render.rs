@@ -110,7 +110,7 @@ fn bytes<'a>(files: &'a [ExportFile], path: &str) -> &'a [u8] {
 #[test]
 fn pictures_of_the_exported_obj_and_glb_files() {
     let stage = enneper();
-    let files = export(stage, &ExportOptions::only(&[Format::Obj, Format::Gltf])).unwrap();
+    let files = export(stage, &ExportOptions::only(&[Format::Obj, Format::Gltf])).unwrap().files;
     for piece in &stage.pieces {
         let n = piece_name(piece);
         let side = palette::family_color(piece.side);

@@ -8,7 +8,7 @@ mod export_util;
 
 use std::f64::consts::PI;
 
-use export_util::{angle_between, enneper, parse_script, pos, rodrigues, rotvec, tube, MoveKind, Stmt};
+use export_util::{angle_between, enneper, parse_script, pos, rodrigues, rotvec, tcp_pose, tube, MoveKind, Stmt};
 use glam::{DMat3, DVec3};
 use shellflow_nodes::export::{
     export, piece_name, ExportError, ExportFile, ExportOptions, Format, RobotOptions, ToolAxis,
@@ -23,7 +23,7 @@ struct Parsed {
 }
 
 fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
-    let files = export(stage, opts).expect("export");
+    let files = export(stage, opts).expect("export").files;
     stage
         .pieces
         .iter()
@@ -48,17 +48,31 @@ fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
 }
 
 fn urscript_only(robot: RobotOptions) -> ExportOptions {
-    ExportOptions { formats: vec![Format::UrScript], robot }
+    ExportOptions { formats: vec![Format::UrScript], robot, strict: true }
 }
 
-/// The moves of a part.
+/// The moves of a part (of a UR10 program): a `movej` to joint values as the TCP pose they
+/// reach (forward kinematics of `export_util`), its rotation vector the one nearest the next
+/// move's.
 fn moves(part: &[Stmt]) -> Vec<(MoveKind, [f64; 6], f64, f64, f64)> {
-    part.iter()
-        .filter_map(|s| match *s {
-            Stmt::Move { kind, pose, a, v, r } => Some((kind, pose, a, v, r)),
-            _ => None,
-        })
-        .collect()
+    let tcp = part.iter().find_map(|s| if let Stmt::SetTcp(t) = s { Some(t[2]) } else { None }).unwrap_or(0.0);
+    let mut out: Vec<(MoveKind, [f64; 6], f64, f64, f64)> = Vec::new();
+    let mut joint_moves = Vec::new();
+    for s in part {
+        match *s {
+            Stmt::Move { kind, pose, a, v, r } => out.push((kind, pose, a, v, r)),
+            Stmt::MoveJoints { joints, a, v } => {
+                joint_moves.push((out.len(), joints));
+                out.push((MoveKind::J, [0.0; 6], a, v, 0.0));
+            }
+            _ => {}
+        }
+    }
+    for (i, q) in joint_moves {
+        let near = out.get(i + 1).map_or(DVec3::ZERO, |m| rotvec(&m.1));
+        out[i].1 = tcp_pose("UR10", &q, tcp, near);
+    }
+    out
 }
 
 /// The piece's points in robot coordinates, matched in order to the parsed `movep`s: for each
@@ -85,14 +99,15 @@ fn match_points(piece: &Piece, robot: &RobotOptions, parsed: &Parsed) -> Vec<Vec
     out
 }
 
-fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions) -> usize {
-    let plate = robot.plate_rotation_matrix();
+fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions, strict: bool) -> usize {
+    let plate = robot.plate_rotation_in_base();
     let sign = match robot.tool_axis {
         ToolAxis::AgainstT => -1.0,
         ToolAxis::AlongT => 1.0,
     };
     let mut checked = 0;
-    for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
+    let opts = ExportOptions { strict, ..urscript_only(robot.clone()) };
+    for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &opts)) {
         let pts: Vec<_> = piece.points().collect();
         let matched = match_points(piece, robot, &parsed);
         for (part, idx) in parsed.parts.iter().zip(&matched) {
@@ -141,16 +156,17 @@ fn every_program_parses_and_every_pose_and_flange_lies_within_the_ur10_reach() {
 
 #[test]
 fn every_tool_axis_is_minus_t_within_1e_6_and_plus_t_when_asked() {
-    let n = check_tool_axes(enneper(), &RobotOptions::default());
-    let n_tube = check_tool_axes(tube(), &RobotOptions::default());
-    // A plate turned and moved, the tool along +T.
+    let n = check_tool_axes(enneper(), &RobotOptions::default(), true);
+    let n_tube = check_tool_axes(tube(), &RobotOptions::default(), true);
+    // A plate turned and moved, the tool along +T (pointing up, away from an overhead robot:
+    // written without the preflight's consent, which is not what this spec is about).
     let turned = RobotOptions {
         tool_axis: ToolAxis::AlongT,
         plate_origin_m: [0.45, -0.45, -0.1],
         plate_rotation: [0.0, 0.0, PI / 2.0],
         ..Default::default()
     };
-    let m = check_tool_axes(enneper(), &turned);
+    let m = check_tool_axes(enneper(), &turned, false);
     eprintln!("{n} + {n_tube} tool axes = −T, {m} = +T on a turned plate");
     assert!(n > 1000 && m == n);
 }
@@ -334,7 +350,7 @@ fn check_part_layout(name: &str, file: &str, part: &[Stmt], tool_length_m: f64) 
     assert_eq!(ms.last().unwrap().0, MoveKind::L, "{file}: a movel to retract");
     assert!(ms[2..ms.len() - 1].iter().all(|m| m.0 == MoveKind::P));
     // The extruder is off before the first move and after the last print move.
-    let first_move = part.iter().position(|s| matches!(s, Stmt::Move { .. })).unwrap();
+    let first_move = part.iter().position(|s| matches!(s, Stmt::Move { .. } | Stmt::MoveJoints { .. })).unwrap();
     assert!(part[..first_move].contains(&Stmt::AnalogOut(0, 0.0)));
     let last_p = part.iter().rposition(|s| matches!(s, Stmt::Move { kind: MoveKind::P, .. })).unwrap();
     assert!(part[last_p..end].contains(&Stmt::AnalogOut(0, 0.0)));
@@ -384,7 +400,7 @@ fn programs_split_at_the_move_limit_into_self_contained_parts_that_start_where_t
 #[test]
 fn approach_and_retract_move_along_t() {
     let robot = RobotOptions { plate_rotation: [0.3, -0.2, 1.0], ..Default::default() };
-    let plate = robot.plate_rotation_matrix();
+    let plate = robot.plate_rotation_in_base();
     let stage = enneper();
     for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
         let pts: Vec<_> = piece.points().collect();
@@ -403,18 +419,36 @@ fn approach_and_retract_move_along_t() {
             );
             let d = pos(&retract) - pos(&last);
             assert!((d - plate * t_end * 0.020).length() < 1e-6, "{}: retract {d} is not 20 mm along T", parsed.name);
-            assert_eq!(rotvec(&approach), rotvec(&start));
+            let turn = angle_between(&rodrigues(rotvec(&approach)), &rodrigues(rotvec(&start)));
+            assert!(
+                turn < 1e-6,
+                "{}: the joint move to the approach turns the tool {turn} rad from the start",
+                parsed.name
+            );
             assert_eq!(rotvec(&retract), rotvec(&last));
         }
     }
 }
 
 #[test]
-fn a_build_plate_out_of_reach_and_a_flow_above_full_scale_are_errors() {
-    let far = urscript_only(RobotOptions { plate_origin_m: [0.0, -1.2, 0.3], ..Default::default() });
+fn a_build_plate_out_of_reach_fails_the_preflight_naming_piece_point_and_reason_and_a_flow_above_full_scale_is_an_error(
+) {
+    let far = urscript_only(RobotOptions { plate_origin_m: [1.3, 0.0, 0.0], ..Default::default() });
     match export(tube(), &far) {
-        Err(ExportError::OutOfReach { reach_m, distance_m, .. }) => assert!(distance_m > reach_m),
-        other => panic!("expected OutOfReach, got {other:?}"),
+        Err(e @ ExportError::PreflightFailed { .. }) => {
+            let text = e.to_string();
+            eprintln!("{text}");
+            let ExportError::PreflightFailed { pieces, total } = &e else { unreachable!() };
+            assert_eq!(*total, tube().pieces.len());
+            for (name, p) in pieces {
+                assert!(!p.passed && !p.reachable, "{name}");
+                assert!(text.contains(&format!("piece {name} (")), "the message names {name}");
+            }
+            assert!(text.contains("unreachable: wrist 1 would be"), "the reason in words: {text}");
+            assert!(text.contains("point 0 at ("), "the pose by point and position: {text}");
+            assert!(!text.contains("Preflight {"), "no debug text: {text}");
+        }
+        other => panic!("expected PreflightFailed, got {other:?}"),
     }
     let low = urscript_only(RobotOptions { flow_full_scale_mm3_s: 50.0, ..Default::default() });
     match export(tube(), &low) {
@@ -426,6 +460,7 @@ fn a_build_plate_out_of_reach_and_a_flow_above_full_scale_are_errors() {
         RobotOptions { analog_output: 2, ..Default::default() },
         RobotOptions { flow_threshold: 0.7, ..Default::default() },
         RobotOptions { plate_origin_m: [f64::NAN, 0.0, 0.0], ..Default::default() },
+        RobotOptions { base_rotation: [0.0, f64::INFINITY, 0.0], ..Default::default() },
     ] {
         assert!(matches!(export(tube(), &urscript_only(bad)), Err(ExportError::InvalidParameter { .. })));
     }
@@ -440,7 +475,7 @@ fn the_first_tool_x_axis_follows_the_path_and_stays_perpendicular_to_the_tool_ax
         let ms = moves(&parsed.parts[0]);
         let r: DMat3 = rodrigues(rotvec(&ms[1].1));
         let next = pts.iter().map(|p| p.position).find(|&p| p.distance(pts[0].position) > 1e-3).unwrap();
-        let tangent = (next - pts[0].position).normalize();
+        let tangent = robot.plate_rotation_in_base() * (next - pts[0].position).normalize();
         let z = r.z_axis;
         let want = (tangent - z * tangent.dot(z)).normalize();
         assert!((r.x_axis - want).length() < 1e-6, "{}: first x {} but tangent {want}", parsed.name, r.x_axis);

@@ -1,4 +1,4 @@
-//! Robot export (issue 6): turns the final fabrication stage, [`FabricatedPieces`], into the
+//! Robot export: turns the final fabrication stage, [`FabricatedPieces`], into the
 //! files a fabricator takes to the robot and to a viewer, as bytes with relative paths.
 //!
 //! [`export()`] writes, per piece (named [`piece_name`]: side and patch, e.g. `U00`, `V02`), in
@@ -6,7 +6,7 @@
 //!
 //! | file | format | module |
 //! |---|---|---|
-//! | `U00/U00_part01.script`, … | URScript for a UR robot (UR10 by default): poses in metres and axis-angle radians, `movep` with non-overlapping blends, flow on an analog output, split into self-contained parts | [`urscript`] |
+//! | `U00/U00_part01.script`, … | URScript for a UR robot (UR10 by default, or UR10e): poses in metres and axis-angle radians, `movep` with non-overlapping blends, flow on an analog output, split into self-contained parts, every pose checked with the arm's inverse kinematics | [`urscript`], [`preflight`], [`kinematics`] |
 //! | `U00/U00_printpoints.json` | compas_slicer `out_printpoints.json` layout (flat `"0".."N"`), readable by `PrintPoint.from_data` | [`printpoints`] |
 //! | `U00/U00.obj` | OBJ (mm, print frame): objects `wall` (the offset wall quads), `support` and `ribs` (bead ribbons) | [`obj`] |
 //! | `U00/U00.glb` | binary glTF 2.0 (metres, Y up, print frame): the wall as triangles, every path a `LINE_STRIP` with `COLOR_0` and `_LAYER_HEIGHT` | [`glb`] |
@@ -15,6 +15,12 @@
 //! order and the screw points, [`assembly`]), `assembly.glb` (every wall back in model
 //! coordinates, screws as points) and `manifest.json` (pieces, files, robot settings, totals).
 //! [`ExportOptions::formats`] selects what is written (default: everything).
+//!
+//! **Preflight.** Every piece's program is solved with the robot's inverse kinematics on one
+//! branch ([`preflight`]); the report goes into the piece's `manifest.json` entry (and, through
+//! the node, `stats.json`). When a piece fails it, nothing is exported: the error names each
+//! failing piece, its poses (print point and position) and the reasons. With
+//! [`ExportOptions::strict`] off, everything is written and the failures are only listed.
 //!
 //! Units follow `robot-export-conventions.md`: URScript in m, rad, m/s; print points and OBJ in
 //! millimetres like the pieces (print frame: build plate at z = 0); glTF in metres, Y up.
@@ -30,12 +36,16 @@ use crate::fab::{FabricatedPieces, Piece};
 pub mod assembly;
 pub mod frames;
 pub mod glb;
+pub mod kinematics;
 pub mod obj;
+pub mod preflight;
 pub mod printpoints;
 pub mod urscript;
 
 pub use assembly::{assembly_order, AssemblyOrder, AssemblyStep};
 pub use frames::ToolAxis;
+pub use kinematics::{Branch, RobotModel};
+pub use preflight::{Preflight, PreflightOptions};
 pub use urscript::{RobotOptions, ScriptPart};
 
 /// One file of an export: a path relative to the export folder and its content.
@@ -93,11 +103,28 @@ pub struct ExportOptions {
     /// The robot, tool, build plate and program settings (URScript; also the tool frames and
     /// blend radii written into the print points).
     pub robot: RobotOptions,
+    /// Refuse the export when a piece fails its preflight (default true); when false, write
+    /// everything and list the failures.
+    pub strict: bool,
 }
 
 impl Default for ExportOptions {
     fn default() -> Self {
-        ExportOptions { formats: Format::ALL.to_vec(), robot: RobotOptions::default() }
+        ExportOptions { formats: Format::ALL.to_vec(), robot: RobotOptions::default(), strict: true }
+    }
+}
+
+/// What an export produced: the files, and each piece's preflight (in piece order).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Export {
+    pub files: Vec<ExportFile>,
+    pub preflight: Vec<(String, Preflight)>,
+}
+
+impl Export {
+    /// The pieces whose preflight failed.
+    pub fn failed(&self) -> impl Iterator<Item = &(String, Preflight)> {
+        self.preflight.iter().filter(|(_, p)| !p.passed)
     }
 }
 
@@ -121,11 +148,8 @@ impl ExportOptions {
 pub enum ExportError {
     #[error("export: parameter `{parameter}` must be {expected}, got {found}")]
     InvalidParameter { parameter: &'static str, expected: String, found: String },
-    #[error(
-        "piece {piece}: {what} is {distance_m:.3} m from the robot base, beyond the reach of {reach_m} m \
-         (move the build plate: `robot.plate_origin_m`)"
-    )]
-    OutOfReach { piece: String, what: String, distance_m: f64, reach_m: f64 },
+    #[error("{}", preflight_failures(.pieces, *.total))]
+    PreflightFailed { pieces: Vec<(String, Preflight)>, total: usize },
     #[error(
         "piece {piece}: point {point} has flow {flow_mm3_s:.2} mm³/s, above the analog output's full scale of \
          {full_scale_mm3_s} mm³/s (raise `robot.flow_full_scale_mm3_s`)"
@@ -137,6 +161,37 @@ pub enum ExportError {
     EmptyPiece { piece: String },
     #[error("two pieces are both named {name}")]
     DuplicateName { name: String },
+}
+
+/// Failures listed per piece in an error message.
+const FAILURES_IN_MESSAGE: usize = 5;
+
+fn preflight_failures(pieces: &[(String, Preflight)], total: usize) -> String {
+    use std::fmt::Write as _;
+    let mut s = format!(
+        "the robot preflight failed for {} of {total} pieces, so nothing was exported \
+         (`strict: false` writes the programs anyway and lists the failures):",
+        pieces.len()
+    );
+    for (name, p) in pieces {
+        let _ = write!(
+            s,
+            "\n  piece {name} (IK branch {}; {} checks failed, in {} runs of consecutive poses):",
+            p.branch, p.failure_count, p.failure_runs
+        );
+        for f in p.failures.iter().take(FAILURES_IN_MESSAGE) {
+            let _ = write!(s, "\n    {f}");
+        }
+        if p.failure_runs > FAILURES_IN_MESSAGE {
+            let _ = write!(
+                s,
+                "\n    … and {} more runs (`manifest.json` of a `strict: false` export lists the first {})",
+                p.failure_runs - FAILURES_IN_MESSAGE,
+                preflight::LISTED_FAILURES
+            );
+        }
+    }
+    s
 }
 
 impl ExportError {
@@ -151,8 +206,9 @@ pub fn piece_name(piece: &Piece) -> String {
 }
 
 /// Every file of the export (module docs), in a fixed order: per piece (in `pieces` order)
-/// script parts, print points, OBJ, GLB; then the assembly files and `manifest.json`.
-pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Vec<ExportFile>, ExportError> {
+/// script parts, print points, OBJ, GLB; then the assembly files and `manifest.json`; and every
+/// piece's preflight. A failed preflight is an error unless [`ExportOptions::strict`] is off.
+pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export, ExportError> {
     use rayon::prelude::*;
     opts.validate()?;
     let names: Vec<String> = pieces.pieces.iter().map(piece_name).collect();
@@ -166,7 +222,8 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Vec<Exp
             return Err(ExportError::EmptyPiece { piece: name.clone() });
         }
     }
-    let per_piece: Vec<Result<(Vec<ExportFile>, manifest::PieceEntry), ExportError>> = pieces
+    type PieceExport = (Vec<ExportFile>, manifest::PieceEntry, Preflight);
+    let per_piece: Vec<Result<PieceExport, ExportError>> = pieces
         .pieces
         .par_iter()
         .zip(names.par_iter())
@@ -190,15 +247,21 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Vec<Exp
                 files.push(ExportFile { path: dir.join(format!("{name}.glb")), bytes: glb::piece_glb(piece, name) });
             }
             let entry = manifest::piece_entry(piece, name, &robot, &files);
-            Ok((files, entry))
+            Ok((files, entry, robot.preflight))
         })
         .collect();
     let mut files = Vec::new();
     let mut entries = Vec::new();
-    for r in per_piece {
-        let (f, e) = r?;
+    let mut preflight = Vec::new();
+    for (r, name) in per_piece.into_iter().zip(&names) {
+        let (f, e, p) = r?;
         files.extend(f);
         entries.push(e);
+        preflight.push((name.clone(), p));
+    }
+    let failed: Vec<(String, Preflight)> = preflight.iter().filter(|(_, p)| !p.passed).cloned().collect();
+    if opts.strict && !failed.is_empty() {
+        return Err(ExportError::PreflightFailed { pieces: failed, total: names.len() });
     }
     if opts.wants(Format::Assembly) {
         let order = assembly_order(pieces);
@@ -213,12 +276,13 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Vec<Exp
     }
     let manifest = manifest::manifest_json(pieces, opts, &entries, &files);
     files.push(ExportFile { path: "manifest.json".into(), bytes: manifest });
-    Ok(files)
+    Ok(Export { files, preflight })
 }
 
 mod manifest {
     //! `manifest.json`: what the export contains (format `shellflow.export/1`).
 
+    use super::preflight::Preflight;
     use super::urscript::RobotProgram;
     use super::{ExportFile, ExportOptions};
     use crate::fab::{FabricatedPieces, Piece};
@@ -237,7 +301,10 @@ mod manifest {
         pub piece_volume_mm3: f64,
         pub support_volume_mm3: f64,
         pub max_flow_fraction: f64,
+        /// The largest distance of a pose or its flange from the robot's base origin, m.
         pub farthest_from_base_m: f64,
+        /// The inverse-kinematics checks of the piece's program.
+        pub preflight: Preflight,
     }
 
     pub fn piece_entry(piece: &Piece, name: &str, robot: &RobotProgram, files: &[ExportFile]) -> PieceEntry {
@@ -254,6 +321,7 @@ mod manifest {
             support_volume_mm3: piece.summary.support().volume_mm3,
             max_flow_fraction: robot.max_flow_fraction,
             farthest_from_base_m: robot.farthest_m,
+            preflight: robot.preflight.clone(),
         }
     }
 
@@ -268,6 +336,8 @@ mod manifest {
             "units": {"urscript": "m, rad, m/s", "printpoints": "mm, mm/s", "obj": "mm", "gltf": "m, Y up"},
             "formats": opts.formats.iter().map(|f| f.name()).collect::<Vec<_>>(),
             "robot": opts.robot,
+            "strict": opts.strict,
+            "preflight_failed": entries.iter().filter(|e| !e.preflight.passed).map(|e| e.name.as_str()).collect::<Vec<_>>(),
             "pieces": entries,
             "screws": stage.screws.len(),
             "files": files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect::<Vec<_>>(),

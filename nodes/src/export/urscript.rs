@@ -1,21 +1,33 @@
-//! URScript for a Universal Robots arm (UR10 by default): one piece's print sequence as one or
-//! more self-contained programs.
+//! URScript for a Universal Robots arm (UR10 by default, or UR10e): one piece's print sequence
+//! as one or more self-contained programs, each pose checked with the arm's inverse kinematics.
+//!
+//! **Cell.** The robot's base and the build plate are placed in one cell frame (z up, metres):
+//! [`RobotOptions::base_origin_m`] / [`RobotOptions::base_rotation`] and
+//! [`RobotOptions::plate_origin_m`] / [`RobotOptions::plate_rotation`] (rotation vectors, rad).
+//! By default the robot hangs overhead, as in the paper's setup (a UR10 mounted overhead "to gain
+//! better access to all sides of the printed object"): its base 1.35 m above the plate, turned
+//! upside down (`[π, 0, 0]`: base z pointing down at the plate), and the plate's centre 0.45 m to
+//! the side of the base axis, so that the arm works from above and the base axis, where the
+//! shoulder singularity is and around which closed paths would wind the base joint, stays off
+//! the piece. `nodes/tests/export_reach.rs` measures what this placement reaches.
 //!
 //! **Poses.** Every print point becomes a pose `p[x, y, z, rx, ry, rz]` of the tool centre
-//! point in the robot's base frame: the point (mm, print frame) divided by 1000 and placed by the
-//! build plate's frame in the base ([`RobotOptions::plate_origin_m`],
-//! [`RobotOptions::plate_rotation`]); the rotation is the tool frame of [`super::frames`] (tool z
-//! = −T by default, x carried along the sequence) as a rotation vector continuous with the
-//! previous one. Positions are written with 7 decimals (0.1 µm), rotation vectors with 8.
-//! Points closer than 1e-4 mm to the previous one are skipped (a move of zero length carries
-//! no material and only asks for a stop).
+//! point in the robot's base frame: the point (mm, print frame) divided by 1000 and carried by
+//! the plate's and the base's placements into the base frame; the rotation is the tool frame of
+//! [`super::frames`] (tool z = −T by default, x carried along the sequence) as a rotation vector
+//! continuous with the previous one. Positions are written with 7 decimals (0.1 µm), rotation
+//! vectors with 8. Points closer than 1e-4 mm to the previous one are skipped (a move of zero
+//! length carries no material and only asks for a stop).
 //!
 //! **Program.** Each part is `def <piece>_partNN(): … end` followed by a call of it (the layout
 //! of ur_fabrication_control): `set_tcp(p[0, 0, L, 0, 0, 0])` with the tool length L, the flow
-//! output set to 0, a `movej` to the approach pose (the part's start pose lifted by
-//! [`RobotOptions::approach_mm`] along T), a `movel` down along T to the start pose, the print
-//! moves, the flow output set to 0, and a `movel` up along T to the retract pose. The first part
-//! starts at the piece's first point; every later part starts at the previous part's last pose.
+//! output set to 0, a `movej` in joint space to the approach pose (the part's start pose lifted
+//! by [`RobotOptions::approach_mm`] along T; the joint values are the preflight's, so the arm
+//! starts on the branch the whole piece was checked on, and the Cartesian moves after it keep
+//! that branch, the controller choosing the solution nearest the current joints; the pose is
+//! written in a comment), a `movel` down along T to the start pose, the print moves, the flow
+//! output set to 0, and a `movel` up along T to the retract pose. The first part starts at the
+//! piece's first point; every later part starts at the previous part's last pose.
 //!
 //! **Moves.** Every move is `movep(pose, a, v, r)`: constant tool speed through blends, `v` the
 //! speed of the point the move ends at (15 mm/s on the piece and 23 mm/s on support, from the
@@ -36,36 +48,42 @@
 //! ends, where it can, at the end of a path (before a move that does not extrude) within the
 //! last fifth of the limit, else at the limit. Parts are `<piece>_part01.script`, … .
 //!
-//! **Reach.** Every pose written, and the tool flange behind it (L back along the tool axis),
-//! must lie within [`RobotOptions::reach_m`] of the base origin (UR10: 1.3 m), else
-//! [`ExportError::OutOfReach`]. This module checks no joint limits, singularities or
-//! collisions (the controller or a simulator has to).
+//! **Reach.** Every pose of every part, in order, goes through [`super::preflight`] (inverse
+//! kinematics of [`RobotOptions::robot`] on one branch, joint steps, singularities, joint
+//! ranges); its report comes with the program, and a failed report is the caller's to act on
+//! (the export refuses it unless told otherwise). Collisions are not checked here.
 
-use glam::{DMat3, DVec3};
+use glam::{DAffine3, DMat3, DVec3};
 
 use super::frames::{self, ToolAxis};
+use super::kinematics::RobotModel;
+use super::preflight::{self, PoseKind, Preflight, PreflightOptions, ProgramPose};
 use super::ExportError;
 use crate::fab::{Piece, PrintPoint};
 
-/// Robot, tool, build plate and program settings. Lengths in the unit their name says.
+/// Robot, tool, cell and program settings. Lengths in the unit their name says.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct RobotOptions {
-    /// The robot model, for the programs' header (default "UR10").
-    pub robot: String,
+    /// The robot model: its kinematics and joint ranges (default UR10).
+    pub robot: RobotModel,
     /// Tool z = −T (default) or +T.
     pub tool_axis: ToolAxis,
     /// Distance from the tool flange to the nozzle tip along the tool axis (default 150 mm):
     /// `set_tcp(p[0, 0, L, 0, 0, 0])`. Measure it on the real tool.
     pub tool_length_mm: f64,
-    /// Where the build plate's origin (the print frame's origin) is in the robot's base frame
-    /// (default `[0, −0.65, 0]` m: in front of a table-mounted robot).
+    /// Where the robot's base frame is in the cell frame (z up), m (default `[0, 0, 1.35]`:
+    /// overhead, 1.35 m above the build plate).
+    pub base_origin_m: [f64; 3],
+    /// The base frame's rotation in the cell frame as a rotation vector, rad (default
+    /// `[π, 0, 0]`: upside down, base z pointing down; `[0, 0, 0]` for a robot on a table).
+    pub base_rotation: [f64; 3],
+    /// Where the build plate's origin (the print frame's origin, the middle of each piece's
+    /// footprint) is in the cell frame, m (default `[0.45, 0, 0]`).
     pub plate_origin_m: [f64; 3],
-    /// The build plate frame's rotation in the base frame as a rotation vector in radians
-    /// (default none; `[π, 0, 0]` for an overhead robot looking down on the plate).
+    /// The build plate frame's rotation in the cell frame as a rotation vector, rad (default
+    /// none: the plate level, its x along the cell's x).
     pub plate_rotation: [f64; 3],
-    /// Largest distance of a pose (and its flange) from the base origin (default 1.3 m, UR10).
-    pub reach_m: f64,
     /// Approach and retract distance along T (default 20 mm).
     pub approach_mm: f64,
     /// Tool speed of the approach (after the `movej`) and retract moves (default 50 mm/s).
@@ -86,17 +104,20 @@ pub struct RobotOptions {
     pub analog_output: u8,
     /// Most moves in one program part (default 2000).
     pub max_moves_per_part: usize,
+    /// The thresholds of the inverse-kinematics checks.
+    pub preflight: PreflightOptions,
 }
 
 impl Default for RobotOptions {
     fn default() -> Self {
         RobotOptions {
-            robot: "UR10".into(),
+            robot: RobotModel::UR10,
             tool_axis: ToolAxis::AgainstT,
             tool_length_mm: 150.0,
-            plate_origin_m: [0.0, -0.65, 0.0],
+            base_origin_m: [0.0, 0.0, 0.8],
+            base_rotation: [std::f64::consts::PI, 0.0, 0.0],
+            plate_origin_m: [0.6, 0.0, 0.0],
             plate_rotation: [0.0; 3],
-            reach_m: 1.3,
             approach_mm: 20.0,
             travel_speed_mm_s: 50.0,
             joint_speed_rad_s: 0.5,
@@ -107,6 +128,7 @@ impl Default for RobotOptions {
             flow_threshold: 0.002,
             analog_output: 0,
             max_moves_per_part: 2000,
+            preflight: PreflightOptions::default(),
         }
     }
 }
@@ -136,9 +158,10 @@ impl RobotOptions {
         if !(self.tool_length_mm.is_finite() && self.tool_length_mm >= 0.0) {
             return Err(ExportError::invalid("robot.tool_length_mm", "a finite number ≥ 0", self.tool_length_mm));
         }
+        finite("robot.base_origin_m", &self.base_origin_m)?;
+        finite("robot.base_rotation", &self.base_rotation)?;
         finite("robot.plate_origin_m", &self.plate_origin_m)?;
         finite("robot.plate_rotation", &self.plate_rotation)?;
-        positive("robot.reach_m", self.reach_m)?;
         positive("robot.approach_mm", self.approach_mm)?;
         positive("robot.travel_speed_mm_s", self.travel_speed_mm_s)?;
         positive("robot.joint_speed_rad_s", self.joint_speed_rad_s)?;
@@ -157,17 +180,52 @@ impl RobotOptions {
         if self.max_moves_per_part < 10 {
             return Err(ExportError::invalid("robot.max_moves_per_part", "at least 10", self.max_moves_per_part));
         }
+        let pf = &self.preflight;
+        let angle = |parameter: &'static str, v: f64, max: f64| {
+            if v.is_finite() && v > 0.0 && v < max {
+                Ok(())
+            } else {
+                Err(ExportError::invalid(parameter, format!("an angle in (0°, {max}°)"), v))
+            }
+        };
+        angle("robot.preflight.max_joint_step_deg", pf.max_joint_step_deg, 360.0)?;
+        angle("robot.preflight.min_wrist_deg", pf.min_wrist_deg, 90.0)?;
+        angle("robot.preflight.min_elbow_deg", pf.min_elbow_deg, 90.0)?;
+        angle("robot.preflight.sample_deg", pf.sample_deg, 180.0)?;
+        positive("robot.preflight.min_shoulder_mm", pf.min_shoulder_mm)?;
+        positive("robot.preflight.sample_mm", pf.sample_mm)?;
         Ok(())
     }
 
-    /// The build plate frame in the base frame: print frame (mm) → base frame (m).
-    pub fn plate_rotation_matrix(&self) -> DMat3 {
-        frames::matrix_of(DVec3::from_array(self.plate_rotation))
+    /// The robot's base frame in the cell frame.
+    pub fn base_in_cell(&self) -> DAffine3 {
+        DAffine3::from_mat3_translation(
+            frames::matrix_of(DVec3::from_array(self.base_rotation)),
+            DVec3::from_array(self.base_origin_m),
+        )
+    }
+
+    /// The build plate's frame (print frame, in metres) in the cell frame.
+    pub fn plate_in_cell(&self) -> DAffine3 {
+        DAffine3::from_mat3_translation(
+            frames::matrix_of(DVec3::from_array(self.plate_rotation)),
+            DVec3::from_array(self.plate_origin_m),
+        )
+    }
+
+    /// The build plate's frame (print frame, in metres) in the robot's base frame.
+    pub fn plate_in_base(&self) -> DAffine3 {
+        self.base_in_cell().inverse() * self.plate_in_cell()
+    }
+
+    /// The rotation from the print frame to the base frame.
+    pub fn plate_rotation_in_base(&self) -> DMat3 {
+        self.plate_in_base().matrix3
     }
 
     /// A point of the print frame (mm) in the base frame (m).
     pub fn to_base(&self, p_mm: DVec3) -> DVec3 {
-        self.plate_rotation_matrix() * (p_mm / 1000.0) + DVec3::from_array(self.plate_origin_m)
+        self.plate_in_base().transform_point3(p_mm / 1000.0)
     }
 }
 
@@ -193,6 +251,8 @@ pub struct RobotProgram {
     pub max_flow_fraction: f64,
     /// The largest distance from the base origin of any pose or flange written.
     pub farthest_m: f64,
+    /// The inverse-kinematics checks of every pose of every part.
+    pub preflight: Preflight,
     /// Per print point (in `Piece::points` order): its tool frame in the print frame.
     pub tool_frames: Vec<DMat3>,
     /// Per print point: the blend radius at it in mm (0 for skipped points).
@@ -267,6 +327,19 @@ fn clean(x: f64) -> f64 {
     }
 }
 
+/// Joint values as written (radians, 7 decimals: 0.1 µrad).
+fn joints(q: [f64; 6]) -> String {
+    format!(
+        "[{:.7},{:.7},{:.7},{:.7},{:.7},{:.7}]",
+        clean(q[0]),
+        clean(q[1]),
+        clean(q[2]),
+        clean(q[3]),
+        clean(q[4]),
+        clean(q[5])
+    )
+}
+
 fn pose(pos: DVec3, rv: DVec3) -> String {
     fmt6([pos.x, pos.y, pos.z, rv.x, rv.y, rv.z])
 }
@@ -329,7 +402,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         .collect();
     let z: Vec<DVec3> = points.iter().map(|p| opts.tool_axis.z(p.t.normalize())).collect();
     let tool_frames = frames::tool_frames(&z, &tangent, None);
-    let plate = opts.plate_rotation_matrix();
+    let plate = opts.plate_rotation_in_base();
     let base_frames: Vec<DMat3> = tool_frames.iter().map(|f| plate * *f).collect();
 
     // Waypoints: the points that move.
@@ -380,36 +453,54 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         wps[k].blend_m = (r * 1e6).floor() / 1e6;
     }
 
-    // Checks of reach: every waypoint, approach and retract pose, and their flanges.
+    // Every pose of every part in execution order, for the preflight.
     let lift = |k: usize| -> DVec3 {
         let t = plate * points[wps[k].point].t.normalize();
         wps[k].pos + t * (opts.approach_mm / 1000.0)
     };
     let tcp = opts.tool_length_mm / 1000.0;
-    let mut farthest = 0.0f64;
-    let mut reach = |what: &dyn Fn() -> String, pos: DVec3, k: usize| -> Result<(), ExportError> {
-        let flange = pos - kept_frames[k].z_axis * tcp;
-        let d = pos.length().max(flange.length());
-        farthest = farthest.max(d);
-        if d > opts.reach_m {
-            return Err(ExportError::OutOfReach {
-                piece: name.to_string(),
-                what: what(),
-                distance_m: d,
-                reach_m: opts.reach_m,
-            });
+    let n_parts = bounds.len() - 1;
+    let mut poses: Vec<ProgramPose> = Vec::with_capacity(wps.len() + 3 * n_parts);
+    let mut approach_pose = Vec::with_capacity(n_parts);
+    for part in 0..n_parts {
+        let (m0, m1) = (bounds[part], bounds[part + 1]);
+        let at = |pos: DVec3, k: usize, kind: PoseKind| ProgramPose {
+            tcp: DAffine3::from_mat3_translation(kept_frames[k], pos),
+            kind,
+            part,
+            point: wps[k].point,
+            position_mm: points[wps[k].point].position,
+        };
+        approach_pose.push(poses.len());
+        poses.push(at(lift(m0), m0, PoseKind::Approach));
+        for k in m0..=m1 {
+            poses.push(at(wps[k].pos, k, PoseKind::Print));
         }
-        Ok(())
+        poses.push(at(lift(m1), m1, PoseKind::Retract));
+    }
+    let farthest = poses
+        .iter()
+        .map(|p| p.tcp.translation.length().max((p.tcp.translation - p.tcp.matrix3.z_axis * tcp).length()))
+        .fold(0.0, f64::max);
+    let solved = preflight::preflight(opts.robot, tcp, &poses, &opts.preflight);
+    let report = &solved.report;
+    let branch_line = if report.passed {
+        format!(
+            "# preflight passed: IK branch {}, largest joint step {:.1} deg, wrist {:.1} deg from its singularity",
+            report.branch,
+            report.max_step_deg,
+            report.min_wrist_deg.unwrap_or(0.0)
+        )
+    } else {
+        format!(
+            "# PREFLIGHT FAILED ({} failed checks on IK branch {}; see manifest.json): do not run unchecked",
+            report.failure_count, report.branch
+        )
     };
-    for (k, w) in wps.iter().enumerate() {
-        reach(&|| format!("point {} (pose or flange)", w.point), w.pos, k)?;
-    }
-    for &k in bounds[..bounds.len() - 1].iter().chain(&part_last) {
-        reach(&|| format!("the approach/retract pose at point {}", wps[k].point), lift(k), k)?;
-    }
+    let plate_in_base = opts.plate_in_base();
+    let plate_rv = frames::rotation_vector(&plate_in_base.matrix3);
 
     // Text.
-    let n_parts = bounds.len() - 1;
     let total_moves = wps.len() - 1;
     let mut parts = Vec::with_capacity(n_parts);
     let mut print_time = 0.0;
@@ -434,7 +525,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         let _ = writeln!(
             s,
             "# robot {}; units m, rad, m/s; tool z = {}; TCP {} mm along the tool z axis",
-            opts.robot,
+            opts.robot.name(),
             match opts.tool_axis {
                 ToolAxis::AgainstT => "-T",
                 ToolAxis::AlongT => "+T",
@@ -443,9 +534,16 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         );
         let _ = writeln!(
             s,
-            "# build plate origin in the base frame {:?} m, rotation vector {:?} rad",
-            opts.plate_origin_m, opts.plate_rotation
+            "# in the cell: base at {:?} m, rotation vector {:?} rad; build plate at {:?} m, rotation vector {:?} rad",
+            opts.base_origin_m, opts.base_rotation, opts.plate_origin_m, opts.plate_rotation
         );
+        let _ = writeln!(
+            s,
+            "# build plate in the base frame: origin {:?} m, rotation vector {:?} rad",
+            plate_in_base.translation.to_array().map(clean),
+            plate_rv.to_array().map(clean)
+        );
+        let _ = writeln!(s, "{branch_line}");
         let _ = writeln!(
             s,
             "# flow on standard analog output {ao}: f = Q / {} mm^3/s; print time {:.1} s",
@@ -456,14 +554,13 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         let _ = writeln!(s, "  set_standard_analog_out({ao}, 0.00000)");
         let a = opts.acceleration_m_s2;
         let travel = opts.travel_speed_mm_s / 1000.0;
-        let _ = writeln!(s, "  # approach along T");
-        let _ = writeln!(
-            s,
-            "  movej({}, a={:.5}, v={:.5})",
-            pose(lift(start), wps[start].rv),
-            opts.joint_acceleration_rad_s2,
-            opts.joint_speed_rad_s
-        );
+        let _ = writeln!(s, "  # approach along T: joint move to the pose {}", pose(lift(start), wps[start].rv));
+        let target = match solved.joints[approach_pose[part]] {
+            Some(q) => joints(q),
+            None => pose(lift(start), wps[start].rv),
+        };
+        let _ =
+            writeln!(s, "  movej({target}, a={:.5}, v={:.5})", opts.joint_acceleration_rad_s2, opts.joint_speed_rad_s);
         let _ = writeln!(s, "  movel({}, a={a:.5}, v={travel:.5}, r=0)", pose(wps[start].pos, wps[start].rv));
         let mut sent = 0.0f64;
         let mut on = false;
@@ -500,6 +597,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         print_time_s: print_time,
         max_flow_fraction: max_f,
         farthest_m: farthest,
+        preflight: solved.report,
         tool_frames,
         blend_mm,
         flow_full_scale_mm3_s: opts.flow_full_scale_mm3_s,

@@ -10,7 +10,7 @@ use shellflow_engine::{
 };
 
 use super::{get, value};
-use crate::export::{self, ExportOptions, Format, RobotOptions, ToolAxis};
+use crate::export::{self, Branch, ExportOptions, Format, PreflightOptions, RobotModel, RobotOptions, ToolAxis};
 use crate::fab::FabricatedPieces;
 use crate::stats::{self, Stats};
 
@@ -44,19 +44,41 @@ fn formats(text: &str) -> Result<Vec<Format>, NodeError> {
         .collect()
 }
 
+fn branch(text: &str) -> Result<Option<Branch>, NodeError> {
+    if text.trim() == "auto" {
+        return Ok(None);
+    }
+    Branch::from_name(text).map(Some).ok_or_else(|| {
+        let known: Vec<String> = Branch::all().iter().map(Branch::name).collect();
+        NodeError::new(format!("unknown IK branch `{text}`; expected `auto` or one of {}", known.join(", ")))
+    })
+}
+
 fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let pieces = ctx.input::<FabricatedPieces>(0)?;
+    let p = &ctx.params;
     let robot = RobotOptions {
-        tool_axis: if ctx.params.text("tool_axis") == "AlongT" { ToolAxis::AlongT } else { ToolAxis::AgainstT },
-        tool_length_mm: ctx.params.f64("tool_length_mm"),
-        plate_origin_m: ctx.params.vec3("plate_origin_m"),
-        max_moves_per_part: ctx.params.i64("max_moves_per_part") as usize,
+        robot: RobotModel::from_name(p.text("robot")).unwrap_or_default(),
+        tool_axis: if p.text("tool_axis") == "AlongT" { ToolAxis::AlongT } else { ToolAxis::AgainstT },
+        tool_length_mm: p.f64("tool_length_mm"),
+        base_origin_m: p.vec3("base_origin_m"),
+        base_rotation: p.vec3("base_rotation"),
+        plate_origin_m: p.vec3("plate_origin_m"),
+        plate_rotation: p.vec3("plate_rotation"),
+        max_moves_per_part: p.i64("max_moves_per_part") as usize,
+        preflight: PreflightOptions {
+            max_joint_step_deg: p.f64("max_joint_step_deg"),
+            min_wrist_deg: p.f64("min_wrist_deg"),
+            branch: branch(p.text("branch"))?,
+            ..PreflightOptions::default()
+        },
         ..RobotOptions::default()
     };
-    let opts = ExportOptions { formats: formats(ctx.params.text("formats"))?, robot };
-    let files = export::export(&pieces, &opts).map_err(|e| NodeError::new(e.to_string()))?;
-    let stats = stats::stats(&pieces, ctx.params.text("model"));
-    let mut files: Vec<(PathBuf, Vec<u8>)> = files.into_iter().map(|f| (f.path, f.bytes)).collect();
+    let opts = ExportOptions { formats: formats(p.text("formats"))?, robot, strict: p.bool("strict") };
+    let export = export::export(&pieces, &opts).map_err(|e| NodeError::new(e.to_string()))?;
+    let mut stats = stats::stats(&pieces, p.text("model"));
+    stats.preflight = export.preflight.into_iter().collect();
+    let mut files: Vec<(PathBuf, Vec<u8>)> = export.files.into_iter().map(|f| (f.path, f.bytes)).collect();
     let stats_json = serde_json::to_vec_pretty(&stats).map_err(|e| NodeError::new(e.to_string()))?;
     files.push((PathBuf::from("stats.json"), stats_json));
     value(ExportBundle { files, stats })
@@ -74,7 +96,7 @@ pub fn register(registry: &mut Registry) {
         FnKind::new(
             KindSpec::new::<ExportBundle>(
                 "RobotExport",
-                1,
+                2,
                 "Write per piece a UR robot program, compas_slicer print points, OBJ and glTF, an assembly sheet, and stats.json.",
             )
             .input("pieces", "Pieces", "the finished pieces (after Ribs)")
@@ -86,9 +108,47 @@ pub fn register(registry: &mut Registry) {
             })
             .param(ParamSpec::text("formats", "all", "`all` or a comma list of urscript, printpoints, obj, gltf, assembly"))
             .param(ParamSpec::text("model", "model", "the model name in stats.json"))
+            .param(ParamSpec::choice("robot", &["UR10", "UR10e"], robot.robot.name(), "the robot model: its kinematics and joint ranges"))
+            .param(ParamSpec::bool(
+                "strict",
+                true,
+                "refuse the export when a piece fails the robot preflight; false writes everything and lists the failures",
+            ))
             .param(ParamSpec::choice("tool_axis", &["AgainstT", "AlongT"], "AgainstT", "tool z axis: −T (default) or +T"))
             .param(ParamSpec::float("tool_length_mm", ParamType::POSITIVE, robot.tool_length_mm, "TCP offset along the tool z axis"))
-            .param(ParamSpec::vec3("plate_origin_m", robot.plate_origin_m, "the build plate's origin in robot base coordinates, m"))
+            .param(ParamSpec::vec3(
+                "base_origin_m",
+                robot.base_origin_m,
+                "the robot base's origin in the cell (z up), m; default overhead, above the plate",
+            ))
+            .param(ParamSpec::vec3(
+                "base_rotation",
+                robot.base_rotation,
+                "the robot base's rotation in the cell as a rotation vector, rad; default (π, 0, 0): upside down",
+            ))
+            .param(ParamSpec::vec3("plate_origin_m", robot.plate_origin_m, "the build plate's origin in the cell, m"))
+            .param(ParamSpec::vec3(
+                "plate_rotation",
+                robot.plate_rotation,
+                "the build plate's rotation in the cell as a rotation vector, rad",
+            ))
+            .param(ParamSpec::text(
+                "branch",
+                "auto",
+                "the IK branch kept through each piece, e.g. `shoulder+ elbow- wrist+`; `auto` chooses per piece",
+            ))
+            .param(ParamSpec::float(
+                "max_joint_step_deg",
+                ParamType::POSITIVE,
+                robot.preflight.max_joint_step_deg,
+                "largest joint turn between consecutive poses (larger is a branch flip: the program is refused)",
+            ))
+            .param(ParamSpec::float(
+                "min_wrist_deg",
+                ParamType::POSITIVE,
+                robot.preflight.min_wrist_deg,
+                "least angle of wrist 2 from the wrist singularity",
+            ))
             .param(ParamSpec::int(
                 "max_moves_per_part",
                 ParamType::Int { min: 10, max: 1_000_000 },

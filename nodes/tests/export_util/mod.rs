@@ -57,7 +57,20 @@ pub enum Stmt {
     Call(String),
     SetTcp([f64; 6]),
     AnalogOut(u8, f64),
-    Move { kind: MoveKind, pose: [f64; 6], a: f64, v: f64, r: f64 },
+    /// A move to a pose `p[...]`.
+    Move {
+        kind: MoveKind,
+        pose: [f64; 6],
+        a: f64,
+        v: f64,
+        r: f64,
+    },
+    /// A `movej` to joint values `[...]` (radians).
+    MoveJoints {
+        joints: [f64; 6],
+        a: f64,
+        v: f64,
+    },
 }
 
 fn parse_pose(s: &str) -> Result<([f64; 6], &str), String> {
@@ -74,6 +87,21 @@ fn parse_pose(s: &str) -> Result<([f64; 6], &str), String> {
     Ok((pose, &s[close + 1..]))
 }
 
+/// `[q1, …, q6]` and what follows it.
+fn parse_joints(s: &str) -> Result<([f64; 6], &str), String> {
+    let s = s.strip_prefix('[').ok_or_else(|| format!("expected [ in {s:?}"))?;
+    let close = s.find(']').ok_or("no ] after [")?;
+    let nums: Vec<f64> = s[..close]
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().map_err(|e| format!("{x:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    let q: [f64; 6] = nums.try_into().map_err(|v: Vec<f64>| format!("six joint values, got {}", v.len()))?;
+    if q.iter().any(|x| !x.is_finite()) {
+        return Err("non-finite joint value".into());
+    }
+    Ok((q, &s[close + 1..]))
+}
+
 /// `name(args)` → (name, args).
 fn call(line: &str) -> Option<(&str, &str)> {
     let open = line.find('(')?;
@@ -88,7 +116,7 @@ fn identifier(s: &str) -> bool {
 }
 
 /// Parses the URScript subset the export writes: `def NAME():`, `end`, `NAME()`,
-/// `set_tcp(p[...])`, `set_standard_analog_out(n, f)`, `movej(p[...], a=, v=)` and
+/// `set_tcp(p[...])`, `set_standard_analog_out(n, f)`, `movej(p[...] or [q1..q6], a=, v=)` and
 /// `movel`/`movep(p[...], a=, v=, r=)`; `#` comments and blank lines. Anything else is an error.
 pub fn parse_script(text: &str) -> Result<Vec<Stmt>, String> {
     let mut out = Vec::new();
@@ -134,7 +162,10 @@ pub fn parse_script(text: &str) -> Result<Vec<Stmt>, String> {
                     "movel" => MoveKind::L,
                     _ => MoveKind::P,
                 };
-                let (pose, rest) = parse_pose(args.trim()).map_err(err)?;
+                let args = args.trim();
+                let joint_target = kind == MoveKind::J && args.starts_with('[');
+                let (pose, rest) =
+                    if joint_target { parse_joints(args).map_err(err)? } else { parse_pose(args).map_err(err)? };
                 let (mut a, mut v, mut r) = (None, None, None);
                 for kv in rest.split(',').map(str::trim).filter(|s| !s.is_empty()) {
                     let (k, val) = kv.split_once('=').ok_or_else(|| err(format!("{kv:?} is not key=value")))?;
@@ -150,7 +181,11 @@ pub fn parse_script(text: &str) -> Result<Vec<Stmt>, String> {
                 if kind != MoveKind::J && r.is_none() {
                     return Err(err("no r=".into()));
                 }
-                out.push(Stmt::Move { kind, pose, a, v, r: r.unwrap_or(0.0) });
+                if joint_target {
+                    out.push(Stmt::MoveJoints { joints: pose, a, v });
+                } else {
+                    out.push(Stmt::Move { kind, pose, a, v, r: r.unwrap_or(0.0) });
+                }
             }
             other if identifier(other) && args.is_empty() => out.push(Stmt::Call(other.to_string())),
             other => return Err(err(format!("unknown statement {other}"))),
@@ -183,4 +218,52 @@ pub fn pos(p: &[f64; 6]) -> DVec3 {
 
 pub fn rotvec(p: &[f64; 6]) -> DVec3 {
     DVec3::new(p[3], p[4], p[5])
+}
+
+/// UR's published DH parameters `(d1, a2, a3, d4, d5, d6)` in metres, written down here apart
+/// from the library's table.
+pub fn ur_dh(model: &str) -> [f64; 6] {
+    match model {
+        "UR10" => [0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922],
+        "UR10e" => [0.1807, -0.6127, -0.57155, 0.17415, 0.11985, 0.11655],
+        other => panic!("no DH parameters for {other}"),
+    }
+}
+
+/// Forward kinematics of a UR arm as a product of 4×4 DH matrices: the tool flange's rotation
+/// and position in the base frame.
+pub fn ur_flange(model: &str, q: &[f64; 6]) -> (DMat3, DVec3) {
+    use glam::{DMat4, DVec4};
+    let [d1, a2, a3, d4, d5, d6] = ur_dh(model);
+    let half = std::f64::consts::FRAC_PI_2;
+    let rows = [(d1, 0.0, half), (0.0, a2, 0.0), (0.0, a3, 0.0), (d4, 0.0, half), (d5, 0.0, -half), (d6, 0.0, 0.0)];
+    let mut m = DMat4::IDENTITY;
+    for (i, &(d, a, alpha)) in rows.iter().enumerate() {
+        let (st, ct) = q[i].sin_cos();
+        let (sa, ca) = f64::sin_cos(alpha);
+        // Row-major [[ct, -st ca, st sa, a ct], [st, ct ca, -ct sa, a st], [0, sa, ca, d], [0, 0, 0, 1]].
+        let link = DMat4::from_cols(
+            DVec4::new(ct, st, 0.0, 0.0),
+            DVec4::new(-st * ca, ct * ca, sa, 0.0),
+            DVec4::new(st * sa, -ct * sa, ca, 0.0),
+            DVec4::new(a * ct, a * st, d, 1.0),
+        );
+        m *= link;
+    }
+    (DMat3::from_mat4(m), m.w_axis.truncate())
+}
+
+/// The TCP pose `p[x, y, z, rx, ry, rz]` a `movej` to joint values reaches with
+/// `set_tcp(p[0, 0, tcp, 0, 0, 0])`, the rotation vector the one nearest `near`.
+pub fn tcp_pose(model: &str, q: &[f64; 6], tcp: f64, near: DVec3) -> [f64; 6] {
+    let (r, p) = ur_flange(model, q);
+    let p = p + r.z_axis * tcp;
+    let quat = glam::DQuat::from_mat3(&r);
+    let (axis, angle) = quat.to_axis_angle();
+    let rv = axis * angle;
+    let best = [rv, rv - axis * std::f64::consts::TAU, rv + axis * std::f64::consts::TAU]
+        .into_iter()
+        .min_by(|a, b| a.distance(near).total_cmp(&b.distance(near)))
+        .unwrap();
+    [p.x, p.y, p.z, best.x, best.y, best.z]
 }
