@@ -403,7 +403,15 @@ fn centre_and_check_limits(model: RobotModel, w: &mut Walk) {
                 q[j] += shift;
             }
             if hi - lo > upper - lower + 1e-9 {
-                let first = w.joints.iter().position(|q| q.is_some_and(|q| q[j] - (lo + shift) > upper - lower));
+                // Where the turn so far first exceeds the range.
+                let (mut run_lo, mut run_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                let first = w.joints.iter().position(|q| {
+                    q.is_some_and(|q| {
+                        run_lo = run_lo.min(q[j]);
+                        run_hi = run_hi.max(q[j]);
+                        run_hi - run_lo > upper - lower + 1e-9
+                    })
+                });
                 w.failures.push((
                     Check::Winding,
                     first.unwrap_or(0),
