@@ -98,10 +98,7 @@ fn preflight_in_stats_and_manifest_a_failed_one_stops_the_export_and_strict_fals
     for name in ["U00", "U01", "U02", "V00", "V01", "V02"] {
         assert!(error.contains(&format!("piece {name} (IK branch")), "{name} in {error}");
     }
-    assert!(
-        error.contains("point 0 at (-69.5, -35.0, 2.5) mm (print move)"),
-        "the pose, its point and position: {error}"
-    );
+    assert!(error.contains("point 0 at (-69.5, -35.0, 2.5) mm ("), "the pose, its point and position: {error}");
     assert!(error.contains("unreachable: wrist 1 would be"), "{error}");
     assert!(!dir.path().join("out").exists(), "nothing is written");
 

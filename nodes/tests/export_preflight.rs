@@ -36,8 +36,13 @@ fn program(tcps: &[DAffine3]) -> Vec<ProgramPose> {
         .collect()
 }
 
+/// The default cell's build plate in the base frame (the base 0.9 m above it, upside down).
+fn plate() -> DAffine3 {
+    shellflow_nodes::export::RobotOptions::default().plate_in_base()
+}
+
 fn run(tcps: &[DAffine3], opts: &PreflightOptions) -> Solved {
-    preflight(RobotModel::UR10, TOOL_M, &program(tcps), opts)
+    preflight(RobotModel::UR10, TOOL_M, &plate(), &program(tcps), opts)
 }
 
 /// Joint values along a straight line from `a` to `b` in `n` steps.
@@ -122,8 +127,8 @@ fn an_unreachable_pose_fails_and_so_does_one_on_the_move_between_two_reachable_p
     let home = tcp_of(&HOME);
     let away = DAffine3::from_mat3_translation(home.matrix3, DVec3::new(1.6, 0.0, 0.3));
     let s = run(&[home, away], &PreflightOptions::default());
-    // One run of unreachable points from part of the way along the move to the pose itself.
-    let f = &s.report.failures[0];
+    // A run of unreachable points from part of the way along the move to the pose itself.
+    let f = s.report.failures.iter().find(|f| f.check == Check::Unreachable).expect("unreachable");
     assert_eq!((f.check, f.point, f.last_point), (Check::Unreachable, 1, 1), "{f:?}");
     assert!(f.pose.starts_with("on the move to point 1") && f.count > 1, "{f:?}");
     assert!(f.message.starts_with("unreachable: wrist 1 would be"), "{}", f.message);

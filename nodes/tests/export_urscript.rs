@@ -47,8 +47,11 @@ fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
         .collect()
 }
 
+/// The programs only, written whatever the preflight says: these specs are about the files
+/// (the tube's loops lean the tool past what the arm reaches from the default cell; the
+/// preflight's own specs are in `export_preflight.rs` and `export_node.rs`).
 fn urscript_only(robot: RobotOptions) -> ExportOptions {
-    ExportOptions { formats: vec![Format::UrScript], robot, strict: true }
+    ExportOptions { formats: vec![Format::UrScript], robot, strict: false }
 }
 
 /// The moves of a part (of a UR10 program): a `movej` to joint values as the TCP pose they
@@ -99,14 +102,14 @@ fn match_points(piece: &Piece, robot: &RobotOptions, parsed: &Parsed) -> Vec<Vec
     out
 }
 
-fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions, strict: bool) -> usize {
+fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions) -> usize {
     let plate = robot.plate_rotation_in_base();
     let sign = match robot.tool_axis {
         ToolAxis::AgainstT => -1.0,
         ToolAxis::AlongT => 1.0,
     };
     let mut checked = 0;
-    let opts = ExportOptions { strict, ..urscript_only(robot.clone()) };
+    let opts = urscript_only(robot.clone());
     for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &opts)) {
         let pts: Vec<_> = piece.points().collect();
         let matched = match_points(piece, robot, &parsed);
@@ -126,6 +129,20 @@ fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions, strict: bool)
         }
     }
     checked
+}
+
+#[test]
+fn the_enneper_pieces_pass_the_preflight_in_the_default_cell_and_the_tube_is_refused() {
+    let strict = ExportOptions { strict: true, ..urscript_only(RobotOptions::default()) };
+    let done = export(enneper(), &strict).expect("the Enneper D6 pieces pass");
+    assert!(done.preflight.iter().all(|(_, p)| p.passed && p.max_step_deg <= 60.0));
+    match export(tube(), &strict) {
+        Err(ExportError::PreflightFailed { pieces, .. }) => {
+            assert!(!pieces.is_empty());
+            eprintln!("tube: {:?} refused", pieces.iter().map(|p| &p.0).collect::<Vec<_>>());
+        }
+        other => panic!("expected the tube to fail the preflight, got {:?}", other.map(|e| e.preflight.len())),
+    }
 }
 
 #[test]
@@ -156,17 +173,16 @@ fn every_program_parses_and_every_pose_and_flange_lies_within_the_ur10_reach() {
 
 #[test]
 fn every_tool_axis_is_minus_t_within_1e_6_and_plus_t_when_asked() {
-    let n = check_tool_axes(enneper(), &RobotOptions::default(), true);
-    let n_tube = check_tool_axes(tube(), &RobotOptions::default(), true);
-    // A plate turned and moved, the tool along +T (pointing up, away from an overhead robot:
-    // written without the preflight's consent, which is not what this spec is about).
+    let n = check_tool_axes(enneper(), &RobotOptions::default());
+    let n_tube = check_tool_axes(tube(), &RobotOptions::default());
+    // A plate turned and moved, the tool along +T (pointing up, away from an overhead robot).
     let turned = RobotOptions {
         tool_axis: ToolAxis::AlongT,
         plate_origin_m: [0.45, -0.45, -0.1],
         plate_rotation: [0.0, 0.0, PI / 2.0],
         ..Default::default()
     };
-    let m = check_tool_axes(enneper(), &turned, false);
+    let m = check_tool_axes(enneper(), &turned);
     eprintln!("{n} + {n_tube} tool axes = −T, {m} = +T on a turned plate");
     assert!(n > 1000 && m == n);
 }
@@ -433,7 +449,10 @@ fn approach_and_retract_move_along_t() {
 #[test]
 fn a_build_plate_out_of_reach_fails_the_preflight_naming_piece_point_and_reason_and_a_flow_above_full_scale_is_an_error(
 ) {
-    let far = urscript_only(RobotOptions { plate_origin_m: [1.3, 0.0, 0.0], ..Default::default() });
+    let far = ExportOptions {
+        strict: true,
+        ..urscript_only(RobotOptions { plate_origin_m: [1.3, 0.0, 0.0], ..Default::default() })
+    };
     match export(tube(), &far) {
         Err(e @ ExportError::PreflightFailed { .. }) => {
             let text = e.to_string();

@@ -310,6 +310,17 @@ pub fn solve(dh: &Dh, flange: &DAffine3, branch: Branch, q6_hint: f64) -> Result
     Ok(Solution { branch, joints, margins })
 }
 
+/// The elbow (joint 3) and wrist 1 (joint 4) in the base frame, for clearance checks: the
+/// origins of DH frames 2 and 3 (on the axes of joints 3 and 4, in the arm's plane).
+pub fn elbow_and_wrist1(dh: &Dh, q: &Joints) -> [DVec3; 2] {
+    let x1 = DVec3::new(q[0].cos(), q[0].sin(), 0.0);
+    let shoulder = DVec3::new(0.0, 0.0, dh.d1);
+    let elbow = shoulder + (x1 * q[1].cos() + DVec3::Z * q[1].sin()) * dh.a2;
+    let q23 = q[1] + q[2];
+    let wrist1 = elbow + (x1 * q23.cos() + DVec3::Z * q23.sin()) * dh.a3;
+    [elbow, wrist1]
+}
+
 /// Every solution for the flange pose (up to eight, in [`Branch::all`] order).
 pub fn inverse(dh: &Dh, flange: &DAffine3, q6_hint: f64) -> Vec<Solution> {
     Branch::all().into_iter().filter_map(|b| solve(dh, flange, b, q6_hint).ok()).collect()
@@ -373,6 +384,17 @@ mod tests {
             assert!(matches!(solve(&dh, &far, b, 0.0), Err(Unreachable::OutOfSpan { .. })));
             assert!(matches!(solve(&dh, &axis, b, 0.0), Err(Unreachable::InsideShoulder { .. })));
         }
+    }
+
+    #[test]
+    fn the_elbow_and_wrist_1_are_the_origins_of_frames_2_and_3() {
+        let dh = RobotModel::UR10e.dh();
+        let q: Joints = [0.3, -1.2, 1.4, -1.9, 1.1, 0.4];
+        let h = PI / 2.0;
+        let f2 = link(q[0], dh.d1, 0.0, h) * link(q[1], 0.0, dh.a2, 0.0);
+        let f3 = f2 * link(q[2], 0.0, dh.a3, 0.0);
+        let [e, w] = elbow_and_wrist1(&dh, &q);
+        assert!((e - f2.translation).length() < 1e-12 && (w - f3.translation).length() < 1e-12);
     }
 
     #[test]

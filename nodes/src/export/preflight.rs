@@ -13,7 +13,8 @@
 //!
 //! **Branch and joint values.** One [`Branch`] is kept for the whole piece: the one named in
 //! [`PreflightOptions::branch`], or else of the eight the one with the fewest failed checks,
-//! then the largest singularity margin, then the smallest largest joint step. Along the
+//! then the highest lowest elbow above the plate, then the largest singularity margin, then the
+//! smallest largest joint step. Along the
 //! sequence each joint whose range allows it (±360°) takes the value nearest the previous one
 //! (unwrapped, not in (−π, π]); at the wrist singularity wrist 3 keeps its previous value.
 //! Finally each unwrapped joint's whole trajectory is shifted by the multiple of 2π that
@@ -27,7 +28,15 @@
 //! - |sin q₃| ≥ sin(`min_elbow_deg`) (default 5°): the arm neither stretched nor folded;
 //! - the wrist point at least `min_shoulder_mm` (default 50 mm) from the shoulder singularity;
 //! - every joint within its range, and no joint (wrist 3 above all, over closed paths) winding
-//!   through more turns over the piece than its range holds.
+//!   through more turns over the piece than its range holds;
+//! - the elbow and wrist 1 at least `arm_clearance_mm` (default 50 mm) on the working side of the
+//!   robot's mounting plane (base z = 0: the ceiling of an overhead robot, the table of one
+//!   standing on it) and above the build plate. Nothing else of the arm is checked for
+//!   collisions: not its links against the piece, not the tool (that is the fabrication
+//!   stages' job).
+//!
+//! When several branches pass, the one whose elbow stays highest above the plate (away from the
+//! print) is taken, then the one farthest from the singularities.
 //!
 //! This module writes nothing and does not decide what a failure does to the export.
 
@@ -49,6 +58,9 @@ pub struct PreflightOptions {
     pub min_elbow_deg: f64,
     /// Least distance of the wrist point from the shoulder singularity (default 50 mm).
     pub min_shoulder_mm: f64,
+    /// Least distance of the elbow and wrist 1 from the robot's mounting plane and from the
+    /// build plate (default 50 mm).
+    pub arm_clearance_mm: f64,
     /// The branch to use (e.g. `"shoulder+ elbow- wrist+"`); `None` (default) chooses.
     pub branch: Option<Branch>,
     /// Greatest distance (default 5 mm) and turn (default 5°) between points checked along a
@@ -64,6 +76,7 @@ impl Default for PreflightOptions {
             min_wrist_deg: 5.0,
             min_elbow_deg: 5.0,
             min_shoulder_mm: 50.0,
+            arm_clearance_mm: 50.0,
             branch: None,
             sample_mm: 5.0,
             sample_deg: 5.0,
@@ -107,6 +120,7 @@ pub enum Check {
     ShoulderSingularity,
     JointLimit,
     Winding,
+    ArmClearance,
 }
 
 /// A failed check over a run of consecutive checked poses of the program (one pose, or a
@@ -175,6 +189,10 @@ pub struct Preflight {
     pub min_elbow_deg: Option<f64>,
     /// The smallest distance of the wrist point from the shoulder singularity, mm.
     pub min_shoulder_mm: Option<f64>,
+    /// The lowest height of the elbow above the build plate, and the least distance of the
+    /// elbow or wrist 1 from the robot's mounting plane (on its working side), mm.
+    pub min_elbow_above_plate_mm: Option<f64>,
+    pub min_arm_from_mount_mm: Option<f64>,
     /// Per joint, the lowest and highest value over the piece, degrees (as written: unwrapped
     /// and centred).
     pub joint_range_deg: Option<[[f64; 2]; 6]>,
@@ -247,6 +265,8 @@ struct Walk {
     min_wrist_sin: f64,
     min_elbow_sin: f64,
     min_shoulder_m: f64,
+    min_elbow_above_plate_m: f64,
+    min_arm_from_mount_m: f64,
 }
 
 impl Walk {
@@ -261,13 +281,14 @@ struct Limits {
     wrist_sin: f64,
     elbow_sin: f64,
     shoulder_m: f64,
+    clearance_m: f64,
 }
 
 fn describe_unreachable(u: Unreachable) -> String {
     format!("unreachable: {u}")
 }
 
-fn walk(model: RobotModel, samples: &[Sample], branch: Branch, limits: &Limits) -> Walk {
+fn walk(model: RobotModel, plate: &DAffine3, samples: &[Sample], branch: Branch, limits: &Limits) -> Walk {
     let dh = model.dh();
     let range = model.joint_limits();
     let mut w = Walk {
@@ -280,7 +301,12 @@ fn walk(model: RobotModel, samples: &[Sample], branch: Branch, limits: &Limits) 
         min_wrist_sin: f64::INFINITY,
         min_elbow_sin: f64::INFINITY,
         min_shoulder_m: f64::INFINITY,
+        min_elbow_above_plate_m: f64::INFINITY,
+        min_arm_from_mount_m: f64::INFINITY,
     };
+    // Heights above the plate: along the plate's z axis in the base frame.
+    let up = plate.matrix3.z_axis;
+    let above_plate = |p: DVec3| (p - plate.translation).dot(up);
     let mut prev: Option<Joints> = None;
     let mut last_pose: Option<Joints> = None;
     for (s_index, s) in samples.iter().enumerate() {
@@ -347,6 +373,31 @@ fn walk(model: RobotModel, samples: &[Sample], branch: Branch, limits: &Limits) 
                     "the wrist passes {:.0} mm from the shoulder singularity, above or below the base (it must stay {:.0} mm away)",
                     m.shoulder_m * 1e3,
                     limits.shoulder_m * 1e3
+                ),
+            ));
+        }
+        let [elbow, wrist1] = kinematics::elbow_and_wrist1(&dh, &q);
+        w.min_elbow_above_plate_m = w.min_elbow_above_plate_m.min(above_plate(elbow));
+        w.min_arm_from_mount_m = w.min_arm_from_mount_m.min(elbow.z.min(wrist1.z));
+        let nearest = [
+            ("elbow", "the robot's mounting plane (it would swing into the mount)", elbow.z),
+            ("wrist 1", "the robot's mounting plane (it would swing into the mount)", wrist1.z),
+            ("elbow", "the build plate", above_plate(elbow)),
+            ("wrist 1", "the build plate", above_plate(wrist1)),
+        ]
+        .into_iter()
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .expect("four distances");
+        if nearest.2 < limits.clearance_m {
+            w.failures.push((
+                Check::ArmClearance,
+                s_index,
+                format!(
+                    "the {} is {:.0} mm from {} (it must stay {:.0} mm clear)",
+                    nearest.0,
+                    nearest.2 * 1e3,
+                    nearest.1,
+                    limits.clearance_m * 1e3
                 ),
             ));
         }
@@ -459,14 +510,22 @@ fn pose_name(poses: &[ProgramPose], s: &Sample) -> String {
     }
 }
 
-/// The preflight of a program (module docs). `poses` must not be empty.
-pub fn preflight(model: RobotModel, tool_length_m: f64, poses: &[ProgramPose], opts: &PreflightOptions) -> Solved {
+/// The preflight of a program (module docs). `plate` is the build plate's frame in the base
+/// frame (its z axis up, away from the plate), `poses` is not empty.
+pub fn preflight(
+    model: RobotModel,
+    tool_length_m: f64,
+    plate: &DAffine3,
+    poses: &[ProgramPose],
+    opts: &PreflightOptions,
+) -> Solved {
     let samples = samples(poses, tool_length_m, opts);
     let limits = Limits {
         step: opts.max_joint_step_deg.to_radians(),
         wrist_sin: opts.min_wrist_deg.to_radians().sin(),
         elbow_sin: opts.min_elbow_deg.to_radians().sin(),
         shoulder_m: opts.min_shoulder_mm / 1e3,
+        clearance_m: opts.arm_clearance_mm / 1e3,
     };
     let candidates: Vec<Branch> = match opts.branch {
         Some(b) => vec![b],
@@ -477,7 +536,7 @@ pub fn preflight(model: RobotModel, tool_length_m: f64, poses: &[ProgramPose], o
         candidates
             .par_iter()
             .map(|&b| {
-                let mut w = walk(model, &samples, b, &limits);
+                let mut w = walk(model, plate, &samples, b, &limits);
                 centre_and_check_limits(model, &mut w);
                 w
             })
@@ -489,6 +548,7 @@ pub fn preflight(model: RobotModel, tool_length_m: f64, poses: &[ProgramPose], o
             a.failures
                 .len()
                 .cmp(&b.failures.len())
+                .then(b.min_elbow_above_plate_m.total_cmp(&a.min_elbow_above_plate_m))
                 .then(b.min_margin.total_cmp(&a.min_margin))
                 .then(a.largest_step().total_cmp(&b.largest_step()))
         })
@@ -555,6 +615,8 @@ fn report(model: RobotModel, poses: &[ProgramPose], samples: &[Sample], mut w: W
         min_wrist_deg: finite(w.min_wrist_sin).map(|s| s.asin().to_degrees()),
         min_elbow_deg: finite(w.min_elbow_sin).map(|s| s.asin().to_degrees()),
         min_shoulder_mm: finite(w.min_shoulder_m).map(|m| m * 1e3),
+        min_elbow_above_plate_mm: finite(w.min_elbow_above_plate_m).map(|m| m * 1e3),
+        min_arm_from_mount_mm: finite(w.min_arm_from_mount_m).map(|m| m * 1e3),
         joint_range_deg,
         wrist3_turn_deg: joint_range_deg.map_or(0.0, |r: [[f64; 2]; 6]| r[5][1] - r[5][0]),
         start_joints_deg: joints.first().copied().flatten().map(|q| q.map(f64::to_degrees)),

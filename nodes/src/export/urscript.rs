@@ -5,11 +5,14 @@
 //! [`RobotOptions::base_origin_m`] / [`RobotOptions::base_rotation`] and
 //! [`RobotOptions::plate_origin_m`] / [`RobotOptions::plate_rotation`] (rotation vectors, rad).
 //! By default the robot hangs overhead, as in the paper's setup (a UR10 mounted overhead "to gain
-//! better access to all sides of the printed object"): its base 1.35 m above the plate, turned
-//! upside down (`[π, 0, 0]`: base z pointing down at the plate), and the plate's centre 0.45 m to
-//! the side of the base axis, so that the arm works from above and the base axis, where the
-//! shoulder singularity is and around which closed paths would wind the base joint, stays off
-//! the piece. `nodes/tests/export_reach.rs` measures what this placement reaches.
+//! better access to all sides of the printed object"): its base 0.9 m above the plate, upside
+//! down (`[π, 0, 0]`: base z pointing down at the plate), and the plate's centre 0.65 m to the
+//! side of the base axis. Off the base axis, the shoulder singularity (the wrist on the base
+//! axis) stays out of the reachable box and closed paths do not wind the base joint round; at
+//! this height the elbow can stay between the mount and the plate. Every pose in the paper's
+//! 500 mm box with the tool within 50° of vertical passes the preflight on one branch, and at 60°
+//! all but the box's far lower edge with the tool leaning outwards (`nodes/tests/export_reach.rs`
+//! measures it; the README quotes it).
 //!
 //! **Poses.** Every print point becomes a pose `p[x, y, z, rx, ry, rz]` of the tool centre
 //! point in the robot's base frame: the point (mm, print frame) divided by 1000 and carried by
@@ -72,14 +75,15 @@ pub struct RobotOptions {
     /// Distance from the tool flange to the nozzle tip along the tool axis (default 150 mm):
     /// `set_tcp(p[0, 0, L, 0, 0, 0])`. Measure it on the real tool.
     pub tool_length_mm: f64,
-    /// Where the robot's base frame is in the cell frame (z up), m (default `[0, 0, 1.35]`:
-    /// overhead, 1.35 m above the build plate).
+    /// Where the robot's base frame is in the cell frame (z up), m (default `[0, 0, 0.9]`:
+    /// overhead, 0.9 m above the build plate).
     pub base_origin_m: [f64; 3],
     /// The base frame's rotation in the cell frame as a rotation vector, rad (default
     /// `[π, 0, 0]`: upside down, base z pointing down; `[0, 0, 0]` for a robot on a table).
     pub base_rotation: [f64; 3],
     /// Where the build plate's origin (the print frame's origin, the middle of each piece's
-    /// footprint) is in the cell frame, m (default `[0.45, 0, 0]`).
+    /// footprint) is in the cell frame, m (default `[0.65, 0, 0]`: 0.65 m to the side of the
+    /// base axis).
     pub plate_origin_m: [f64; 3],
     /// The build plate frame's rotation in the cell frame as a rotation vector, rad (default
     /// none: the plate level, its x along the cell's x).
@@ -114,9 +118,9 @@ impl Default for RobotOptions {
             robot: RobotModel::UR10,
             tool_axis: ToolAxis::AgainstT,
             tool_length_mm: 150.0,
-            base_origin_m: [0.0, 0.0, 0.8],
+            base_origin_m: [0.0, 0.0, 0.9],
             base_rotation: [std::f64::consts::PI, 0.0, 0.0],
-            plate_origin_m: [0.6, 0.0, 0.0],
+            plate_origin_m: [0.65, 0.0, 0.0],
             plate_rotation: [0.0; 3],
             approach_mm: 20.0,
             travel_speed_mm_s: 50.0,
@@ -193,6 +197,13 @@ impl RobotOptions {
         angle("robot.preflight.min_elbow_deg", pf.min_elbow_deg, 90.0)?;
         angle("robot.preflight.sample_deg", pf.sample_deg, 180.0)?;
         positive("robot.preflight.min_shoulder_mm", pf.min_shoulder_mm)?;
+        if !(pf.arm_clearance_mm.is_finite() && pf.arm_clearance_mm >= 0.0) {
+            return Err(ExportError::invalid(
+                "robot.preflight.arm_clearance_mm",
+                "a finite number ≥ 0",
+                pf.arm_clearance_mm,
+            ));
+        }
         positive("robot.preflight.sample_mm", pf.sample_mm)?;
         Ok(())
     }
@@ -482,7 +493,8 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         .iter()
         .map(|p| p.tcp.translation.length().max((p.tcp.translation - p.tcp.matrix3.z_axis * tcp).length()))
         .fold(0.0, f64::max);
-    let solved = preflight::preflight(opts.robot, tcp, &poses, &opts.preflight);
+    let plate_in_base = opts.plate_in_base();
+    let solved = preflight::preflight(opts.robot, tcp, &plate_in_base, &poses, &opts.preflight);
     let report = &solved.report;
     let branch_line = if report.passed {
         format!(
@@ -497,7 +509,6 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
             report.failure_count, report.branch
         )
     };
-    let plate_in_base = opts.plate_in_base();
     let plate_rv = frames::rotation_vector(&plate_in_base.matrix3);
 
     // Text.
