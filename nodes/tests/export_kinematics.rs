@@ -72,7 +72,7 @@ fn every_pose_has_up_to_eight_distinct_solutions_in_elbow_pairs_each_reaching_it
         let samples = sampled(model, 3000, 2);
         for (q, pose) in &samples {
             let sols = inverse(&model.dh(), pose, 0.0);
-            assert!(sols.len() >= 2 && sols.len() % 2 == 0, "{model:?} {q:?}: {} solutions", sols.len());
+            assert!(sols.len() >= 2 && sols.len().is_multiple_of(2), "{model:?} {q:?}: {} solutions", sols.len());
             counts[sols.len()] += 1;
             for (i, s) in sols.iter().enumerate() {
                 let reached = affine(ur_flange(model.name(), &s.joints));
@@ -141,8 +141,8 @@ fn a_branch_followed_along_a_smooth_path_moves_every_joint_smoothly() {
         let s = solve(&dh, &pose, branch, prev.map_or(0.0, |q| q[5])).expect("reachable");
         assert!(distance(&forward(&dh, &s.joints), &pose) < 1e-9);
         if let Some(p) = prev {
-            for j in 0..6 {
-                largest = largest.max(wrap(s.joints[j] - p[j]).abs());
+            for (a, b) in s.joints.iter().zip(&p) {
+                largest = largest.max(wrap(a - b).abs());
             }
         }
         prev = Some(s.joints);

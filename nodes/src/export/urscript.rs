@@ -484,8 +484,8 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         };
         approach_pose.push(poses.len());
         poses.push(at(lift(m0), m0, PoseKind::Approach));
-        for k in m0..=m1 {
-            poses.push(at(wps[k].pos, k, PoseKind::Print));
+        for (k, w) in wps.iter().enumerate().take(m1 + 1).skip(m0) {
+            poses.push(at(w.pos, k, PoseKind::Print));
         }
         poses.push(at(lift(m1), m1, PoseKind::Retract));
     }
