@@ -479,7 +479,7 @@ fn a_build_plate_out_of_reach_fails_the_preflight_naming_piece_point_and_reason_
         RobotOptions { analog_output: 2, ..Default::default() },
         RobotOptions { flow_threshold: 0.7, ..Default::default() },
         RobotOptions { plate_origin_m: [f64::NAN, 0.0, 0.0], ..Default::default() },
-        RobotOptions { base_rotation: [0.0, f64::INFINITY, 0.0], ..Default::default() },
+        RobotOptions { plate_rotation: [0.0, f64::INFINITY, 0.0], ..Default::default() },
     ] {
         assert!(matches!(export(tube(), &urscript_only(bad)), Err(ExportError::InvalidParameter { .. })));
     }

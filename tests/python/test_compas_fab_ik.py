@@ -140,9 +140,10 @@ NUMBERS = r"\[([^\]]*)\]"
 
 
 def parse_program(text):
-    """(tool length, joint values of the movej, the TCP poses of every movel/movep in order)."""
+    """(tool length, the joint values the movej's pose is solved near, the TCP poses of every
+    movel/movep in order)."""
     tcp = float(re.search(r"set_tcp\(p" + NUMBERS, text).group(1).split(",")[2])
-    start = [float(x) for x in re.search(r"^\s*movej\(" + NUMBERS, text, re.M).group(1).split(",")]
+    start = [float(x) for x in re.search(r"^\s*movej\(get_inverse_kin\(p" + NUMBERS + r",\s*" + NUMBERS, text, re.M).group(2).split(",")]
     poses = [[float(x) for x in m.group(1).split(",")] for m in re.finditer(r"^\s*move[lp]\(p" + NUMBERS, text, re.M)]
     return tcp, start, poses
 

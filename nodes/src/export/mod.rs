@@ -31,6 +31,7 @@
 
 use std::path::PathBuf;
 
+use crate::fab::checks::{named_failures, CheckFailure};
 use crate::fab::{FabricatedPieces, Piece};
 
 pub mod assembly;
@@ -103,8 +104,9 @@ pub struct ExportOptions {
     /// The robot, tool, build plate and program settings (URScript; also the tool frames and
     /// blend radii written into the print points).
     pub robot: RobotOptions,
-    /// Refuse the export when a piece fails its preflight (default true); when false, write
-    /// everything and list the failures.
+    /// Refuse to write anything when a piece fails one of its checks or its robot preflight
+    /// (default). With `false` everything is written and the failures are listed in
+    /// `manifest.json`.
     pub strict: bool,
 }
 
@@ -114,11 +116,14 @@ impl Default for ExportOptions {
     }
 }
 
-/// What an export produced: the files, and each piece's preflight (in piece order).
+/// What an export produced: the files, each piece's preflight (in piece order), and every
+/// failed check (the pieces' stored checks, then a line per failed preflight), empty unless
+/// [`ExportOptions::strict`] was off.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Export {
     pub files: Vec<ExportFile>,
     pub preflight: Vec<(String, Preflight)>,
+    pub check_failures: Vec<CheckFailure>,
 }
 
 impl Export {
@@ -161,10 +166,26 @@ pub enum ExportError {
     EmptyPiece { piece: String },
     #[error("two pieces are both named {name}")]
     DuplicateName { name: String },
+    #[error(
+        "{} of the pieces fail their checks, so no robot program was written (RobotExport `strict: false` writes them \
+         anyway and lists the failures):{}",
+        pieces_failing(failures),
+        failure_lines(failures)
+    )]
+    ChecksFailed { failures: Vec<CheckFailure> },
 }
 
 /// Failures listed per piece in an error message.
 const FAILURES_IN_MESSAGE: usize = 5;
+
+/// A failed preflight as one line of the pieces' failed checks: `robot preflight: …`.
+fn preflight_problem(p: &Preflight) -> String {
+    let first = p.failures.first().map_or(String::new(), |f| format!("; first at {f}"));
+    format!(
+        "robot preflight: {} checks failed on IK branch {}, in {} runs of consecutive poses{first}",
+        p.failure_count, p.branch, p.failure_runs
+    )
+}
 
 fn preflight_failures(pieces: &[(String, Preflight)], total: usize) -> String {
     use std::fmt::Write as _;
@@ -200,9 +221,20 @@ impl ExportError {
     }
 }
 
+fn pieces_failing(failures: &[CheckFailure]) -> usize {
+    let mut names: Vec<&str> = failures.iter().map(|f| f.piece.as_str()).collect();
+    names.sort_unstable();
+    names.dedup();
+    names.len()
+}
+
+fn failure_lines(failures: &[CheckFailure]) -> String {
+    failures.iter().map(|f| format!("\n  {}: {}", f.piece, f.problem)).collect()
+}
+
 /// A piece's name in file names and programs: its side and patch, `U00`, `V12`.
 pub fn piece_name(piece: &Piece) -> String {
-    format!("{}{:02}", piece.side.name(), piece.patch)
+    piece.name()
 }
 
 /// Every file of the export (module docs), in a fixed order: per piece (in `pieces` order)
@@ -221,6 +253,10 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         if p.points().next().is_none() {
             return Err(ExportError::EmptyPiece { piece: name.clone() });
         }
+    }
+    let mut failures = named_failures(pieces);
+    if opts.strict && !failures.is_empty() {
+        return Err(ExportError::ChecksFailed { failures });
     }
     type PieceExport = (Vec<ExportFile>, manifest::PieceEntry, Preflight);
     let per_piece: Vec<Result<PieceExport, ExportError>> = pieces
@@ -263,6 +299,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
     if opts.strict && !failed.is_empty() {
         return Err(ExportError::PreflightFailed { pieces: failed, total: names.len() });
     }
+    failures.extend(failed.iter().map(|(name, p)| CheckFailure { piece: name.clone(), problem: preflight_problem(p) }));
     if opts.wants(Format::Assembly) {
         let order = assembly_order(pieces);
         files.push(ExportFile { path: "assembly.json".into(), bytes: assembly::assembly_json(pieces, &order, &names) });
@@ -274,9 +311,9 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
     if opts.wants(Format::Gltf) {
         files.push(ExportFile { path: "assembly.glb".into(), bytes: glb::assembly_glb(pieces, &names) });
     }
-    let manifest = manifest::manifest_json(pieces, opts, &entries, &files);
+    let manifest = manifest::manifest_json(pieces, opts, &entries, &files, &failures);
     files.push(ExportFile { path: "manifest.json".into(), bytes: manifest });
-    Ok(Export { files, preflight })
+    Ok(Export { files, preflight, check_failures: failures })
 }
 
 mod manifest {
@@ -284,7 +321,7 @@ mod manifest {
 
     use super::preflight::Preflight;
     use super::urscript::RobotProgram;
-    use super::{ExportFile, ExportOptions};
+    use super::{CheckFailure, ExportFile, ExportOptions};
     use crate::fab::{FabricatedPieces, Piece};
 
     #[derive(serde::Serialize)]
@@ -305,6 +342,26 @@ mod manifest {
         pub farthest_from_base_m: f64,
         /// The inverse-kinematics checks of the piece's program.
         pub preflight: Preflight,
+        /// The rigid motion from the piece's print frame (mm, plate at z = 0: the frame of its
+        /// print points and OBJ) back to model coordinates (mm): `p_model = rotation · p +
+        /// translation`, rotation as rows. Assembles the model from the exported files.
+        pub print_to_model: Motion,
+    }
+
+    #[derive(serde::Serialize)]
+    pub struct Motion {
+        pub rotation: [[f64; 3]; 3],
+        pub translation: [f64; 3],
+    }
+
+    impl Motion {
+        fn of(t: &crate::fab::Transform) -> Motion {
+            let r = t.rotation.transpose();
+            Motion {
+                rotation: [r.x_axis.to_array(), r.y_axis.to_array(), r.z_axis.to_array()],
+                translation: t.translation.to_array(),
+            }
+        }
     }
 
     pub fn piece_entry(piece: &Piece, name: &str, robot: &RobotProgram, files: &[ExportFile]) -> PieceEntry {
@@ -322,6 +379,7 @@ mod manifest {
             max_flow_fraction: robot.max_flow_fraction,
             farthest_from_base_m: robot.farthest_m,
             preflight: robot.preflight.clone(),
+            print_to_model: Motion::of(&piece.transform.inverse()),
         }
     }
 
@@ -330,16 +388,18 @@ mod manifest {
         opts: &ExportOptions,
         entries: &[PieceEntry],
         files: &[ExportFile],
+        failures: &[CheckFailure],
     ) -> Vec<u8> {
         let doc = serde_json::json!({
             "format": "shellflow.export/1",
             "units": {"urscript": "m, rad, m/s", "printpoints": "mm, mm/s", "obj": "mm", "gltf": "m, Y up"},
             "formats": opts.formats.iter().map(|f| f.name()).collect::<Vec<_>>(),
             "robot": opts.robot,
-            "strict": opts.strict,
-            "preflight_failed": entries.iter().filter(|e| !e.preflight.passed).map(|e| e.name.as_str()).collect::<Vec<_>>(),
             "pieces": entries,
             "screws": stage.screws.len(),
+            "strict": opts.strict,
+            "check_failures": failures,
+            "preflight_failed": entries.iter().filter(|e| !e.preflight.passed).map(|e| e.name.as_str()).collect::<Vec<_>>(),
             "files": files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect::<Vec<_>>(),
         });
         let mut s = serde_json::to_string_pretty(&doc).expect("a manifest serializes");

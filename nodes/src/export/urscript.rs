@@ -1,18 +1,18 @@
 //! URScript for a Universal Robots arm (UR10 by default, or UR10e): one piece's print sequence
 //! as one or more self-contained programs, each pose checked with the arm's inverse kinematics.
 //!
-//! **Cell.** The robot's base and the build plate are placed in one cell frame (z up, metres):
-//! [`RobotOptions::base_origin_m`] / [`RobotOptions::base_rotation`] and
-//! [`RobotOptions::plate_origin_m`] / [`RobotOptions::plate_rotation`] (rotation vectors, rad).
-//! By default the robot hangs overhead, as in the paper's setup (a UR10 mounted overhead "to gain
-//! better access to all sides of the printed object"): its base 0.9 m above the plate, upside
-//! down (`[π, 0, 0]`: base z pointing down at the plate), and the plate's centre 0.65 m to the
-//! side of the base axis. Off the base axis, the shoulder singularity (the wrist on the base
-//! axis) stays out of the reachable box and closed paths do not wind the base joint round; at
-//! this height the elbow can stay between the mount and the plate. Every pose in the paper's
-//! 500 mm box with the tool within 50° of vertical passes the preflight on one branch, and at 60°
-//! all but the box's far lower edge with the tool leaning outwards (`nodes/tests/export_reach.rs`
-//! measures it; the README quotes it).
+//! **Cell.** The build plate is placed in the robot's base frame (the frame of every pose):
+//! [`RobotOptions::plate_origin_m`] and [`RobotOptions::plate_rotation`] (a rotation vector,
+//! rad). By default the robot hangs overhead, as in the paper's setup (a UR10 mounted overhead
+//! "to gain better access to all sides of the printed object"): the plate lies 0.9 m from the
+//! base along base z, which points down at it, turned upside down relative to the base
+//! (`[π, 0, 0]`: plate z, up, is −base z), its centre 0.65 m off the base axis. Off the base
+//! axis, the shoulder singularity (the wrist on the base axis) stays out of the reachable box
+//! and closed paths do not wind the base joint round; at this height the elbow can stay between
+//! the mount and the plate. Every pose in the paper's 500 mm box with the tool within 50° of
+//! vertical passes the preflight on one branch, and at 60° all but the box's far lower edge with
+//! the tool leaning outwards (`nodes/tests/export_reach.rs` measures it; the README quotes it).
+//! A robot standing on a table next to the plate is `plate_rotation: [0, 0, 0]`.
 //!
 //! **Poses.** Every print point becomes a pose `p[x, y, z, rx, ry, rz]` of the tool centre
 //! point in the robot's base frame: the point (mm, print frame) divided by 1000 and carried by
@@ -25,10 +25,11 @@
 //! **Program.** Each part is `def <piece>_partNN(): … end` followed by a call of it (the layout
 //! of ur_fabrication_control): `set_tcp(p[0, 0, L, 0, 0, 0])` with the tool length L, the flow
 //! output set to 0, a `movej` in joint space to the approach pose (the part's start pose lifted
-//! by [`RobotOptions::approach_mm`] along T; the joint values are the preflight's, so the arm
-//! starts on the branch the whole piece was checked on, and the Cartesian moves after it keep
-//! that branch, the controller choosing the solution nearest the current joints; the pose is
-//! written in a comment), a `movel` down along T to the start pose, the print moves, the flow
+//! by [`RobotOptions::approach_mm`] along T), as `movej(get_inverse_kin(pose, q), …)` with `q`
+//! the preflight's joint values there: the controller's solution nearest `q`, so the arm starts
+//! on the branch the whole piece was checked on, and the Cartesian moves after it keep that
+//! branch, the controller choosing the solution nearest the current joints (not run on a
+//! controller here; unverified), a `movel` down along T to the start pose, the print moves, the flow
 //! output set to 0, and a `movel` up along T to the retract pose. The first part starts at the
 //! piece's first point; every later part starts at the previous part's last pose.
 //!
@@ -64,7 +65,7 @@ use super::preflight::{self, PoseKind, Preflight, PreflightOptions, ProgramPose}
 use super::ExportError;
 use crate::fab::{Piece, PrintPoint};
 
-/// Robot, tool, cell and program settings. Lengths in the unit their name says.
+/// Robot, tool, build plate and program settings. Lengths in the unit their name says.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct RobotOptions {
@@ -75,18 +76,13 @@ pub struct RobotOptions {
     /// Distance from the tool flange to the nozzle tip along the tool axis (default 150 mm):
     /// `set_tcp(p[0, 0, L, 0, 0, 0])`. Measure it on the real tool.
     pub tool_length_mm: f64,
-    /// Where the robot's base frame is in the cell frame (z up), m (default `[0, 0, 0.9]`:
-    /// overhead, 0.9 m above the build plate).
-    pub base_origin_m: [f64; 3],
-    /// The base frame's rotation in the cell frame as a rotation vector, rad (default
-    /// `[π, 0, 0]`: upside down, base z pointing down; `[0, 0, 0]` for a robot on a table).
-    pub base_rotation: [f64; 3],
     /// Where the build plate's origin (the print frame's origin, the middle of each piece's
-    /// footprint) is in the cell frame, m (default `[0.65, 0, 0]`: 0.65 m to the side of the
-    /// base axis).
+    /// footprint) is in the robot's base frame, m (default `[0.65, 0, 0.9]`: overhead, 0.9 m
+    /// below the base and 0.65 m off its axis).
     pub plate_origin_m: [f64; 3],
-    /// The build plate frame's rotation in the cell frame as a rotation vector, rad (default
-    /// none: the plate level, its x along the cell's x).
+    /// The build plate frame's rotation in the base frame as a rotation vector, rad (default
+    /// `[π, 0, 0]`: upside down relative to an overhead base; `[0, 0, 0]` for a robot on a
+    /// table).
     pub plate_rotation: [f64; 3],
     /// Approach and retract distance along T (default 20 mm).
     pub approach_mm: f64,
@@ -118,10 +114,8 @@ impl Default for RobotOptions {
             robot: RobotModel::UR10,
             tool_axis: ToolAxis::AgainstT,
             tool_length_mm: 150.0,
-            base_origin_m: [0.0, 0.0, 0.9],
-            base_rotation: [std::f64::consts::PI, 0.0, 0.0],
-            plate_origin_m: [0.65, 0.0, 0.0],
-            plate_rotation: [0.0; 3],
+            plate_origin_m: [0.65, 0.0, 0.9],
+            plate_rotation: [std::f64::consts::PI, 0.0, 0.0],
             approach_mm: 20.0,
             travel_speed_mm_s: 50.0,
             joint_speed_rad_s: 0.5,
@@ -162,8 +156,6 @@ impl RobotOptions {
         if !(self.tool_length_mm.is_finite() && self.tool_length_mm >= 0.0) {
             return Err(ExportError::invalid("robot.tool_length_mm", "a finite number ≥ 0", self.tool_length_mm));
         }
-        finite("robot.base_origin_m", &self.base_origin_m)?;
-        finite("robot.base_rotation", &self.base_rotation)?;
         finite("robot.plate_origin_m", &self.plate_origin_m)?;
         finite("robot.plate_rotation", &self.plate_rotation)?;
         positive("robot.approach_mm", self.approach_mm)?;
@@ -208,25 +200,12 @@ impl RobotOptions {
         Ok(())
     }
 
-    /// The robot's base frame in the cell frame.
-    pub fn base_in_cell(&self) -> DAffine3 {
-        DAffine3::from_mat3_translation(
-            frames::matrix_of(DVec3::from_array(self.base_rotation)),
-            DVec3::from_array(self.base_origin_m),
-        )
-    }
-
-    /// The build plate's frame (print frame, in metres) in the cell frame.
-    pub fn plate_in_cell(&self) -> DAffine3 {
+    /// The build plate's frame (print frame, in metres) in the robot's base frame.
+    pub fn plate_in_base(&self) -> DAffine3 {
         DAffine3::from_mat3_translation(
             frames::matrix_of(DVec3::from_array(self.plate_rotation)),
             DVec3::from_array(self.plate_origin_m),
         )
-    }
-
-    /// The build plate's frame (print frame, in metres) in the robot's base frame.
-    pub fn plate_in_base(&self) -> DAffine3 {
-        self.base_in_cell().inverse() * self.plate_in_cell()
     }
 
     /// The rotation from the print frame to the base frame.
@@ -509,7 +488,6 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
             report.failure_count, report.branch
         )
     };
-    let plate_rv = frames::rotation_vector(&plate_in_base.matrix3);
 
     // Text.
     let total_moves = wps.len() - 1;
@@ -545,14 +523,8 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         );
         let _ = writeln!(
             s,
-            "# in the cell: base at {:?} m, rotation vector {:?} rad; build plate at {:?} m, rotation vector {:?} rad",
-            opts.base_origin_m, opts.base_rotation, opts.plate_origin_m, opts.plate_rotation
-        );
-        let _ = writeln!(
-            s,
             "# build plate in the base frame: origin {:?} m, rotation vector {:?} rad",
-            plate_in_base.translation.to_array().map(clean),
-            plate_rv.to_array().map(clean)
+            opts.plate_origin_m, opts.plate_rotation
         );
         let _ = writeln!(s, "{branch_line}");
         let _ = writeln!(
@@ -565,10 +537,14 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         let _ = writeln!(s, "  set_standard_analog_out({ao}, 0.00000)");
         let a = opts.acceleration_m_s2;
         let travel = opts.travel_speed_mm_s / 1000.0;
-        let _ = writeln!(s, "  # approach along T: joint move to the pose {}", pose(lift(start), wps[start].rv));
+        let _ = writeln!(
+            s,
+            "  # approach along T: a joint move to the solution of the approach pose nearest the checked joints"
+        );
+        let approach = pose(lift(start), wps[start].rv);
         let target = match solved.joints[approach_pose[part]] {
-            Some(q) => joints(q),
-            None => pose(lift(start), wps[start].rv),
+            Some(q) => format!("get_inverse_kin({approach}, {})", joints(q)),
+            None => approach,
         };
         let _ =
             writeln!(s, "  movej({target}, a={:.5}, v={:.5})", opts.joint_acceleration_rad_s2, opts.joint_speed_rad_s);

@@ -51,8 +51,8 @@ pub use model::{
     PathKind, Piece, PieceChecks, PieceSummary, PrintPath, PrintPoint, RibLine, Rung, ScrewPoint, SegmentTotals,
     SegmentType, StripGeom, Transform, WallMesh,
 };
-pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall, MIN_MITRE_COSINE};
-pub use orient::{orient, OrientOptions};
+pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall};
+pub use orient::{orient, tilt_bound, up_vector_paper, OrientOptions};
 pub use paths::{choose_n, paths, PathOptions};
 pub use ribs::{rib_depth, ribs, RibOptions};
 pub use support::{support, SupportOptions};

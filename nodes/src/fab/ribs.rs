@@ -36,8 +36,9 @@ use rayon::prelude::*;
 use super::checks::check_layers;
 use super::layout::NONE;
 use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
-use super::offset::{normals, Normals, OffsetOptions};
+use super::offset::OffsetOptions;
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
+use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::Family;
 
 /// Parameters of [`ribs()`].
@@ -98,10 +99,31 @@ pub struct RibCheck {
 
 impl RibCheck {
     pub fn ok(&self) -> bool {
-        self.spacing_violations == 0
-            && self.missing_excursions == 0
-            && self.excursions_in_slots == 0
-            && self.misdirected == 0
+        self.problems().is_empty()
+    }
+
+    /// What is wrong, in words (empty when [`RibCheck::ok`]).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.spacing_violations > 0 {
+            out.push(format!(
+                "{} pairs of ribs along a strip are not {} rungs apart",
+                self.spacing_violations, self.every
+            ));
+        }
+        if self.missing_excursions > 0 {
+            out.push(format!("{} wall points on a rib line make no rib excursion", self.missing_excursions));
+        }
+        if self.excursions_in_slots > 0 {
+            out.push(format!(
+                "{} rib excursions reach into the slot left for the other side's rib",
+                self.excursions_in_slots
+            ));
+        }
+        if self.misdirected > 0 {
+            out.push(format!("{} rib excursions do not reach across the hollow to the other wall", self.misdirected));
+        }
+        out
     }
 }
 
@@ -173,7 +195,7 @@ fn rib_slots(
     coords: &[i64],
     is_crossing: impl Fn(u32) -> bool,
     mesh: &crate::mesh::SdqMesh,
-    normals: &Normals,
+    normals: &VertexNormals,
     offset: &OffsetOptions,
 ) -> Vec<Vec<DVec3>> {
     let o = offset.signed_offset(piece.side);
@@ -263,7 +285,7 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let continuous = opts.interrupted_side.other();
     let cont_at = rib_vertices(&supported.pieces, &coords, continuous, n_v);
     let intr_at = rib_vertices(&supported.pieces, &coords, opts.interrupted_side, n_v);
-    let normals = normals(mesh);
+    let normals = vertex_normals(mesh);
     let mut screws = Vec::new();
     let mut crossing = vec![false; n_v];
     for v in 0..n_v {
@@ -354,7 +376,7 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
     let opts = params.ribs.unwrap_or_default();
     let offset = params.offset.unwrap_or_default();
     let mesh = stage.mesh();
-    let normals = normals(mesh);
+    let normals = vertex_normals(mesh);
     let reach = offset.nozzle_mm + opts.gap_mm;
     let mut screw_vertices: Vec<u32> = stage.screws().iter().map(|s| s.vertex).collect();
     screw_vertices.sort_unstable();

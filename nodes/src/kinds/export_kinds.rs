@@ -61,8 +61,6 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         robot: RobotModel::from_name(p.text("robot")).unwrap_or_default(),
         tool_axis: if p.text("tool_axis") == "AlongT" { ToolAxis::AlongT } else { ToolAxis::AgainstT },
         tool_length_mm: p.f64("tool_length_mm"),
-        base_origin_m: p.vec3("base_origin_m"),
-        base_rotation: p.vec3("base_rotation"),
         plate_origin_m: p.vec3("plate_origin_m"),
         plate_rotation: p.vec3("plate_rotation"),
         max_moves_per_part: p.i64("max_moves_per_part") as usize,
@@ -77,6 +75,7 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let opts = ExportOptions { formats: formats(p.text("formats"))?, robot, strict: p.bool("strict") };
     let export = export::export(&pieces, &opts).map_err(|e| NodeError::new(e.to_string()))?;
     let mut stats = stats::stats(&pieces, p.text("model"));
+    stats.check_failures = export.check_failures;
     stats.preflight = export.preflight.into_iter().collect();
     let mut files: Vec<(PathBuf, Vec<u8>)> = export.files.into_iter().map(|f| (f.path, f.bytes)).collect();
     let stats_json = serde_json::to_vec_pretty(&stats).map_err(|e| NodeError::new(e.to_string()))?;
@@ -112,25 +111,19 @@ pub fn register(registry: &mut Registry) {
             .param(ParamSpec::bool(
                 "strict",
                 true,
-                "refuse the export when a piece fails the robot preflight; false writes everything and lists the failures",
+                "refuse to write anything when a piece fails a check or the robot preflight (false: write everything and list the failures)",
             ))
             .param(ParamSpec::choice("tool_axis", &["AgainstT", "AlongT"], "AgainstT", "tool z axis: −T (default) or +T"))
             .param(ParamSpec::float("tool_length_mm", ParamType::POSITIVE, robot.tool_length_mm, "TCP offset along the tool z axis"))
             .param(ParamSpec::vec3(
-                "base_origin_m",
-                robot.base_origin_m,
-                "the robot base's origin in the cell (z up), m; default overhead, above the plate",
+                "plate_origin_m",
+                robot.plate_origin_m,
+                "the build plate's origin in robot base coordinates, m; default overhead: 0.9 m below the base, 0.65 m off its axis",
             ))
-            .param(ParamSpec::vec3(
-                "base_rotation",
-                robot.base_rotation,
-                "the robot base's rotation in the cell as a rotation vector, rad; default (π, 0, 0): upside down",
-            ))
-            .param(ParamSpec::vec3("plate_origin_m", robot.plate_origin_m, "the build plate's origin in the cell, m"))
             .param(ParamSpec::vec3(
                 "plate_rotation",
                 robot.plate_rotation,
-                "the build plate's rotation in the cell as a rotation vector, rad",
+                "the build plate's rotation in the base frame as a rotation vector, rad; default (π, 0, 0): the base hangs over it",
             ))
             .param(ParamSpec::text(
                 "branch",

@@ -116,7 +116,7 @@ fn identifier(s: &str) -> bool {
 }
 
 /// Parses the URScript subset the export writes: `def NAME():`, `end`, `NAME()`,
-/// `set_tcp(p[...])`, `set_standard_analog_out(n, f)`, `movej(p[...] or [q1..q6], a=, v=)` and
+/// `set_tcp(p[...])`, `set_standard_analog_out(n, f)`, `movej(p[...] or get_inverse_kin(p[...], [q1..q6]), a=, v=)` and
 /// `movel`/`movep(p[...], a=, v=, r=)`; `#` comments and blank lines. Anything else is an error.
 pub fn parse_script(text: &str) -> Result<Vec<Stmt>, String> {
     let mut out = Vec::new();
@@ -163,9 +163,22 @@ pub fn parse_script(text: &str) -> Result<Vec<Stmt>, String> {
                     _ => MoveKind::P,
                 };
                 let args = args.trim();
-                let joint_target = kind == MoveKind::J && args.starts_with('[');
-                let (pose, rest) =
-                    if joint_target { parse_joints(args).map_err(err)? } else { parse_pose(args).map_err(err)? };
+                // `movej(get_inverse_kin(p[...], [q...]), …)`: the solution of the pose nearest q.
+                let near = match args.strip_prefix("get_inverse_kin(") {
+                    Some(inner) => {
+                        let (pose, rest) = parse_pose(inner).map_err(err)?;
+                        let rest = rest.trim_start().strip_prefix(',').ok_or_else(|| err("no qnear".into()))?;
+                        let (q, rest) = parse_joints(rest.trim_start()).map_err(err)?;
+                        let rest = rest.trim_start().strip_prefix(')').ok_or_else(|| err("no ) after qnear".into()))?;
+                        Some((pose, q, rest))
+                    }
+                    None => None,
+                };
+                let joint_target = kind == MoveKind::J && near.is_some();
+                let (pose, rest) = match near {
+                    Some((_, q, rest)) => (q, rest),
+                    None => parse_pose(args).map_err(err)?,
+                };
                 let (mut a, mut v, mut r) = (None, None, None);
                 for kv in rest.split(',').map(str::trim).filter(|s| !s.is_empty()) {
                     let (k, val) = kv.split_once('=').ok_or_else(|| err(format!("{kv:?} is not key=value")))?;
