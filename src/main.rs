@@ -14,8 +14,8 @@ use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use shellflow_engine::{
-    load_file, Cache, Diagnostics, DiskCache, Engine, Override, Registry, RunOptions, RunReport, Status, Watch,
-    WatchEvent, WatchOptions,
+    load_file_with, Cache, Diagnostics, DiskCache, Engine, LoadOptions, Override, Registry, RunOptions, RunReport,
+    Status, Watch, WatchEvent, WatchOptions,
 };
 
 #[derive(Parser)]
@@ -95,6 +95,9 @@ struct CompareArgs {
     /// Print CSV instead of a markdown table.
     #[arg(long)]
     csv: bool,
+    /// Let the graphs write outside their folders (as `allow_outside: true` in a graph file).
+    #[arg(long)]
+    allow_outside: bool,
     #[command(flatten)]
     exec: ExecArgs,
 }
@@ -106,6 +109,9 @@ struct GraphArgs {
     /// Override a parameter: NODE.PARAM=VALUE, VALUE in RON syntax (repeatable).
     #[arg(long = "set", value_name = "NODE.PARAM=VALUE")]
     set: Vec<String>,
+    /// Let the graph write outside its folder (as `allow_outside: true` in the graph file).
+    #[arg(long)]
+    allow_outside: bool,
 }
 
 #[derive(Args)]
@@ -122,6 +128,10 @@ struct ExecArgs {
     /// Bound of the disk cache in MiB; least recently used entries are evicted past it.
     #[arg(long, value_name = "MIB", default_value_t = 2048)]
     cache_size_mb: u64,
+    /// Bound of the memory cache in MiB (what `watch` keeps between reruns, counted as the
+    /// values' encoded size); least recently used values are evicted past it.
+    #[arg(long, value_name = "MIB", default_value_t = 1024)]
+    memory_cache_mb: u64,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -201,8 +211,8 @@ fn overrides(args: &GraphArgs) -> Result<Vec<Override>, ExitCode> {
 
 /// Loads and checks the graph with its `--set` overrides, printing problems (exit status 2).
 fn load_graph(registry: &Registry, args: &GraphArgs) -> Result<shellflow_engine::Graph, ExitCode> {
-    let overrides = overrides(args)?;
-    load_file(&args.graph, registry, &overrides).map_err(|diagnostics| {
+    let options = LoadOptions { overrides: overrides(args)?, allow_outside: args.allow_outside, outputs_under: None };
+    load_file_with(&args.graph, registry, &options).map_err(|diagnostics| {
         print_diagnostics(&diagnostics);
         ExitCode::from(2)
     })
@@ -215,13 +225,25 @@ fn print_diagnostics(diagnostics: &Diagnostics) {
 }
 
 fn engine_for(graph: &Path, exec: &ExecArgs) -> Engine {
-    let memory_limit = 4usize << 30;
+    let memory_limit = usize::try_from(exec.memory_cache_mb.saturating_mul(1 << 20)).unwrap_or(usize::MAX);
     if exec.no_cache {
         return Engine::new(Cache::in_memory(memory_limit));
     }
     let folder = exec.cache_dir.clone().unwrap_or_else(|| DiskCache::folder_for(graph));
-    match DiskCache::open(folder.clone(), exec.cache_size_mb << 20) {
-        Ok(disk) => Engine::new(Cache::with_disk(memory_limit, disk)),
+    match DiskCache::open(folder.clone(), exec.cache_size_mb.saturating_mul(1 << 20)) {
+        Ok(disk) => {
+            let swept = disk.swept();
+            if !swept.files.is_empty() {
+                eprintln!(
+                    "note: removed {} temporary file{} ({:.1} MiB) left in `{}` by a writer that stopped mid-write",
+                    swept.files.len(),
+                    if swept.files.len() == 1 { "" } else { "s" },
+                    swept.bytes as f64 / (1 << 20) as f64,
+                    folder.display()
+                );
+            }
+            Engine::new(Cache::with_disk(memory_limit, disk))
+        }
         Err(err) => {
             eprintln!(
                 "warning: cannot use the cache folder `{}` ({err}); running without a disk cache",
@@ -352,6 +374,7 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
     let engine = engine_for(&args.graphs[0], &args.exec);
     let options = run_options(&args.exec, None);
     let mut rows = Vec::new();
+    let mut folders: Vec<(String, PathBuf)> = Vec::new();
     let mut failed = false;
     for graph_path in &args.graphs {
         for overrides in &grid {
@@ -359,7 +382,17 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
             for o in overrides {
                 label.push_str(&format!(" {}.{}={}", o.node, o.param, o.value));
             }
-            let graph = match load_file(graph_path, registry, overrides) {
+            // Variants of --set values would all write the same paths: each gets its own folder.
+            let outputs_under = (!args.set.is_empty()).then(|| {
+                let taken: Vec<&PathBuf> = folders.iter().map(|(_, f)| f).collect();
+                variant_folder(graph_path, overrides, &taken)
+            });
+            let load = LoadOptions {
+                overrides: overrides.clone(),
+                allow_outside: args.allow_outside,
+                outputs_under: outputs_under.clone(),
+            };
+            let graph = match load_file_with(graph_path, registry, &load) {
                 Ok(graph) => graph,
                 Err(diagnostics) => {
                     print_diagnostics(&diagnostics);
@@ -374,13 +407,21 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
             }
             let finals = final_nodes(&graph, &args.nodes);
             let (report, outputs) = engine.run_with_outputs(&graph, &options, &finals);
+            let written_to = match &outputs_under {
+                Some(folder) => {
+                    let shown = graph.base_dir.join(folder);
+                    folders.push((label.clone(), folder.clone()));
+                    format!("; its outputs are in {}/", shown.display())
+                }
+                None => String::new(),
+            };
             eprintln!(
-                "{label}: ran {} nodes, {} from the cache ({:.0} ms)",
+                "{label}: ran {} nodes, {} from the cache ({:.0} ms){written_to}",
                 report.with_status(Status::Ran).len(),
                 report.with_status(Status::Cached).len(),
                 report.total_ms
             );
-            eprint!("{}", report.errors());
+            eprint!("{}{}", report.notes(), report.errors());
             failed |= report.failed();
             let found = stats_rows(&graph, &finals, &outputs, &label);
             if found.is_empty() && !report.failed() {
@@ -393,12 +434,45 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
         print!("{}", shellflow_nodes::stats::csv_table(&rows));
     } else {
         print!("{}", shellflow_nodes::stats::markdown_table(&rows));
+        if !folders.is_empty() {
+            println!("\nEach variant's outputs (below the graph's folder):\n");
+            for (label, folder) in &folders {
+                println!("- {label}: `{}/`", folder.display());
+            }
+        }
     }
     if failed {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// The folder (relative to the graph's) where a `compare` variant writes its outputs:
+/// `out/variants/STEM-SETTINGS`, SETTINGS its overrides `NODE.PARAM=VALUE` joined by `_`, with
+/// every character but letters, digits and `.=-+` made `_` (runs of them one `_`), and `-2`,
+/// `-3`, … added when that name is `taken` already.
+fn variant_folder(graph: &Path, overrides: &[Override], taken: &[&PathBuf]) -> PathBuf {
+    let settings: Vec<String> = overrides.iter().map(|o| format!("{}.{}={}", o.node, o.param, o.value)).collect();
+    let raw = format!("{}-{}", model_name(graph), settings.join("_"));
+    let mut name = String::with_capacity(raw.len());
+    for c in raw.chars() {
+        let keep = c.is_ascii_alphanumeric() || ".=-+".contains(c);
+        if keep {
+            name.push(c);
+        } else if !name.ends_with('_') {
+            name.push('_');
+        }
+    }
+    let name = name.trim_matches('_').to_string();
+    let base = PathBuf::from("out").join("variants");
+    let mut folder = base.join(&name);
+    let mut k = 2;
+    while taken.contains(&&folder) {
+        folder = base.join(format!("{name}-{k}"));
+        k += 1;
+    }
+    folder
 }
 
 fn node_table(report: &RunReport) -> String {
@@ -410,6 +484,12 @@ fn node_table(report: &RunReport) -> String {
         out.push_str(&format!("{:width$}  {:kind_width$}  {:8}  {:>9.1}\n", n.id, n.kind, status, n.ms));
         for path in &n.wrote {
             out.push_str(&format!("{:width$}  wrote {}\n", "", path.display()));
+        }
+        for path in &n.removed {
+            out.push_str(&format!("{:width$}  removed {}\n", "", path.display()));
+        }
+        for note in &n.notes {
+            out.push_str(&format!("{:width$}  note: {note}\n", ""));
         }
     }
     out.push_str(&format!("{}\n", report.summary()));
@@ -451,7 +531,12 @@ fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
         let engine = engine_for(&path, &args.exec);
         let mut run = run_options(&args.exec, None);
         run.progress = std::io::stderr().is_terminal() && args.beside.is_empty();
-        let options = WatchOptions { debounce: Duration::from_millis(args.debounce_ms), run, overrides };
+        let options = WatchOptions {
+            debounce: Duration::from_millis(args.debounce_ms),
+            run,
+            overrides,
+            allow_outside: args.graph.allow_outside,
+        };
         match Watch::new(&path, registry, engine, options) {
             Ok(w) => watches.push((path, w)),
             Err(err) => {
@@ -467,7 +552,9 @@ fn watch(registry: &Registry, args: WatchArgs) -> ExitCode {
             .enumerate()
             .filter_map(|(i, (p, _))| {
                 let set = if i == 0 { overrides.clone() } else { Vec::new() };
-                load_file(p, registry, &set).ok().map(|g| (p.clone(), g))
+                let options =
+                    LoadOptions { overrides: set, allow_outside: args.graph.allow_outside, outputs_under: None };
+                load_file_with(p, registry, &options).ok().map(|g| (p.clone(), g))
             })
             .collect();
         warn_shared_outputs(&loaded.iter().map(|(p, g)| (p.clone(), g)).collect::<Vec<_>>());
@@ -511,7 +598,7 @@ fn watch_loop(mut watch: Watch<'_>, viewer: Option<(&viewer::Shared, usize)>, la
         if let Some((shared, source)) = viewer {
             publish_watch_state(shared, source, &watch, &event, label, &mut last);
         }
-        print_watch_event(event, prefix);
+        print_watch_event(event, prefix, watch.engine().cache());
         event = loop {
             if let Some(event) = watch.next(Duration::from_secs(3600)) {
                 break event;
@@ -678,9 +765,11 @@ fn publish_watch_state(
 
 fn view(registry: &Registry, args: ViewArgs) -> ExitCode {
     let mut graphs = Vec::new();
-    let beside = args.beside.iter().map(|g| GraphArgs { graph: g.clone(), set: Vec::new() });
+    let allow_outside = args.graph.allow_outside;
+    let beside = args.beside.iter().map(|g| GraphArgs { graph: g.clone(), set: Vec::new(), allow_outside });
     for graph_args in
-        std::iter::once(GraphArgs { graph: args.graph.graph.clone(), set: args.graph.set.clone() }).chain(beside)
+        std::iter::once(GraphArgs { graph: args.graph.graph.clone(), set: args.graph.set.clone(), allow_outside })
+            .chain(beside)
     {
         match load_graph(registry, &graph_args) {
             Ok(graph) => graphs.push((graph_args.graph, graph)),
@@ -804,12 +893,18 @@ fn snapshot(registry: &Registry, args: SnapshotArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn print_watch_event(event: WatchEvent, prefix: &str) {
+fn print_watch_event(event: WatchEvent, prefix: &str, cache: &Cache) {
     let now = time_of_day();
     match event {
         WatchEvent::Ran(report) => {
-            println!("[{now}] {prefix}{}", report.summary());
-            eprint!("{}", report.errors());
+            let mib = |bytes: usize| bytes as f64 / (1 << 20) as f64;
+            println!(
+                "[{now}] {prefix}{} · memory cache {:.1} of {:.0} MiB",
+                report.summary(),
+                mib(cache.memory_bytes()),
+                mib(cache.memory_limit())
+            );
+            eprint!("{}{}", report.notes(), report.errors());
         }
         WatchEvent::LoadFailed(diagnostics) => {
             eprintln!("[{now}] {prefix}the graph does not load; keeping the last good graph:");
@@ -840,6 +935,7 @@ fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
                     "params": spec.params.iter().map(|p| serde_json::json!({
                         "name": p.name, "type": p.ty.describe(), "default": default_text(&p.default), "doc": p.doc
                     })).collect::<Vec<_>>(),
+                    "checks": spec.checks.iter().map(|c| c.doc).collect::<Vec<_>>(),
                 })
             })
             .collect();
@@ -855,6 +951,9 @@ fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
             println!("    {:18} {:28} = {:10}  {}", p.name, p.ty.describe(), default_text(&p.default), p.doc);
         }
         println!("    {:18} {:28} = {:10}  write the output to this file", "save", "a path to write", "None");
+        for check in &spec.checks {
+            println!("    checked together: {}", check.doc);
+        }
         println!();
     }
     ExitCode::SUCCESS

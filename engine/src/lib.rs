@@ -18,6 +18,8 @@
 //! What it does not do: command-line parsing and printing (the `shellflow` binary), and any
 //! node kind (the `shellflow-nodes` crate).
 
+pub mod artifacts;
+pub mod atomic;
 pub mod cache;
 pub mod diagnostic;
 pub mod graph;
@@ -31,15 +33,16 @@ pub mod report;
 pub mod run;
 pub mod value;
 pub mod watch;
+pub mod write_rules;
 
 pub use cache::{Cache, DiskCache};
 pub use diagnostic::{Code, Diagnostic, Diagnostics};
 pub use graph::{Graph, Node};
 pub use kind::{
-    Artifact, Default, FnKind, KindSpec, NodeError, NodeKind, ParamSpec, ParamType, ParamValue, Params, PathRole,
-    PortSpec, RunContext,
+    Artifact, Default, FnKind, KindSpec, NodeError, NodeKind, ParamCheck, ParamProblem, ParamSpec, ParamType,
+    ParamValue, Params, PathRole, PortSpec, RunContext,
 };
-pub use load::{load_file, load_str, Override};
+pub use load::{load_file, load_file_with, load_str, load_str_with, LoadOptions, Override};
 pub use registry::Registry;
 pub use report::{NodeReport, RunReport, Status};
 pub use run::{Engine, RunOptions};

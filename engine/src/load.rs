@@ -1,12 +1,14 @@
 //! From graph file text to a checked [`Graph`], or every problem in it at once.
 //!
 //! Checks, each reported with file:line:column and the node: RON syntax, format version,
-//! duplicate ids, unknown kinds, unknown, mistyped, out-of-range and missing parameters, inputs
-//! naming missing nodes or of the wrong type, and cycles (named). `--set` overrides are applied
-//! here too, so an override is checked exactly like a value in the file. Loading runs nothing
-//! and reads no input files.
+//! duplicate ids, unknown kinds, unknown, mistyped, out-of-range and missing parameters,
+//! parameter combinations a kind refuses, inputs naming missing nodes or of the wrong type,
+//! cycles (named), and where the graph writes (`write_rules`: not onto its own inputs, one
+//! writer per path, inside its folder unless it opts out). `--set` overrides are applied here
+//! too, so an override is checked exactly like a value in the file. Loading runs nothing and
+//! reads no input files.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -18,6 +20,7 @@ use crate::graph_file::{self, NodeDecl, FORMAT_VERSION};
 use crate::kind::{Default, ParamSpec, ParamType, ParamValue, Params, PathRole};
 use crate::registry::{closest, Registry};
 use crate::value::Hash;
+use crate::write_rules::{self, Verdict, Writer};
 
 /// The parameter every node accepts: write the output to this file in its natural format.
 pub const SAVE_PARAM: &str = "save";
@@ -43,10 +46,40 @@ impl Override {
     }
 }
 
+/// How to load a graph besides its text.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// `--set` overrides.
+    pub overrides: Vec<Override>,
+    /// Lets the graph write outside its folder, as `allow_outside: true` in the file does.
+    pub allow_outside: bool,
+    /// Writes every output under this folder (relative to the graph's) instead of where the
+    /// graph says, as a variant of it: see [`relocated`].
+    pub outputs_under: Option<PathBuf>,
+}
+
+/// Where a path the graph writes goes when its outputs are put under `root` (see
+/// [`LoadOptions::outputs_under`]): a path inside the graph's folder keeps its place relative to
+/// it below `root`, without a leading `out/` (`out/export` → `root/export`, `res/a.obj` →
+/// `root/res/a.obj`); a path outside keeps only its last name (`/elsewhere/x.obj` → `root/x.obj`).
+pub fn relocated(graph_dir: &Path, written: &Path, root: &Path) -> PathBuf {
+    let dir = crate::write_rules::lexical(graph_dir);
+    let path = crate::write_rules::lexical(&graph_dir.join(written));
+    match path.strip_prefix(&dir) {
+        Ok(rel) => root.join(rel.strip_prefix("out").unwrap_or(rel)),
+        Err(_) => root.join(path.file_name().unwrap_or_default()),
+    }
+}
+
 /// Reads and checks the graph file at `path`.
 pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Result<Graph, Diagnostics> {
+    load_file_with(path, registry, &LoadOptions { overrides: overrides.to_vec(), ..LoadOptions::default() })
+}
+
+/// [`load_file`] with every option.
+pub fn load_file_with(path: &Path, registry: &Registry, options: &LoadOptions) -> Result<Graph, Diagnostics> {
     match std::fs::read_to_string(path) {
-        Ok(text) => load_str(path, &text, registry, overrides),
+        Ok(text) => load_str_with(path, &text, registry, options),
         Err(err) => Err(Diagnostics(vec![Diagnostic {
             code: Code::Io,
             file: path.to_path_buf(),
@@ -62,6 +95,17 @@ pub fn load_file(path: &Path, registry: &Registry, overrides: &[Override]) -> Re
 /// Checks graph text that was read from `path` (which names the file in messages and anchors
 /// relative paths).
 pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Override]) -> Result<Graph, Diagnostics> {
+    load_str_with(path, text, registry, &LoadOptions { overrides: overrides.to_vec(), ..LoadOptions::default() })
+}
+
+/// [`load_str`] with every option.
+pub fn load_str_with(
+    path: &Path,
+    text: &str,
+    registry: &Registry,
+    options: &LoadOptions,
+) -> Result<Graph, Diagnostics> {
+    let overrides = &options.overrides;
     let map = SourceMap::new(path, text);
     let mut problems = Vec::new();
     let decl = match graph_file::parse(text) {
@@ -115,6 +159,19 @@ pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Overr
         apply_override(path, registry, ov, &index_of, &mut pending, &mut problems);
     }
 
+    // Rules over several parameters, for nodes whose parameters each passed.
+    let with_problems: HashSet<String> = problems.iter().filter_map(|d| d.node.clone()).collect();
+    for node in pending.iter().filter(|p| !with_problems.contains(&p.id)) {
+        let Some(kind) = &node.kind else { continue };
+        for rule in &kind.spec().checks {
+            if let Err(problem) = (rule.check)(&node.params) {
+                let param = kind.spec().param_spec(&problem.param).map(|p| p.name).unwrap_or("");
+                let message = format!("{} refuses this: {}", kind.spec().name, problem.message);
+                problems.push(at_value(&map, path, Code::InvalidParam, node, param, message));
+            }
+        }
+    }
+
     // Second pass: inputs name existing nodes of the right type.
     let mut inputs_of: Vec<Vec<Option<usize>>> = Vec::with_capacity(pending.len());
     for node in &pending {
@@ -165,7 +222,8 @@ pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Overr
         inputs_of.push(inputs);
     }
 
-    // Cycles, each named once.
+    // Cycles, each named once. Both petgraph algorithms used here are iterative, so a graph's
+    // depth costs no stack.
     let mut dag: DiGraph<usize, ()> = DiGraph::with_capacity(pending.len(), pending.len());
     let indices: Vec<NodeIndex> = (0..pending.len()).map(|i| dag.add_node(i)).collect();
     for (i, inputs) in inputs_of.iter().enumerate() {
@@ -173,7 +231,7 @@ pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Overr
             dag.add_edge(indices[*source], indices[i], ());
         }
     }
-    for component in petgraph::algo::tarjan_scc(&dag) {
+    for component in petgraph::algo::kosaraju_scc(&dag) {
         let members: Vec<usize> = component.iter().map(|n| dag[*n]).collect();
         let self_loop = members.len() == 1 && inputs_of[members[0]].contains(&Some(members[0]));
         if members.len() < 2 && !self_loop {
@@ -195,6 +253,12 @@ pub fn load_str(path: &Path, text: &str, registry: &Registry, overrides: &[Overr
             Some(&pending[first].id),
             format!("the graph has a cycle: {} → {}", names.join(" → "), names[0]),
         ));
+    }
+
+    let allow_outside = options.allow_outside || decl.allow_outside;
+    check_writes(&map, path, &base_dir, &pending, allow_outside, &mut problems);
+    if let Some(root) = &options.outputs_under {
+        relocate_writes(&map, path, &base_dir, root, &mut pending, &mut problems);
     }
 
     if !problems.is_empty() {
@@ -231,7 +295,172 @@ struct PendingNode {
     params: Params,
     input_refs: BTreeMap<&'static str, InputRef>,
     save: Option<String>,
+    /// Where each parameter's value (and `save`'s) is in the file; an override has none.
+    value_offsets: BTreeMap<&'static str, usize>,
+    /// Parameters given by `--set`.
+    overridden: BTreeSet<&'static str>,
     source: NodeSource,
+}
+
+/// Every path the pending nodes write, with the files they read.
+fn writers_and_reads(base_dir: &Path, pending: &[PendingNode]) -> (Vec<Writer>, Vec<(usize, PathBuf)>) {
+    let mut writers = Vec::new();
+    let mut reads = Vec::new();
+    for (node, p) in pending.iter().enumerate() {
+        if let Some(save) = &p.save {
+            writers.push(Writer { node, param: SAVE_PARAM, path: base_dir.join(save), folder: false });
+        }
+        let Some(kind) = &p.kind else { continue };
+        for param in &kind.spec().params {
+            let ParamType::Path(role) = param.ty else { continue };
+            let Some(written) = p.params.opt_text(param.name) else { continue };
+            match role {
+                PathRole::Write => {
+                    writers.push(Writer { node, param: param.name, path: base_dir.join(written), folder: true })
+                }
+                PathRole::Read => reads.push((node, base_dir.join(written))),
+            }
+        }
+    }
+    (writers, reads)
+}
+
+/// A diagnostic about the value of `param` of `node`: at the value in the file, or naming the
+/// `--set` that gave it.
+fn at_value(
+    map: &SourceMap<'_>,
+    graph_path: &Path,
+    code: Code,
+    node: &PendingNode,
+    param: &str,
+    message: String,
+) -> Diagnostic {
+    match node.value_offsets.get(param) {
+        Some(&offset) => map.diagnostic(code, offset, Some(&node.id), message),
+        None if node.overridden.contains(param) => Diagnostic {
+            code,
+            file: graph_path.to_path_buf(),
+            line: 0,
+            column: 0,
+            node: Some(node.id.clone()),
+            message: format!("--set {}.{param}: {message}", node.id),
+            hint: None,
+        },
+        None => map.diagnostic(code, node.kind_offset, Some(&node.id), message),
+    }
+}
+
+/// The rules of `write_rules`, as diagnostics at each offending value.
+fn check_writes(
+    map: &SourceMap<'_>,
+    graph_path: &Path,
+    base_dir: &Path,
+    pending: &[PendingNode],
+    allow_outside: bool,
+    problems: &mut Vec<Diagnostic>,
+) {
+    let (writers, reads) = writers_and_reads(base_dir, pending);
+    // A writer as the user wrote it: `save: "…"`, or folder `…` (param).
+    let describe = |w: &Writer| {
+        let node = &pending[w.node];
+        if w.folder {
+            format!("folder `{}` ({})", node.params.text(w.param), w.param)
+        } else {
+            format!("`save: \"{}\"`", node.save.as_deref().unwrap_or_default())
+        }
+    };
+    for (k, verdict) in write_rules::check(graph_path, base_dir, &reads, &writers, allow_outside) {
+        let writer = &writers[k];
+        let node = &pending[writer.node];
+        let what = describe(writer);
+        let (code, message, hint) = match verdict {
+            Verdict::GraphFile => (
+                Code::WritesInput,
+                if writer.folder {
+                    format!("{what} holds the graph file `{}`: the node's files would land beside it and could replace it", graph_path.display())
+                } else {
+                    format!("{what} would write onto the graph file itself")
+                },
+                None,
+            ),
+            Verdict::ReadFile { reader, path } => (
+                Code::WritesInput,
+                if writer.folder {
+                    format!("{what} holds `{}`, which node \"{}\" reads", path.display(), pending[reader].id)
+                } else {
+                    format!("{what} would write onto `{}`, which node \"{}\" reads", path.display(), pending[reader].id)
+                },
+                None,
+            ),
+            Verdict::SecondWriter { first } => {
+                let other = &writers[first];
+                let other_node = &pending[other.node];
+                let place = match other_node.value_offsets.get(other.param) {
+                    Some(&offset) => {
+                        let (line, column) = map.line_column(offset);
+                        format!(" (line {line}, column {column})")
+                    }
+                    None => String::new(),
+                };
+                let theirs = describe(other);
+                (
+                    Code::TwoWriters,
+                    format!("{what} overlaps {theirs} of node \"{}\"{place}: one path, two writers, and the last to run would win", other_node.id),
+                    Some("give each node its own file or folder".to_string()),
+                )
+            }
+            Verdict::Outside { resolved } => (
+                Code::OutsideGraphFolder,
+                format!("{what} is outside the graph's folder (it resolves to `{}`)", resolved.display()),
+                Some("write below the graph's folder, or allow it with `allow_outside: true` in the graph or --allow-outside".to_string()),
+            ),
+        };
+        let mut d = at_value(map, graph_path, code, node, writer.param, message);
+        d.hint = hint;
+        problems.push(d);
+    }
+}
+
+/// Puts every written path under `root` ([`relocated`]) and checks that the variant's paths
+/// still have one writer each.
+fn relocate_writes(
+    map: &SourceMap<'_>,
+    graph_path: &Path,
+    base_dir: &Path,
+    root: &Path,
+    pending: &mut [PendingNode],
+    problems: &mut Vec<Diagnostic>,
+) {
+    for node in pending.iter_mut() {
+        if let Some(save) = &node.save {
+            node.save = Some(relocated(base_dir, Path::new(save), root).to_string_lossy().to_string());
+        }
+        let Some(kind) = node.kind.clone() else { continue };
+        for param in &kind.spec().params {
+            if param.ty != ParamType::Path(PathRole::Write) {
+                continue;
+            }
+            if let Some(written) = node.params.opt_text(param.name) {
+                let moved = relocated(base_dir, Path::new(written), root).to_string_lossy().to_string();
+                node.params.set(param.name, ParamValue::Path(moved));
+            }
+        }
+    }
+    let (writers, _) = writers_and_reads(base_dir, pending);
+    let paths: Vec<PathBuf> = writers.iter().map(|w| write_rules::on_disk(&w.path)).collect();
+    for (k, first) in write_rules::second_writers(&writers, &paths) {
+        let (writer, other) = (&writers[k], &writers[first]);
+        let message = format!(
+            "under `{}`, `{}` ({}) and node \"{}\"'s `{}` ({}) would be one path",
+            root.display(),
+            writer.path.display(),
+            writer.param,
+            pending[other.node].id,
+            other.path.display(),
+            other.param
+        );
+        problems.push(at_value(map, graph_path, Code::TwoWriters, &pending[writer.node], writer.param, message));
+    }
 }
 
 fn check_node(
@@ -250,6 +479,8 @@ fn check_node(
         params: Params::default(),
         input_refs: BTreeMap::new(),
         save: None,
+        value_offsets: BTreeMap::new(),
+        overridden: BTreeSet::new(),
         source,
     };
     let Some(kind) = registry.get(decl.kind) else {
@@ -298,7 +529,10 @@ fn check_node(
         }
         if *name == SAVE_PARAM {
             match ron::from_str::<String>(raw_text) {
-                Ok(path) => node.save = Some(path),
+                Ok(path) => {
+                    node.save = Some(path);
+                    node.value_offsets.insert(SAVE_PARAM, value_offset);
+                }
                 Err(_) => problems.push(map.diagnostic(
                     Code::MistypedParam,
                     value_offset,
@@ -324,7 +558,10 @@ fn check_node(
             continue;
         };
         match parse_param(param, raw_text) {
-            Ok(value) => node.params.set(param.name, value),
+            Ok(value) => {
+                node.params.set(param.name, value);
+                node.value_offsets.insert(param.name, value_offset);
+            }
             Err(message) => problems.push(map.diagnostic(Code::MistypedParam, value_offset, Some(id), message)),
         }
     }
@@ -396,7 +633,11 @@ fn apply_override(
         return;
     };
     match parse_param(param, &ov.value) {
-        Ok(value) => node.params.set(param.name, value),
+        Ok(value) => {
+            node.params.set(param.name, value);
+            node.value_offsets.remove(param.name);
+            node.overridden.insert(param.name);
+        }
         Err(message) => problems.push(problem(format!("--set {}.{}: {message}", ov.node, ov.param), Some(&ov.node))),
     }
 }
@@ -445,7 +686,7 @@ fn parse_plain(spec: &ParamSpec, text: &str) -> Result<ParamValue, String> {
                 None => Err(mistyped()),
             }
         }
-        ParamType::Vec3 => {
+        ParamType::Vec3 { min, max } => {
             let inner = text
                 .strip_prefix('(')
                 .and_then(|t| t.strip_suffix(')'))
@@ -459,6 +700,14 @@ fn parse_plain(spec: &ParamSpec, text: &str) -> Result<ParamValue, String> {
             for (slot, part) in v.iter_mut().zip(&parts) {
                 *slot = parse_number(part).filter(|x| x.is_finite()).ok_or_else(mistyped)?;
             }
+            if v.iter().any(|x| x < min || x > max) {
+                return Err(format!(
+                    "parameter `{}` must be {}, found {}",
+                    spec.name,
+                    spec.ty.describe(),
+                    ParamValue::Vec3(v)
+                ));
+            }
             Ok(ParamValue::Vec3(v))
         }
     }
@@ -470,12 +719,15 @@ fn parse_number(text: &str) -> Option<f64> {
 
 /// Follows in-cycle inputs from the smallest member until a node repeats; returns that loop.
 fn name_cycle(members: &[usize], inputs_of: &[Vec<Option<usize>>]) -> Vec<usize> {
-    let in_component = |i: usize| members.contains(&i);
-    let mut path = vec![*members.iter().min().expect("non-empty component")];
+    let in_component: HashSet<usize> = members.iter().copied().collect();
+    let start = *members.iter().min().expect("non-empty component");
+    let mut path = vec![start];
+    let mut position_in_path: HashMap<usize, usize> = HashMap::from([(start, 0)]);
     loop {
         let last = *path.last().expect("non-empty path");
-        let next = inputs_of[last].iter().flatten().copied().find(|&i| in_component(i)).expect("strongly connected");
-        if let Some(pos) = path.iter().position(|&p| p == next) {
+        let next =
+            inputs_of[last].iter().flatten().copied().find(|i| in_component.contains(i)).expect("strongly connected");
+        if let Some(&pos) = position_in_path.get(&next) {
             // Inputs point upstream; reverse so the cycle reads in the direction data flows, and
             // start it at the node declared first.
             let mut cycle: Vec<usize> = path[pos..].to_vec();
@@ -484,6 +736,7 @@ fn name_cycle(members: &[usize], inputs_of: &[Vec<Option<usize>>]) -> Vec<usize>
             cycle.rotate_left(start);
             return cycle;
         }
+        position_in_path.insert(next, path.len());
         path.push(next);
     }
 }

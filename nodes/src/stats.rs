@@ -107,7 +107,6 @@ pub const COLUMNS: [&str; 12] = [
     "dimensions (cm)",
     "#sings",
     "#geometric cuts (size+angle)",
-    "tilt cuts",
     "# pieces U",
     "# pieces V",
     "print time (h)",
@@ -115,6 +114,7 @@ pub const COLUMNS: [&str; 12] = [
     "A_max U/V (°)",
     "largest piece (mm)",
     "refinements",
+    "tilt cuts",
 ];
 
 /// One row of the table: `label`, then `s` formatted as in [`COLUMNS`].
@@ -131,7 +131,6 @@ pub fn cells(label: &str, s: &Stats) -> [String; 12] {
             s.geometric_cuts.size,
             s.geometric_cuts.angle
         ),
-        s.tilt_cuts.to_string(),
         s.pieces.u.to_string(),
         s.pieces.v.to_string(),
         format!("{:.2}", s.print_time_h),
@@ -139,6 +138,7 @@ pub fn cells(label: &str, s: &Stats) -> [String; 12] {
         s.max_angle_variation_deg.map(|a| format!("{:.0}/{:.0}", a.u, a.v)).unwrap_or_else(|| "-".into()),
         format!("{:.0}", s.largest_piece_extent_mm),
         s.refinements.to_string(),
+        s.tilt_cuts.to_string(),
     ]
 }
 

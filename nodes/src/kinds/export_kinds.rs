@@ -147,7 +147,13 @@ pub fn register(registry: &mut Registry) {
                 ParamType::Int { min: 10, max: 1_000_000 },
                 robot.max_moves_per_part as i64,
                 "split a program into parts of at most this many moves",
-            )),
+            ))
+            .check("formats names known formats", |p| {
+                formats(p.text("formats")).map(drop).map_err(|e| super::refused("formats", e))
+            })
+            .check("branch names one of the eight IK branches", |p| {
+                branch(p.text("branch")).map(drop).map_err(|e| super::refused("branch", e))
+            }),
             run_export,
         )
         .with_artifacts(artifacts),

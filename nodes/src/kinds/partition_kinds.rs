@@ -132,8 +132,9 @@ pub fn register(registry: &mut Registry) {
                 "Cut patches until each fits the robot's reachable box along its principal axes.",
             )
             .input("partition", "Partition", "the partition to cut further")
-            .param(ParamSpec::vec3(
+            .param(ParamSpec::vec3_in(
                 "box_mm",
+                ParamType::POSITIVE_VEC3,
                 DEFAULT_BOX_MM,
                 "the reachable box (compared sorted with the sorted extents)",
             ))
@@ -169,8 +170,9 @@ pub fn register(registry: &mut Registry) {
                 DEFAULT_WALL_OFFSET_MM,
                 "the tilt is measured on walls this far from the surface on both sides (Offset's t/2 − n/2 or more)",
             ))
-            .param(ParamSpec::vec3(
+            .param(ParamSpec::vec3_in(
                 "box_mm",
+                ParamType::POSITIVE_VEC3,
                 DEFAULT_BOX_MM,
                 "pieces the angle cuts leave larger than this are size-cut again",
             ))
