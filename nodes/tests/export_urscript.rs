@@ -47,9 +47,9 @@ fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
         .collect()
 }
 
-/// The programs only, written whatever the preflight says: these specs are about the files
-/// (the tube's loops lean the tool past what the arm reaches from the default cell; the
-/// preflight's own specs are in `export_preflight.rs` and `export_node.rs`).
+/// The programs only, written whatever the preflight says (some specs move the plate where the
+/// arm cannot print): these specs are about the files; the preflight's own specs are in
+/// `export_preflight.rs` and `export_node.rs`.
 fn urscript_only(robot: RobotOptions) -> ExportOptions {
     ExportOptions { formats: vec![Format::UrScript], robot, strict: false }
 }
@@ -132,16 +132,11 @@ fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions) -> usize {
 }
 
 #[test]
-fn the_enneper_pieces_pass_the_preflight_in_the_default_cell_and_the_tube_is_refused() {
+fn the_enneper_and_tube_pieces_pass_the_preflight_in_the_default_cell() {
     let strict = ExportOptions { strict: true, ..urscript_only(RobotOptions::default()) };
-    let done = export(enneper(), &strict).expect("the Enneper D6 pieces pass");
-    assert!(done.preflight.iter().all(|(_, p)| p.passed && p.max_step_deg <= 60.0));
-    match export(tube(), &strict) {
-        Err(ExportError::PreflightFailed { pieces, .. }) => {
-            assert!(!pieces.is_empty());
-            eprintln!("tube: {:?} refused", pieces.iter().map(|p| &p.0).collect::<Vec<_>>());
-        }
-        other => panic!("expected the tube to fail the preflight, got {:?}", other.map(|e| e.preflight.len())),
+    for stage in [enneper(), tube()] {
+        let done = export(stage, &strict).expect("the pieces pass the preflight");
+        assert!(done.preflight.iter().all(|(_, p)| p.passed && p.max_step_deg <= 60.0));
     }
 }
 
