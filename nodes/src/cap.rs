@@ -23,6 +23,9 @@
 
 use glam::DVec3;
 
+/// Default largest tilt of a print direction from the vertical after orientation, degrees.
+pub const DEFAULT_MAX_TILT_DEG: f64 = 60.0;
+
 /// A spherical cap: every direction within `radius_deg` of `axis`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Cap {
@@ -179,50 +182,69 @@ pub enum OrientRule {
 /// Steps of the search for the flattest base: rings every degree, points every few degrees.
 const SEARCH_STEP_DEG: f64 = 1.0;
 
-/// The axis to print along (see [`OrientRule`]), given the print directions `dirs` (their
-/// smallest cap `cap`), the tilt bound, and the base points; heights of the base are measured
-/// along the axis, or against it when `against` (a stack printed the other way round: its print
-/// directions are `−dirs`).
-///
-/// For [`OrientRule::LeastSupport`] the axis is searched on rings around the cap's axis out to
-/// `bound − radius` (every axis there keeps every direction within the bound), then refined
-/// around the best one among axes that still do; the cap's axis when nothing is flatter.
-pub fn print_axis(dirs: &[DVec3], cap: &Cap, base: &[DVec3], bound_deg: f64, rule: OrientRule, against: bool) -> DVec3 {
-    let slack = bound_deg - cap.radius_deg;
-    if rule == OrientRule::LeastTilt || base.len() < 2 || slack <= SEARCH_STEP_DEG {
-        return cap.axis;
-    }
-    let sign = if against { -1.0 } else { 1.0 };
-    // Mean height of the base above its lowest point, weighted by segment length.
-    let flatness = |u: DVec3| -> f64 {
-        let h: Vec<f64> = base.iter().map(|p| sign * p.dot(u)).collect();
-        let low = h.iter().copied().fold(f64::INFINITY, f64::min);
+/// What the support under a piece costs for an axis: what [`print_axis`] minimises.
+pub struct SupportEstimate<'a> {
+    /// The base: the first strip's side on the support, in print order.
+    pub base: &'a [DVec3],
+    /// Wall points with their print directions (samples of the whole piece).
+    pub samples: &'a [(DVec3, DVec3)],
+    /// The tool, kept clear of the plate.
+    pub tool: &'a crate::tool::ToolModel,
+    /// The least height of the base above the plate (platform and scaffold).
+    pub base_clearance_mm: f64,
+}
+
+impl SupportEstimate<'_> {
+    /// The mean height of the base above the plate with `u` up (the plate as low as the base's
+    /// clearance and the tool's reach below every sample ask; a support's volume grows with it).
+    pub fn mean_height(&self, u: DVec3) -> f64 {
+        let h: Vec<f64> = self.base.iter().map(|p| p.dot(u)).collect();
+        let mut plate = h.iter().copied().fold(f64::INFINITY, f64::min) - self.base_clearance_mm;
+        for &(p, t) in self.samples {
+            let tilt = angle_deg(u, t).to_radians();
+            let body = DVec3::new(tilt.sin(), 0.0, tilt.cos());
+            plate = plate.min(p.dot(u) - self.tool.reach_below_tip(body) - self.tool.clearance_mm);
+        }
         let (mut sum, mut len) = (0.0, 0.0);
-        for i in 1..base.len() {
-            let l = base[i].distance(base[i - 1]);
-            sum += l * (0.5 * (h[i] + h[i - 1]) - low);
+        for i in 1..self.base.len() {
+            let l = self.base[i].distance(self.base[i - 1]);
+            sum += l * (0.5 * (h[i] + h[i - 1]) - plate);
             len += l;
         }
         if len > 0.0 {
             sum / len
         } else {
-            0.0
+            h.first().map(|x| x - plate).unwrap_or(0.0)
         }
-    };
+    }
+}
+
+/// The axis to print along (see [`OrientRule`]), given the print directions `dirs` (their
+/// smallest cap `cap`) and the tilt bound.
+///
+/// For [`OrientRule::LeastSupport`] the axis is searched on rings around the cap's axis out to
+/// `bound − radius` (every axis there keeps every direction within the bound), then refined
+/// around the best one among axes that still do; the cap's axis when nothing needs less support.
+pub fn print_axis(dirs: &[DVec3], cap: &Cap, bound_deg: f64, rule: OrientRule, support: &SupportEstimate<'_>) -> DVec3 {
+    let slack = bound_deg - cap.radius_deg;
+    if rule == OrientRule::LeastTilt || support.base.len() < 2 || slack <= SEARCH_STEP_DEG {
+        return cap.axis;
+    }
+    let cost = |u: DVec3| support.mean_height(u);
     // The axis `r` degrees from `c`, at azimuth `a` degrees around it.
     let around = |c: DVec3, a: f64, r: f64| -> DVec3 {
         let (x, y) = c.any_orthonormal_pair();
         let (a, r) = (a.to_radians(), r.to_radians());
         (c * r.cos() + (x * a.cos() + y * a.sin()) * r.sin()).normalize()
     };
-    let mut best = (flatness(cap.axis), cap.axis);
+    let mut best = (cost(cap.axis), cap.axis);
     let rings = (slack / SEARCH_STEP_DEG).floor() as usize;
     for k in 1..=rings {
         let r = k as f64 * SEARCH_STEP_DEG;
         let n = ((360.0 * r.to_radians().sin() / SEARCH_STEP_DEG).ceil() as usize).clamp(6, 360);
         for j in 0..n {
             let u = around(cap.axis, 360.0 * j as f64 / n as f64, r);
-            let f = flatness(u);
+            let f = cost(u);
             if f < best.0 {
                 best = (f, u);
             }
@@ -236,7 +258,7 @@ pub fn print_axis(dirs: &[DVec3], cap: &Cap, base: &[DVec3], bound_deg: f64, rul
         let centre = best.1;
         for j in 0..8 {
             let u = around(centre, 45.0 * j as f64, step);
-            let f = flatness(u);
+            let f = cost(u);
             if f < best.0 && within(u) {
                 best = (f, u);
             }

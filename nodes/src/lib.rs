@@ -16,6 +16,7 @@ pub mod mesh;
 pub mod partition;
 pub mod render;
 pub mod stats;
+pub mod tool;
 pub mod viewdata;
 
 use shellflow_engine::Registry;

@@ -44,9 +44,9 @@ mod ribs;
 pub mod summary;
 mod support;
 mod tolerance;
-pub mod tool;
 pub mod view;
 
+pub use crate::tool::ToolModel;
 pub use layout::{Layout, PatchSpec, StripSpec};
 pub use model::{
     PathKind, Piece, PieceChecks, PieceSummary, PrintPath, PrintPoint, RibLine, Rung, ScrewPoint, SegmentTotals,
@@ -58,7 +58,6 @@ pub use paths::{choose_n, is_layer_step, layer_counts, paths, PathMode, PathOpti
 pub use ribs::{rib_depth, ribs, RibOptions};
 pub use support::{support, SupportOptions, MAX_SUPPORT_POINTS};
 pub use tolerance::{tolerance, RemovedStrip, ToleranceOptions, ToleranceReport};
-pub use tool::ToolModel;
 
 /// Why a fabrication stage failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -77,6 +76,8 @@ pub enum FabError {
     DegenerateRung { edge: u32, length: f64 },
     #[error("{stage}: piece {piece} (side {side:?}, patch {patch}) {why}")]
     Piece { stage: &'static str, piece: usize, side: Family, patch: u32, why: String },
+    #[error(transparent)]
+    Tool(#[from] crate::tool::ToolError),
 }
 
 impl FabError {

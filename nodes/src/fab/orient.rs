@@ -27,7 +27,7 @@
 //! **Checks.** The piece (walls, and the support as planned: plate to top, footprint widened by
 //! the scaffold's hatch) must fit the reachable box (default 500³ mm), and no T of a wall or rib
 //! point may tilt more than the bound from the vertical (the tilt cut's bound, or
-//! [`crate::geometric::DEFAULT_MAX_TILT_DEG`] when no tilt cut ran). Both are hard checks. This
+//! [`crate::cap::DEFAULT_MAX_TILT_DEG`] when no tilt cut ran). Both are hard checks. This
 //! module does not cut pieces that fail; the partition's size, angle and tilt cuts are there for
 //! that.
 
@@ -167,7 +167,7 @@ fn planned_extent(piece: &Piece, opts: &OrientOptions) -> [f64; 3] {
 
 /// The tilt bound of a chain: the tilt cut's, or the default when none ran.
 pub fn tilt_bound(record: &CutRecord) -> f64 {
-    record.max_tilt_deg.unwrap_or(crate::geometric::DEFAULT_MAX_TILT_DEG)
+    record.max_tilt_deg.unwrap_or(crate::cap::DEFAULT_MAX_TILT_DEG)
 }
 
 /// The largest angle between `axis` and a wall (or rib) point's T.

@@ -42,8 +42,8 @@ use super::checks::check_support;
 use super::model::{PathKind, Piece, PrintPath, SegmentType, Transform};
 use super::orient::{base_curve, check_orient, tilt_bound, transform_piece, OrientOptions};
 use super::paths::{lay_ribbon, link, PathMode, PathOptions, Ribbon};
-use super::tool::ToolModel;
 use super::{summary, FabError, OrientedPieces, SupportedPieces};
+use crate::tool::ToolModel;
 
 /// Parameters of [`support()`] (and of the support `Orient` plans). Units mm and mm/s.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -148,7 +148,7 @@ impl SupportOptions {
         if self.min_platform_layers == 0 {
             return Err(FabError::invalid("support", "min_platform_layers", "at least 1", 0));
         }
-        self.tool.validate()
+        Ok(self.tool.validate()?)
     }
 
     /// The layer options the support walls are laid with (bead width `w`).
@@ -167,6 +167,12 @@ impl SupportOptions {
     pub fn platform_mm(&self) -> f64 {
         self.min_platform_layers as f64 * self.layer_height_mm
     }
+
+    /// The least height of the base curve above the plate: the platform and the least
+    /// scaffold under it.
+    pub fn base_clearance_mm(&self) -> f64 {
+        self.platform_mm() + self.min_scaffold_height_mm
+    }
 }
 
 /// The height of the build plate in a piece's current frame (module docs): below every wall
@@ -180,7 +186,7 @@ pub(crate) fn plate_height(piece: &Piece, base: &[DVec3], opts: &SupportOptions)
         z = z.min(p.position.z - below).min(p.position.z - p.h - opts.clearance_mm);
     }
     let base_low = base.iter().map(|b| b.z).fold(f64::INFINITY, f64::min);
-    let z = z.min(base_low - opts.platform_mm() - opts.min_scaffold_height_mm);
+    let z = z.min(base_low - opts.base_clearance_mm());
     if z.is_finite() {
         z
     } else {

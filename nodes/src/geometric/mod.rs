@@ -79,8 +79,7 @@ pub const DEFAULT_GAMMA_DEG: f64 = 90.0;
 pub const DEFAULT_MAX_ROUNDS: u32 = 64;
 /// Default bound on global refinements when blocked (each multiplies the faces by 4).
 pub const DEFAULT_MAX_REFINEMENTS: u32 = 2;
-/// Default largest tilt of a print direction from the vertical after orientation, degrees.
-pub const DEFAULT_MAX_TILT_DEG: f64 = 60.0;
+pub use crate::cap::DEFAULT_MAX_TILT_DEG;
 /// Default distance of the walls from the mid surface the tilt is measured at, mm: the
 /// default `Offset` (`t/2 − n/2` with `n` = 2.5 mm, `t` = 4n).
 pub const DEFAULT_WALL_OFFSET_MM: f64 = 3.75;
@@ -823,7 +822,17 @@ fn orientations(
             .iter()
             .map(|patch| {
                 let first = patch.strips.first().and_then(|s| s.faces.first()).copied().unwrap_or(patch.faces[0]);
-                let cap = tilt::patch_orientation(w, side, &patch.faces, first, offset, bound, rule);
+                let cap = tilt::patch_orientation(
+                    w,
+                    side,
+                    &patch.faces,
+                    first,
+                    offset,
+                    bound,
+                    rule,
+                    &crate::tool::ToolModel::default(),
+                    crate::fab::SupportOptions::default().base_clearance_mm(),
+                );
                 crate::partition::PatchOrientation {
                     first_face: patch.faces[0],
                     faces: patch.faces.len() as u32,

@@ -313,8 +313,10 @@ fn across(
 }
 
 /// The orientation a patch is printed with (see [`crate::cap::print_axis`]): within the tilt
-/// bound, the axis that leaves its first strip's base flattest (`rule`), oriented along its print
-/// order (`first` is a face of its first strip), and the largest tilt from that axis.
+/// bound, the axis that needs the least support under its first strip (`rule`), oriented along
+/// its print order (`first` is a face of its first strip), and the largest tilt from that axis.
+/// The support is estimated with `tool` and the base's least height above the plate.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn patch_orientation(
     w: &mut Work,
     side: Family,
@@ -323,28 +325,44 @@ pub(crate) fn patch_orientation(
     offset: f64,
     bound_deg: f64,
     rule: OrientRule,
+    tool: &crate::tool::ToolModel,
+    base_clearance_mm: f64,
 ) -> Cap {
     let view = w.view(side, faces);
     let dirs = strip_directions(w, side, &view, offset);
-    let all: Vec<DVec3> = dirs.iter().flatten().flat_map(|d| d.iter().copied()).collect();
-    let cap = cap_of(dirs.iter().flatten());
-    // The base: the first strip's side away from the rest, in the view's stacking sense.
     let orientations = strip_orientations(w, side, &view);
-    let (reversed, base): (bool, Vec<DVec3>) = match &view.stack {
-        Some(stack) => {
-            let starts_here = view.strips[stack[0] as usize].faces.contains(&first) || stack.len() == 1;
-            let s = if starts_here { stack[0] } else { stack[stack.len() - 1] } as usize;
-            let (leaving, sign) = &orientations[s];
-            let verts = strip_side(w, leaving, *sign, !starts_here);
-            (!starts_here, verts.iter().map(|&v| w.mesh.positions[v as usize]).collect())
-        }
-        None => (false, Vec::new()),
+    // Print directions and base in the print order's sense (the view's stack may run the other
+    // way round).
+    let reversed = match &view.stack {
+        Some(stack) => stack.len() > 1 && !view.strips[stack[0] as usize].faces.contains(&first),
+        None => false,
     };
-    let mut axis = crate::cap::print_axis(&all, &cap, &base, bound_deg, rule, reversed);
-    if reversed {
-        axis = -axis;
-    }
-    let radius_deg =
-        all.iter().map(|&d| crate::cap::angle_deg(if reversed { -axis } else { axis }, d)).fold(0.0, f64::max);
+    let sign = if reversed { -1.0 } else { 1.0 };
+    let all: Vec<DVec3> = dirs.iter().flatten().flat_map(|d| d.iter().map(|&x| x * sign)).collect();
+    let cap = smallest_cap(all.iter().copied()).unwrap_or(Cap { axis: DVec3::Z, radius_deg: 0.0 });
+    let base: Vec<DVec3> = match &view.stack {
+        Some(stack) => {
+            let s = if reversed { stack[stack.len() - 1] } else { stack[0] } as usize;
+            let (leaving, sgn) = &orientations[s];
+            strip_side(w, leaving, *sgn, reversed).iter().map(|&v| w.mesh.positions[v as usize]).collect()
+        }
+        None => Vec::new(),
+    };
+    // Samples of the walls for the tool's reach: every face's rung ends with their direction.
+    let mesh = &*w.mesh;
+    let stride = (view.faces.len() / 2000).max(1);
+    let samples: Vec<(DVec3, DVec3)> = orientations
+        .iter()
+        .flat_map(|(leaving, sgn)| leaving.iter().map(move |&r| (r, *sgn)))
+        .step_by(stride)
+        .flat_map(|(r, sgn)| {
+            let (a, b) = (mesh.positions[mesh.origin(r) as usize], mesh.positions[mesh.target(r) as usize]);
+            let t = ((b - a) * sgn * sign).normalize_or_zero();
+            [(a, t), (b, t)]
+        })
+        .collect();
+    let estimate = crate::cap::SupportEstimate { base: &base, samples: &samples, tool, base_clearance_mm };
+    let axis = crate::cap::print_axis(&all, &cap, bound_deg, rule, &estimate);
+    let radius_deg = all.iter().map(|&d| crate::cap::angle_deg(axis, d)).fold(0.0, f64::max);
     Cap { axis, radius_deg }
 }

@@ -11,6 +11,21 @@
 
 use glam::DVec3;
 
+/// A tool dimension out of its range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("tool: parameter `{parameter}` must be {expected}, got {found}")]
+pub struct ToolError {
+    pub parameter: &'static str,
+    pub expected: String,
+    pub found: String,
+}
+
+impl ToolError {
+    fn invalid(parameter: &'static str, expected: impl Into<String>, found: impl std::fmt::Display) -> ToolError {
+        ToolError { parameter, expected: expected.into(), found: found.to_string() }
+    }
+}
+
 /// The tool's dimensions, mm and degrees (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
@@ -70,12 +85,12 @@ impl ToolModel {
         .fold(0.0, f64::max)
     }
 
-    pub fn validate(&self) -> Result<(), super::FabError> {
+    pub fn validate(&self) -> Result<(), ToolError> {
         let positive = |parameter: &'static str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(super::FabError::invalid("tool", parameter, "a finite number > 0", v))
+                Err(ToolError::invalid(parameter, "a finite number > 0", v))
             }
         };
         positive("tcp_mm", self.tcp_mm)?;
@@ -83,19 +98,17 @@ impl ToolModel {
         positive("tip_radius_mm", self.tip_radius_mm)?;
         positive("body_radius_mm", self.body_radius_mm)?;
         if !(self.nozzle_half_angle_deg.is_finite() && (0.0..90.0).contains(&self.nozzle_half_angle_deg)) {
-            return Err(super::FabError::invalid(
-                "tool",
+            return Err(ToolError::invalid(
                 "nozzle_half_angle_deg",
                 "an angle in [0, 90) degrees",
                 self.nozzle_half_angle_deg,
             ));
         }
         if !(self.clearance_mm.is_finite() && self.clearance_mm >= 0.0) {
-            return Err(super::FabError::invalid("tool", "clearance_mm", "a finite number ≥ 0", self.clearance_mm));
+            return Err(ToolError::invalid("clearance_mm", "a finite number ≥ 0", self.clearance_mm));
         }
         if self.nozzle_length_mm > self.tcp_mm {
-            return Err(super::FabError::invalid(
-                "tool",
+            return Err(ToolError::invalid(
                 "nozzle_length_mm",
                 format!("at most the TCP length {}", self.tcp_mm),
                 self.nozzle_length_mm,
