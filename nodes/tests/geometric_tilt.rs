@@ -1,29 +1,36 @@
 //! Specifications of the tilt cut: after `AngleCut` every patch can be oriented with each of its
-//! wall print directions within the bound of the vertical, on every shared mesh and generator.
+//! wall print directions within the bound of the vertical — on every shared mesh and generator —
+//! and the cut counts its cuts apart from the paper's angle cuts.
 
 #[path = "common/mod.rs"]
 mod common;
 
 use std::sync::Arc;
 
+use glam::DVec3;
+use shellflow_nodes::cap::{angle_deg, OrientRule};
+use shellflow_nodes::fab::{self, PathOptions};
 use shellflow_nodes::generate;
-use shellflow_nodes::geometric::{angle_cut, size_cut, AngleOptions, SizeOptions};
+use shellflow_nodes::geometric::{angle_cut, size_cut, AngleOptions, GeometricError, SizeOptions};
 use shellflow_nodes::mesh::{BuildOptions, ImportOptions, RawMesh, SdqMesh};
-use shellflow_nodes::partition::{topological_cut, TopoOptions};
+use shellflow_nodes::partition::{topological_cut, Partition, TopoOptions};
 
 fn fitted(mut raw: RawMesh, fit: f64) -> SdqMesh {
     raw.fit_mm(fit);
     SdqMesh::build(raw, &BuildOptions::default()).unwrap()
 }
 
-/// The matrix of the printable issues: every shared mesh, and the generators with the node
-/// kinds' defaults.
+/// Every shared mesh, and the generators with the node kinds' defaults, fitted to `fit` mm.
 fn matrix(fit: f64) -> Vec<(String, SdqMesh)> {
     let mut out = Vec::new();
-    let mut files = Vec::new();
-    if let Some(dir) = common::shared_data() {
-        for e in std::fs::read_dir(dir.join("sdq")).unwrap() {
-            files.push(e.unwrap().path());
+    let mut files: Vec<std::path::PathBuf> = Vec::new();
+    if let Some(dir) = common::shared_dir("sdq") {
+        files.extend(std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()));
+    }
+    for e in std::fs::read_dir(common::repo_data().join("sdq")).unwrap() {
+        let p = e.unwrap().path();
+        if !files.iter().any(|f| f.file_name() == p.file_name()) {
+            files.push(p);
         }
     }
     files.sort();
@@ -45,17 +52,141 @@ fn matrix(fit: f64) -> Vec<(String, SdqMesh)> {
     out
 }
 
+fn cut(mesh: SdqMesh, opts: &AngleOptions) -> Result<(Partition, shellflow_nodes::geometric::AngleReport), GeometricError> {
+    let mesh = Arc::new(mesh);
+    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
+    let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
+    angle_cut(&p, opts)
+}
+
+/// The largest angle between `axis` and any wall print direction of the pieces traced on `p`
+/// (both walls), with each piece turned by the axis its patch recorded.
+fn traced_tilts(p: &Partition) -> Vec<f64> {
+    let layout = fab::Layout::from_partition(p);
+    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
+    let shells = fab::offset(&set, &Default::default()).unwrap();
+    shells
+        .pieces
+        .iter()
+        .map(|piece| {
+            let o = &p.record.orientations[piece.side.index()][piece.patch as usize];
+            let up = DVec3::from_array(o.up);
+            let mean: DVec3 = piece.wall_paths().flat_map(|x| x.points.iter()).map(|q| q.t).sum();
+            let up = if up.dot(mean) < 0.0 { -up } else { up };
+            piece.wall_paths().flat_map(|x| x.points.iter()).map(|q| angle_deg(up, q.t)).fold(0.0, f64::max)
+        })
+        .collect()
+}
+
 #[test]
-#[ignore]
-fn tilt_matrix() {
+fn every_shared_mesh_and_generator_is_cut_so_every_piece_fits_the_tilt_bound_on_its_walls() {
+    let mut lines = Vec::new();
     for fit in [300.0, 1000.0] {
         for (name, mesh) in matrix(fit) {
-            let mesh = Arc::new(mesh);
+            let (p, r) = cut(mesh, &AngleOptions::default()).unwrap_or_else(|e| panic!("{name} at {fit}: {e}"));
+            let tilts = traced_tilts(&p);
+            let worst = tilts.iter().copied().fold(0.0, f64::max);
+            assert!(worst <= 60.0 + 1e-6, "{name} at {fit} mm: a wall print direction tilts {worst:.2}°");
+            for k in 0..2 {
+                assert!(r.max_tilt_deg[k] <= 60.0 + 1e-6, "{name}: recorded {:?}", r.max_tilt_deg);
+                assert_eq!(p.record.orientations[k].len(), p.sides[k].patches.len());
+            }
+            assert_eq!(p.record.tilt_cuts, [r.tilt_cuts[0] as u32, r.tilt_cuts[1] as u32]);
+            lines.push(format!(
+                "{name:34} {fit:5} mm: pieces {:3}+{:<3} angle cuts {:?} tilt cuts {:?} refinements {} worst wall tilt {worst:5.1}°",
+                r.pieces[0],
+                r.pieces[1],
+                r.cuts,
+                r.tilt_cuts,
+                r.refinements.len()
+            ));
+        }
+    }
+    eprintln!("{}", lines.join("\n"));
+}
+
+#[test]
+fn a_half_cylinder_is_cut_by_the_tilt_bound_and_its_cuts_are_counted_as_tilt_cuts() {
+    // A vault: one side's print direction turns through 180° across the strips; γ = 180° lets
+    // the angle cut leave it whole, so only the tilt bound cuts.
+    let vault = SdqMesh::build(generate::cylinder(150.0, 300.0, 180.0, 24, 12).unwrap(), &BuildOptions::default()).unwrap();
+    let (p, r) = cut(vault.clone(), &AngleOptions { gamma_deg: 360.0, ..Default::default() }).unwrap();
+    assert_eq!(r.cuts, [0, 0], "no angle cut at γ = 360°");
+    assert!(r.tilt_cuts.iter().sum::<usize>() > 0, "{r:?}");
+    assert!(traced_tilts(&p).iter().all(|&t| t <= 60.0 + 1e-6));
+    // Without the bound the same mesh has a piece whose directions no orientation keeps within it.
+    let (_, loose) = cut(vault, &AngleOptions { gamma_deg: 360.0, max_tilt_deg: None, ..Default::default() }).unwrap();
+    assert_eq!(loose.tilt_cuts, [0, 0]);
+    assert!(loose.pieces[0] + loose.pieces[1] < r.pieces[0] + r.pieces[1]);
+}
+
+#[test]
+fn the_orientation_for_the_least_support_keeps_the_tilt_bound_and_lowers_the_base() {
+    let mesh = SdqMesh::build(generate::enneper(2, 300.0, 8).unwrap(), &BuildOptions::default()).unwrap();
+    let mut spread = Vec::new();
+    for rule in [OrientRule::LeastTilt, OrientRule::LeastSupport] {
+        let (p, r) = cut(mesh.clone(), &AngleOptions { orient_for: rule, ..Default::default() }).unwrap();
+        assert!(traced_tilts(&p).iter().all(|&t| t <= 60.0 + 1e-6), "{rule:?}");
+        spread.push(r.max_tilt_deg);
+    }
+    // LeastTilt is the smallest cap; LeastSupport uses the slack the bound leaves.
+    for k in 0..2 {
+        assert!(spread[0][k] <= spread[1][k] + 1e-9, "{spread:?}");
+    }
+}
+
+#[test]
+fn the_shared_enneper_at_gamma_120_keeps_three_pieces_a_side_with_a_75_degree_bound() {
+    let Some(path) = common::sdq_file("enneper_d6.obj") else { return };
+    let mesh = common::load_with(&path, &ImportOptions { fit_mm: Some(300.0), ..Default::default() }).unwrap();
+    let (p, r) = cut(mesh.clone(), &AngleOptions { gamma_deg: 120.0, max_tilt_deg: Some(75.0), ..Default::default() })
+        .unwrap();
+    assert_eq!(r.pieces, [3, 3]);
+    assert_eq!(r.cuts, [0, 0], "no geometric (angle) cut");
+    assert_eq!(r.tilt_cuts, [0, 0]);
+    assert!(traced_tilts(&p).iter().all(|&t| t <= 75.0 + 1e-6));
+    // With the default bound of 60°: report what the smallest cap gives (the paper's 0.5(h + m)
+    // leaves 58–71°).
+    let (p60, r60) = cut(mesh, &AngleOptions { gamma_deg: 120.0, orient_for: OrientRule::LeastTilt, ..Default::default() })
+        .unwrap();
+    eprintln!(
+        "enneper_d6 γ 120, bound 60°: pieces {:?}, tilt cuts {:?}, smallest-cap tilt {:?}, traced {:?}",
+        r60.pieces,
+        r60.tilt_cuts,
+        r60.max_tilt_deg,
+        traced_tilts(&p60)
+    );
+}
+
+#[test]
+fn a_face_whose_own_print_directions_exceed_the_bound_fails_naming_the_patch_its_tilt_and_the_bound() {
+    // One quad twisted so that its two rungs point 150° apart: no orientation keeps both within
+    // 60° of vertical, and no cut separates one face's two rungs.
+    let t = 150f64.to_radians();
+    let positions = vec![
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(10.0, 0.0, 0.0),
+        DVec3::new(10.0, 10.0 * t.cos(), 10.0 * t.sin()),
+        DVec3::new(0.0, 10.0, 0.0),
+    ];
+    let faces = vec![vec![0, 1, 2, 3]];
+    let mesh = SdqMesh::build(RawMesh { positions, faces }, &BuildOptions::default()).unwrap();
+    let err = cut(mesh, &AngleOptions { gamma_deg: 360.0, refine_when_blocked: false, ..Default::default() })
+        .expect_err("cannot be oriented within 60°");
+    let text = err.to_string();
+    assert!(matches!(err, GeometricError::TiltBlocked { .. }), "{text}");
+    assert!(text.contains("60°") && text.contains("patch with lowest face"), "{text}");
+}
+
+/// Opt-in: the tilt cut on the matrix with timings (`cargo test --test geometric_tilt -- --ignored`).
+#[test]
+#[ignore]
+fn tilt_matrix_with_timings() {
+    for fit in [300.0, 1000.0] {
+        for (name, mesh) in matrix(fit) {
             let t = std::time::Instant::now();
-            let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
-            let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
-            match angle_cut(&p, &AngleOptions::default()) {
-                Ok((q, r)) => eprintln!(
+            match cut(mesh, &AngleOptions::default()) {
+                Ok((_, r)) => eprintln!(
                     "{name:34} {fit:5} pieces {:3}+{:<3} angle {:?} tilt {:?} size {:?} refine {} max tilt {:5.1}/{:5.1} {:?}",
                     r.pieces[0],
                     r.pieces[1],
@@ -68,352 +199,6 @@ fn tilt_matrix() {
                     t.elapsed()
                 ),
                 Err(e) => eprintln!("{name:34} {fit:5} ERROR {e}"),
-            }
-            let _ = q_unused();
-        }
-    }
-}
-fn q_unused() {}
-
-#[test]
-#[ignore]
-fn costa_debug() {
-    use shellflow_nodes::mesh::normals::vertex_normals;
-    let dir = common::shared_data().unwrap();
-    let mut mesh = common::load_with(
-        &dir.join("sdq/costa_genus1.obj"),
-        &ImportOptions { fit_mm: Some(300.0), ..Default::default() },
-    )
-    .unwrap();
-    for _ in 0..2 {
-        let raw = RawMesh { positions: mesh.positions.clone(), faces: mesh.faces.iter().map(|f| f.to_vec()).collect() };
-        mesh = SdqMesh::build(generate::refine(&raw).unwrap(), &BuildOptions { u: mesh.u }).unwrap();
-    }
-    let n = vertex_normals(&mesh);
-    let mut worst: Vec<(f64, u32, f64, f64)> = Vec::new();
-    for f in 0..mesh.num_faces() as u32 {
-        let q = mesh.faces[f as usize];
-        for o in [0.0, 3.75, -3.75] {
-            let p: Vec<_> = q.iter().map(|&v| n.offset_position(&mesh, v, o)).collect();
-            // two opposite edges pairs
-            let a = (p[1] - p[0]).normalize();
-            let b = (p[2] - p[3]).normalize();
-            let c = (p[3] - p[0]).normalize();
-            let d = (p[2] - p[1]).normalize();
-            let ang1 = a.angle_between(b).to_degrees();
-            let ang2 = c.angle_between(d).to_degrees();
-            let l = (p[1] - p[0]).length().min((p[3] - p[0]).length());
-            worst.push((ang1.max(ang2), f, o, l));
-        }
-    }
-    worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for w in &worst[..20] {
-        eprintln!("{w:?}");
-    }
-    for f in [476u32, 2684] {
-        let q = mesh.faces[f as usize];
-        for &v in &q {
-            eprintln!(
-                "f{f} v{v} pos {:?} dir {:?} |d| {:.3} unit {:?}",
-                mesh.positions[v as usize],
-                n.offset[v as usize],
-                n.offset[v as usize].length(),
-                n.unit[v as usize]
-            );
-        }
-        eprintln!("normal {:?}", mesh.face_normal(f));
-    }
-    let stretch: Vec<f64> = n.offset.iter().map(|d| d.length()).collect();
-    eprintln!("max stretch {}", stretch.iter().cloned().fold(0.0, f64::max));
-}
-
-#[test]
-#[ignore]
-fn costa_debug2() {
-    let dir = common::shared_data().unwrap();
-    for fit in [300.0, 1000.0] {
-        let mesh = Arc::new(
-            common::load_with(
-                &dir.join("sdq/costa_genus1.obj"),
-                &ImportOptions { fit_mm: Some(fit), ..Default::default() },
-            )
-            .unwrap(),
-        );
-        let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
-        let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
-        for offset in [0.0, 3.75] {
-            let r = angle_cut(
-                &p,
-                &AngleOptions { refine_when_blocked: false, wall_offset_mm: offset, ..Default::default() },
-            );
-            match r {
-                Ok((_, r)) => eprintln!("{fit} {offset} ok {:?} {:?}", r.pieces, r.tilt_cuts),
-                Err(e) => eprintln!("{fit} {offset} {e}"),
-            }
-        }
-    }
-}
-
-#[test]
-#[ignore]
-fn short_rungs() {
-    for fit in [300.0] {
-        for (name, mesh) in matrix(fit) {
-            let mut lens: Vec<f64> = (0..mesh.num_edges() as u32)
-                .map(|e| {
-                    let (h, _) = mesh.edge_half_edges(e);
-                    mesh.positions[mesh.origin(h) as usize].distance(mesh.positions[mesh.target(h) as usize])
-                })
-                .collect();
-            lens.sort_by(|a, b| a.total_cmp(b));
-            let n = lens.len();
-            eprintln!(
-                "{name:34} edges {n} min {:.4} p1 {:.3} p10 {:.2} median {:.2} <0.5mm: {} <1mm: {}",
-                lens[0],
-                lens[n / 100],
-                lens[n / 10],
-                lens[n / 2],
-                lens.iter().filter(|&&l| l < 0.5).count(),
-                lens.iter().filter(|&&l| l < 1.0).count()
-            );
-        }
-    }
-}
-
-#[test]
-#[ignore]
-fn wall_area_ratios() {
-    use shellflow_nodes::mesh::normals::vertex_normals;
-    for fit in [300.0, 1000.0] {
-        for (name, mesh) in matrix(fit) {
-            let n = vertex_normals(&mesh);
-            let mut worst = f64::INFINITY;
-            let mut below = [0usize; 3];
-            for f in 0..mesh.num_faces() as u32 {
-                let q = mesh.faces[f as usize];
-                let area = |o: f64| {
-                    let p: Vec<_> = q.iter().map(|&v| n.offset_position(&mesh, v, o)).collect();
-                    0.5 * (p[2] - p[0]).cross(p[3] - p[1])
-                };
-                let a0 = area(0.0);
-                for o in [3.75, -3.75] {
-                    let r = area(o).dot(a0) / a0.length_squared();
-                    worst = worst.min(r);
-                    for (k, t) in [0.5, 0.25, 0.1].iter().enumerate() {
-                        if r < *t {
-                            below[k] += 1;
-                        }
-                    }
-                }
-            }
-            eprintln!("{name:34} {fit} worst area ratio {worst:.3} below .5/.25/.1: {below:?}");
-        }
-    }
-}
-
-#[test]
-#[ignore]
-fn taper_debug() {
-    use shellflow_nodes::fab::{self, OffsetOptions, PathOptions};
-    let mesh = Arc::new(fitted(generate::enneper(2, 300.0, 8).unwrap(), 300.0));
-    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
-    let layout = fab::Layout::from_partition(&p);
-    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
-    let piece = &set.pieces[0];
-    for (k, s) in piece.strips.iter().enumerate().take(3) {
-        eprintln!("strip {k} layers {:?}", s.layers);
-    }
-    for path in piece.wall_paths().take(40) {
-        let n_none = path.points.iter().filter(|p| p.rung.is_none()).count();
-        if n_none > 0 {
-            eprintln!("strip {:?} layer {} pts {} none {}", path.strip, path.layer, path.points.len(), n_none);
-            for q in path.points.iter().filter(|p| p.rung.is_none()) {
-                // nearest point on layer-1 paths of same strip
-                let rest = q.position - q.t * q.h;
-                let best = piece
-                    .wall_paths()
-                    .filter(|x| x.strip == path.strip && x.layer + 1 == path.layer)
-                    .flat_map(|x| x.points.windows(2))
-                    .map(|w| {
-                        let (a, b) = (w[0].position, w[1].position);
-                        let ab = b - a;
-                        let t = ((rest - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-                        rest.distance(a + ab * t)
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                eprintln!("   h {:.3} rest err {:.3}", q.h, best);
-            }
-        }
-    }
-    let _ = OffsetOptions::default();
-}
-
-#[test]
-#[ignore]
-fn taper_debug2() {
-    use shellflow_nodes::fab::{self, PathOptions};
-    let mesh = Arc::new(
-        SdqMesh::build(generate::ellipsoid_umbilic([3.0, 2.0, 1.0], 0.7, 8, 250.0).unwrap(), &BuildOptions::default())
-            .unwrap(),
-    );
-    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
-    let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
-    let (p, _) = angle_cut(&p, &AngleOptions { gamma_deg: 90.0, ..Default::default() }).unwrap();
-    let layout = fab::Layout::from_partition(&p);
-    fn strip_ribs(pts: &[fab::PrintPoint]) -> Vec<glam::DVec3> {
-        let mut out = Vec::new();
-        let mut i = 0;
-        while i < pts.len() {
-            let p = pts[i];
-            if p.segment != fab::SegmentType::Rib && pts.get(i + 1).is_some_and(|q| q.segment == fab::SegmentType::Rib)
-            {
-                let mut k = i + 1;
-                while k + 1 < pts.len() && pts[k + 1].segment == fab::SegmentType::Rib {
-                    k += 1;
-                }
-                out.push(0.5 * (p.position + pts[k].position));
-                i = k + 1;
-                continue;
-            }
-            out.push(p.position);
-            i += 1;
-        }
-        out
-    }
-    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
-    let set = fab::offset(&set, &Default::default()).unwrap();
-    let set = fab::tolerance(&set, &Default::default()).unwrap();
-    let set = fab::orient(&set, &Default::default()).unwrap();
-    let set = fab::support(&set, &Default::default()).unwrap();
-    let set = fab::ribs(&set, &Default::default()).unwrap();
-    for (pi, piece) in set.pieces.iter().enumerate() {
-        let c = piece.checks.layers.as_ref().unwrap();
-        if c.max_rest_error_between_rungs_mm > 0.3 {
-            eprintln!("piece {pi} max_h {:.3} rest {:.3}", c.max_h, c.max_rest_error_between_rungs_mm);
-            for path in piece.wall_paths() {
-                let k = path.strip.unwrap() as usize;
-                for (i, q) in path.points.iter().enumerate() {
-                    if q.h > 12.5 {
-                        eprintln!(
-                            "  strip {k} layer {} pt {i}/{} rung {:?} h {:.3} layers {:?}",
-                            path.layer,
-                            path.points.len(),
-                            q.rung,
-                            q.h,
-                            piece.strips[k].layers
-                        );
-                    }
-                    let leaves = path.points.get(i + 1).is_some_and(|x| x.segment == fab::SegmentType::Rib);
-                    if q.rung.is_none() && q.segment != fab::SegmentType::Rib && !leaves && pi == 0 {
-                        let rest = q.position - q.t * q.h;
-                        let best = piece
-                            .wall_paths()
-                            .filter(|x| x.strip == path.strip && x.layer + 1 == path.layer)
-                            .map(|x| strip_ribs(&x.points))
-                            .flat_map(|v| v.windows(2).map(|w| (w[0], w[1])).collect::<Vec<_>>())
-                            .map(|(a, b)| {
-                                let ab = b - a;
-                                let t = ((rest - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-                                rest.distance(a + ab * t)
-                            })
-                            .fold(f64::INFINITY, f64::min);
-                        if best > 0.3 {
-                            eprintln!("  strip {k} layer {} pt {i}/{} h {:.3} rest {:.3} seg {:?} prev {:?} next {:?} layers {:?}", path.layer, path.points.len(), q.h, best, q.segment, path.points.get(i.wrapping_sub(1)).map(|x| (x.segment, x.rung)), path.points.get(i+1).map(|x| (x.segment, x.rung)), piece.strips[k].layers);
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-#[test]
-#[ignore]
-fn base_debug() {
-    use shellflow_nodes::cap::OrientRule;
-    use shellflow_nodes::fab::{self, PathOptions};
-    let mesh = Arc::new(SdqMesh::build(generate::enneper(2, 300.0, 8).unwrap(), &BuildOptions::default()).unwrap());
-    for rule in [OrientRule::LeastTilt, OrientRule::LeastSupport] {
-        let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
-        let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
-        let (p, r) = angle_cut(&p, &AngleOptions { gamma_deg: 90.0, orient_for: rule, ..Default::default() }).unwrap();
-        let layout = fab::Layout::from_partition(&p);
-        let set = fab::paths(&layout, &PathOptions::default()).unwrap();
-        let set = fab::offset(&set, &Default::default()).unwrap();
-        let set = fab::tolerance(&set, &Default::default()).unwrap();
-        let set = fab::orient(&set, &Default::default()).unwrap();
-        for (i, piece) in set.pieces.iter().enumerate() {
-            let first = piece.first_wall_path().unwrap();
-            let zs: Vec<f64> = piece.paths[first].layer_points().map(|q| (q.position - q.t * q.h).z).collect();
-            let lo = zs.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi = zs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            let mean = zs.iter().sum::<f64>() / zs.len() as f64;
-            let wall_lo =
-                piece.wall_paths().flat_map(|p| p.points.iter()).map(|q| q.position.z).fold(f64::INFINITY, f64::min);
-            eprintln!(
-                "{rule:?} piece {i} base z {lo:.1}..{hi:.1} mean-low {:.1} wall low {wall_lo:.1} tilt {:.1} rec {:.1}",
-                mean - lo,
-                piece.checks.orient.as_ref().unwrap().max_tilt_deg,
-                r.orientations[piece.side.index()][piece.patch as usize].tilt_deg
-            );
-        }
-    }
-}
-
-#[test]
-#[ignore]
-fn support_debug() {
-    use shellflow_nodes::fab::{self, PathKind, PathOptions};
-    let mesh = Arc::new(SdqMesh::build(generate::enneper(2, 300.0, 8).unwrap(), &BuildOptions::default()).unwrap());
-    let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
-    let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
-    let (p, _) = angle_cut(&p, &AngleOptions { gamma_deg: 90.0, ..Default::default() }).unwrap();
-    let layout = fab::Layout::from_partition(&p);
-    let set = fab::paths(&layout, &PathOptions::default()).unwrap();
-    let set = fab::offset(&set, &Default::default()).unwrap();
-    let set = fab::tolerance(&set, &Default::default()).unwrap();
-    let set = fab::orient(&set, &Default::default()).unwrap();
-    let set = fab::support(&set, &Default::default()).unwrap();
-    for (i, piece) in set.pieces.iter().enumerate() {
-        let c = piece.checks.support.as_ref().unwrap();
-        eprintln!("piece {i}: {:?}", c.problems());
-        if c.unsupported == 0 {
-            continue;
-        }
-        let sup: Vec<&fab::PrintPath> = piece.paths.iter().filter(|p| p.kind != PathKind::Wall).collect();
-        for (k, path) in sup.iter().enumerate() {
-            for (j, q) in path.points.iter().enumerate() {
-                if !q.segment.extrudes() {
-                    continue;
-                }
-                let below = q.position - glam::DVec3::Z * q.h;
-                if below.z.abs() < 1e-6 {
-                    continue;
-                }
-                let mut best = f64::INFINITY;
-                for prev in &sup[..k] {
-                    for w in prev.points.windows(2) {
-                        if !w[1].segment.extrudes() {
-                            continue;
-                        }
-                        let (a, b) = (w[0].position, w[1].position);
-                        let ab = b - a;
-                        let t = ((below - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
-                        best = best.min(below.distance(a + ab * t));
-                    }
-                }
-                if best > 1.25 {
-                    eprintln!(
-                        "  path {k} {:?} layer {} pt {j}/{} rung {:?} h {:.2} best {:.2} seg {:?}",
-                        path.kind,
-                        path.layer,
-                        path.points.len(),
-                        q.rung,
-                        q.h,
-                        best,
-                        q.segment
-                    );
-                }
             }
         }
     }
