@@ -129,7 +129,7 @@ fn fabrication_options_the_stages_refuse_are_refused_at_check() {
         format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"a\": AngleCut(partition: \"t\", max_tilt_deg: 90.0),");
     let (code, err) = check(&tilt, &[]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("error[invalid-param] in node \"a\"") && err.contains("max_tilt_deg"), "{err}");
+    assert!(err.contains("in node \"a\"") && err.contains("`max_tilt_deg` must be a number in 1..=89"), "{err}");
     let oriented = format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\"), \"o\": Offset(paths: \"p\"), \"r\": Orient(shells: \"o\"),");
     let support = format!("{oriented} \"s\": Support(pieces: \"r\", layer_height_mm: 50.0),");
     let (code, err) = check(&support, &[]);

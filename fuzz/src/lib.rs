@@ -3,11 +3,14 @@
 //! ([`cap`]): an allocation past it fails, the process aborts, and libFuzzer records the input
 //! as a crash. So "no panic, no abort, memory bounded" is one check per input.
 //!
-//! This crate only bounds and runs; what each target feeds to shellflow is in `fuzz_targets/`.
+//! This crate bounds and runs; what each target feeds to shellflow is in [`targets`] (shared
+//! with the workspace test that replays the seeds under `cargo test`).
 
 use std::alloc::System;
 
 use cap::Cap;
+
+pub mod targets;
 
 #[global_allocator]
 static ALLOCATOR: Cap<System> = Cap::new(System, usize::MAX);

@@ -184,8 +184,16 @@ fn every_tool_axis_is_minus_t_within_1e_6_and_plus_t_when_asked() {
 
 #[test]
 fn rotation_vectors_never_jump_by_two_pi_and_follow_the_real_rotation() {
-    for stage in [enneper(), tube()] {
-        for p in scripts(stage, &urscript_only(RobotOptions::default())) {
+    // The default overhead cell points the tool up (rotations near 0); a table cell (the plate
+    // unrotated) points it down (rotations near π, where rotation vectors wrap).
+    let table = RobotOptions { plate_rotation: [0.0; 3], ..RobotOptions::default() };
+    for (stage, cell) in [
+        (enneper(), RobotOptions::default()),
+        (tube(), RobotOptions::default()),
+        (enneper(), table.clone()),
+        (tube(), table.clone()),
+    ] {
+        for p in scripts(stage, &urscript_only(cell)) {
             for part in &p.parts {
                 let ms = moves(part);
                 let mut largest = 0.0f64;
@@ -212,9 +220,9 @@ fn rotation_vectors_never_jump_by_two_pi_and_follow_the_real_rotation() {
             }
         }
     }
-    // The tube's loops and the Enneper's near-vertical T put rotations at θ ≈ π: make sure the
-    // specs above met that case.
-    let near_pi = scripts(tube(), &urscript_only(RobotOptions::default()))
+    // In the table cell the tube's loops and the Enneper's near-vertical T put rotations at
+    // θ ≈ π: make sure the specs above met that case.
+    let near_pi = scripts(tube(), &urscript_only(table))
         .iter()
         .flat_map(|p| p.parts.iter().flat_map(|part| moves(part)))
         .filter(|m| (rotvec(&m.1).length() - PI).abs() < 0.2)

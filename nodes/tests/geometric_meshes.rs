@@ -3,7 +3,8 @@
 //! cut at γ = 45°, 60°, 90°, 120°, with both strategies: every piece inside the box along its
 //! principal axes, A_max ≤ γ on every piece, the feasibility check passes, and no edge is cut on
 //! both sides beyond the topological cut's bounded D2 overlaps. Prints the table of pieces per
-//! side against the naive bounds (run with `--nocapture`).
+//! side against the naive bounds (run with `--nocapture`). At 300 mm a subset of γ runs unless
+//! `SHELLFLOW_FULL_MATRIX=1`.
 
 mod geometric_support;
 
@@ -13,6 +14,25 @@ use shellflow_nodes::partition::Partition;
 
 const BOX_MM: f64 = 500.0;
 const GAMMAS: [f64; 4] = [45.0, 60.0, 90.0, 120.0];
+/// The γ values of the 300 mm run unless `SHELLFLOW_FULL_MATRIX=1`: at 300 mm the tilt cut
+/// works hardest, and the whole matrix takes several minutes of CI's two cores.
+const GAMMAS_300_SUBSET: [f64; 2] = [60.0, 90.0];
+
+/// The γ values to run at `fit` mm: all of them, or at 300 mm the subset unless the full
+/// matrix is asked for (said on the test run's output, past the harness's capture).
+fn gammas(fit: f64) -> &'static [f64] {
+    use std::io::Write;
+    let full = std::env::var_os("SHELLFLOW_FULL_MATRIX").is_some_and(|v| v == "1");
+    if fit == 300.0 && !full {
+        let _ = writeln!(
+            std::io::stderr(),
+            "geometric_meshes: at 300 mm only γ = {GAMMAS_300_SUBSET:?} (SHELLFLOW_FULL_MATRIX=1 runs {GAMMAS:?})"
+        );
+        &GAMMAS_300_SUBSET
+    } else {
+        &GAMMAS
+    }
+}
 
 /// Per side Σ over the topological patches of max over axes ⌈extent / box⌉, of ⌈A_max / γ⌉, and
 /// of the larger of the two.
@@ -112,16 +132,17 @@ fn header() -> String {
 
 fn run_all(fit: f64) {
     let mut rows = vec![header()];
+    let gammas = gammas(fit);
     let mut totals = [Totals::default(); 4];
     let sources = gs::sources();
     for source in &sources {
-        rows.extend(run(source, fit, &GAMMAS, &mut totals));
+        rows.extend(run(source, fit, gammas, &mut totals));
     }
     eprintln!("\n{}\n", rows.join("\n"));
     eprintln!("totals over {} meshes at {fit} mm (pieces U + V):", sources.len());
     eprintln!("| γ | naive ⌈e/b⌉ | naive ⌈A/γ⌉ | naive max | paper | greedy | greedy / paper | runs refined (of 2 per mesh) |");
     eprintln!("|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for (g, t) in GAMMAS.iter().zip(&totals) {
+    for (g, t) in gammas.iter().zip(&totals) {
         eprintln!(
             "| {g} | {} | {} | {} | {} | {} | {:.2} | {} |",
             t.bound_size,

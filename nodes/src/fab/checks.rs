@@ -726,7 +726,16 @@ pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
                 } else {
                     c.platform_layers += 1;
                 }
-                for p in path.points.iter().filter(|p| p.segment.extrudes()) {
+                // A bead's footprint spans from where it starts (a path's first point, reached
+                // by a travel) to where it ends.
+                for (k, p) in path.points.iter().enumerate() {
+                    if !p.segment.extrudes() {
+                        let starts_bead = path.points.get(k + 1).is_some_and(|q| q.segment.extrudes());
+                        if starts_bead && (p.position.z - p.h).abs() <= 1e-6 {
+                            footprint.push(p.position.truncate());
+                        }
+                        continue;
+                    }
                     c.width_mm = c.width_mm.max(p.w);
                     c.min_bottom_z_mm = c.min_bottom_z_mm.min(p.position.z - p.h);
                     c.min_h = c.min_h.min(p.h);
@@ -763,7 +772,8 @@ pub fn check_support(piece: &Piece, box_mm: [f64; 3]) -> SupportCheck {
         _ => f64::INFINITY,
     };
     c.height_mm = support_top.max(0.0);
-    c.footprint_width_mm = narrowest_width(&footprint);
+    // The beads' own width counts: a single straight bead stands on a strip `w` wide.
+    c.footprint_width_mm = if footprint.is_empty() { 0.0 } else { narrowest_width(&footprint) + c.width_mm };
     if lo.is_finite() {
         c.extent_mm = (hi - lo).to_array();
     }

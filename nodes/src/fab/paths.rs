@@ -452,7 +452,8 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
     };
     let cross = crossing(j);
     // The layer below in this face, as printed: from its point on rung e to its point on rung k,
-    // or to where it reaches the far side itself.
+    // or, where it is partial here too, along its own taper (which may stop short of the far
+    // side).
     let below: Vec<DVec3> = if j == 1 {
         vec![ends[e].0, ends[k].0]
     } else {
@@ -460,15 +461,26 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         if f.fraction(k, j - 1) <= 1.0 {
             vec![start, f.at(k, k, 0.0, f.fraction(k, j - 1)).0]
         } else {
-            vec![start, f.at(e, k, crossing(j - 1), 1.0).0]
+            std::iter::once(start).chain(taper(f, e, k, j - 1, opts).into_iter().map(|x| x.0)).collect()
         }
     };
     let meet = if j == 1 { 1.0 } else { crossing(j - 1) };
+    let (min_h, max_h) = (opts.min_h(), opts.max_h());
+    // The distance along T from `p` down to the layer below; infinite where the line along T
+    // misses it by more than half what the layer check allows (the layer below ended before
+    // reaching under `p`).
+    let rest_tolerance = 0.5 * super::checks::MAX_REST_ERROR_BETWEEN_RUNGS * max_h;
+    let down = |p: DVec3, t: DVec3| -> f64 {
+        match down_to_polyline(p, t, &below) {
+            Some((h, off)) if off <= rest_tolerance => h,
+            Some(_) => f64::INFINITY,
+            None => 0.0,
+        }
+    };
     let h_at = |sigma: f64| -> f64 {
         let (p, t, _, _) = f.at(e, k, sigma, 1.0);
-        down_to_polyline(p, t, &below).map(|x| x.0).unwrap_or(0.0)
+        down(p, t)
     };
-    let (min_h, max_h) = (opts.min_h(), opts.max_h());
     let mut out = Vec::new();
     if h_at(cross) < min_h {
         return out;
@@ -480,7 +492,7 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         let (p_cross, _, _, _) = f.at(e, k, cross, 1.0);
         let h_on = |lambda: f64| -> f64 {
             let (_, t, _, _) = f.at(e, k, lambda * cross, 1.0);
-            down_to_polyline(start.lerp(p_cross, lambda), t, &below).map(|x| x.0).unwrap_or(0.0)
+            down(start.lerp(p_cross, lambda), t)
         };
         let (mut a, mut b) = (0.0, 1.0);
         for _ in 0..50 {
@@ -523,7 +535,11 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
     for s in 1..=steps {
         let sigma = cross + (end - cross) * s as f64 / steps as f64;
         let (p, t, _, n) = f.at(e, k, sigma, 1.0);
-        out.push((p, t, h_at(sigma), n));
+        let h = h_at(sigma);
+        if !h.is_finite() {
+            break;
+        }
+        out.push((p, t, h, n));
     }
     out
 }

@@ -22,11 +22,16 @@
 //! starting on a rib is started one point later.
 //!
 //! **Interlocking.** The ribs of [`RibOptions::interrupted_side`] (default V) are interrupted
-//! where a rib of the other side crosses: at a crossing vertex `x`, a layer whose extent along
-//! T (from `s − h` to `s`, `s` the distance from `x`) comes within `w + gap_mm` of `x` makes
-//! no excursion, leaving a slot for the other side's rib (`2w` thick) with `gap_mm` of play on
-//! each side. The other side's ribs are continuous. A **screw point** is recorded at every
-//! crossing (the mesh vertex, its normal as the screw axis, and the two pieces).
+//! where a rib of the other side crosses: at a crossing vertex `x`, a layer whose bead's centre
+//! line lies within `1.5w + gap_mm` of `x` along T makes no excursion. The other side's rib
+//! (continuous) has its beads within `w/2` of `x`, so between its beads and the interrupted
+//! side's nearest ones there is `gap_mm` of play on each side ([`slot_reach`]). A **screw
+//! point** is recorded at every crossing (the mesh vertex, its normal as the screw axis, and
+//! the two pieces).
+//!
+//! **Resting on support.** Excursions of later layers stand on the excursion below them; the
+//! first layer's excursions reach past the platform (one bead under the first path) and are
+//! printed over the hollow between the walls.
 //!
 //! This module does not drill, and does not model rib–rib contact beyond the slots.
 
@@ -179,13 +184,20 @@ fn rib_vertices(pieces: &[Piece], coords: &[Vec<i64>], side: Family, n_v: usize)
     at
 }
 
-/// Whether a wall layer ending at `p` (height `h` along `t`, so spanning `[s − h, s]` along `t`
-/// from the crossing `x`) comes within `reach` of `x` on the rib line through it (`lateral`:
-/// how far off the line, across `t`, still counts as on it).
+/// Whether the bead of a wall layer ending at `p` (height `h` along `t`, its centre line `h/2`
+/// below `p`) has its centre within `reach` of the crossing `x` along `t`, on the rib line
+/// through it (`lateral`: how far off the line, across `t`, still counts as on it).
 pub(crate) fn in_slot(p: DVec3, t: DVec3, h: f64, x: DVec3, reach: f64, lateral: f64) -> bool {
     let d = p - x;
     let along = d.dot(t);
-    (d - t * along).length() < lateral && along - h < reach && along > -reach
+    (d - t * along).length() < lateral && (along - 0.5 * h).abs() < reach
+}
+
+/// How far from a crossing, centre line to centre line, the interrupted side's nearest rib bead
+/// stays: the other side's rib beads lie within `w/2` of the crossing, so `1.5w + gap` leaves
+/// `gap` of play between the beads' faces.
+pub fn slot_reach(offset: &OffsetOptions, opts: &RibOptions) -> f64 {
+    1.5 * offset.nozzle_mm + opts.gap_mm
 }
 
 /// Per rib line (index into `coords`), the crossings on it (`is_crossing` vertices at its
@@ -301,7 +313,7 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
         }
     }
     let depth = rib_depth(&offset);
-    let reach = offset.nozzle_mm + opts.gap_mm;
+    let reach = slot_reach(&offset, opts);
     let mut pieces = supported.pieces.clone();
     pieces.par_iter_mut().enumerate().for_each(|(i, piece)| {
         let inward_sign = -offset.signed_offset(piece.side).signum();
@@ -377,7 +389,7 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
     let offset = params.offset.unwrap_or_default();
     let mesh = stage.mesh();
     let normals = vertex_normals(mesh);
-    let reach = offset.nozzle_mm + opts.gap_mm;
+    let reach = slot_reach(&offset, &opts);
     let mut screw_vertices: Vec<u32> = stage.screws().iter().map(|s| s.vertex).collect();
     screw_vertices.sort_unstable();
     stage

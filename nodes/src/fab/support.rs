@@ -10,11 +10,10 @@
 //! tool's clearance) above the plate; and at least `min_scaffold_height_mm` below the
 //! platform's bottom. [`plate_height`] is the one rule; `Orient` places pieces with it.
 //!
-//! **Platform.** Walls standing along the base curve, each an offset of it by `d` along the
-//! wall's inward normal (towards the other wall, where the ribs go): `d = 0` carries the first
-//! path, `d = w, 2w, …` up to the rib depth carry the first layer of the rib loops (with
-//! [`SupportOptions::under_ribs`]). Each wall's top is its offset of the base curve, its bottom
-//! `platform_mm` lower (at least `min_platform_layers` support layers).
+//! **Platform.** A wall standing along the base curve, from the plate up to it: its top carries
+//! the first path, its bottom stands on the plate beside the scaffold. The first layer's rib
+//! excursions (after `Ribs`) reach past it into the hollow between the walls and are not
+//! supported by it.
 //!
 //! **Scaffolding.** A zig-zag wall on the plate under the platform: its corners alternate a
 //! half-width either side of the platform's middle at stations every `hatch_spacing_mm` along
@@ -68,8 +67,6 @@ pub struct SupportOptions {
     pub hatch_spacing_mm: f64,
     /// Least width of the scaffold across the base curve (default 15 mm = 6n).
     pub hatch_width_mm: f64,
-    /// Widen the platform under the first layer of the rib loops (default true).
-    pub under_ribs: bool,
     /// The tool the plate must be kept clear of.
     pub tool: ToolModel,
 }
@@ -87,7 +84,6 @@ impl Default for SupportOptions {
             clearance_mm: 5.0,
             hatch_spacing_mm: 15.0,
             hatch_width_mm: 15.0,
-            under_ribs: true,
             tool: ToolModel::default(),
         }
     }
@@ -201,7 +197,6 @@ fn support_ribbons(
     closed: bool,
     z_plate: f64,
     w: f64,
-    rib_depth: f64,
     inward: f64,
     opts: &SupportOptions,
 ) -> Vec<(PathKind, Ribbon)> {
@@ -214,10 +209,8 @@ fn support_ribbons(
     let ends = pts.iter().map(|&top| (DVec3::new(top.x, top.y, z_plate), top)).collect();
     let normals = (0..pts.len()).map(|i| (inward_at(i), inward_at(i))).collect();
     out.push((PathKind::Platform, Ribbon { ends, normals, closed }));
-    let d_mid = 0.0;
-    let _ = (rib_depth, opts.under_ribs);
-    // The scaffold: a zig-zag under the platform's middle.
-    let mid: Vec<DVec3> = (0..pts.len()).map(|i| pts[i] + inward_at(i) * d_mid).collect();
+    // The scaffold: a zig-zag under the platform.
+    let mid: Vec<DVec3> = pts.clone();
     let plan: Vec<DVec2> = mid.iter().map(|p| p.truncate()).collect();
     let mut cum = vec![0.0];
     for w2 in plan.windows(2) {
@@ -326,7 +319,6 @@ pub(crate) fn support_piece(
     orient: &OrientOptions,
     max_tilt_deg: f64,
     piece_speed: f64,
-    rib_depth: f64,
     inward: f64,
 ) -> Result<(), FabError> {
     if piece.paths.iter().any(|p| p.kind != PathKind::Wall) {
@@ -345,7 +337,7 @@ pub(crate) fn support_piece(
     // Lay every support wall, then print all their layers lowest first.
     let mut laid: Vec<(PathKind, super::paths::Laid)> = Vec::new();
     let mut count = 0usize;
-    for (kind, ribbon) in support_ribbons(&base, closed, z_plate, w, rib_depth, inward, opts) {
+    for (kind, ribbon) in support_ribbons(&base, closed, z_plate, w, inward, opts) {
         let ribbon = densified(ribbon, opts.layer_height_mm);
         let mut cursor = None;
         let (layers, _, _) = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| None)
@@ -395,11 +387,10 @@ pub fn support(oriented: &OrientedPieces, opts: &SupportOptions) -> Result<Suppo
     let piece_speed = oriented.params.paths.speed_mm_s;
     let bound = tilt_bound(&oriented.params.partition);
     let offset = oriented.params.offset;
-    let rib_depth = offset.map(|o| super::rib_depth(&o)).unwrap_or(0.0);
     let mut pieces = oriented.pieces.clone();
     pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| {
         let inward = offset.map(|o| -o.signed_offset(piece.side).signum()).unwrap_or(1.0);
-        support_piece(piece, i, opts, &orient, bound, piece_speed, rib_depth, inward)
+        support_piece(piece, i, opts, &orient, bound, piece_speed, inward)
     })?;
     let mut params = oriented.params.clone();
     params.support = Some(*opts);
