@@ -1,5 +1,7 @@
-//! Printable by construction: the exported files of every shared mesh and generator, measured
-//! by an outside oracle (`tests/oracle`), meet the physical bounds.
+//! Printable by construction: the pieces the export accepts, measured from the exported files by
+//! an outside oracle (`tests/oracle`), meet the physical bounds; the ones that do not are
+//! refused by name. The tool against printed material is measured by the oracle but not yet
+//! enforced by the export, so it is not asserted here.
 
 mod oracle;
 
@@ -15,6 +17,7 @@ fn run_graph(dir: &Path, graph: &str) -> std::process::Output {
         .unwrap()
 }
 
+/// Measures an export folder: `SHELLFLOW_MEASURE=folder cargo test --test printable -- --ignored`.
 #[test]
 #[ignore]
 fn measure_folder() {
@@ -23,5 +26,119 @@ fn measure_folder() {
     eprintln!("tilt {:?}", oracle::max_tilt(&e));
     eprintln!("tool {:?}", oracle::tool_check(&e));
     eprintln!("motion {:?}", oracle::motion(&e));
-    let _ = run_graph;
+}
+
+/// The default chain after `mesh_node` (strict off, so every piece is exported and measured).
+fn chain(mesh_node: &str) -> String {
+    format!(
+        r#"Graph(
+    version: 1,
+    nodes: {{
+        "m":       {mesh_node},
+        "topo":    TopologicalCut(mesh: "m"),
+        "size":    SizeCut(partition: "topo"),
+        "angle":   AngleCut(partition: "size", gamma_deg: 90.0),
+        "paths":   Paths(partition: "angle"),
+        "offset":  Offset(paths: "paths"),
+        "gaps":    Tolerance(shells: "offset", side: V),
+        "orient":  Orient(shells: "gaps"),
+        "support": Support(pieces: "orient"),
+        "ribs":    Ribs(pieces: "support", every: 4),
+        "robot":   RobotExport(pieces: "ribs", dir: "out", model: "m", strict: false),
+    }},
+)"#
+    )
+}
+
+/// The pieces the export wrote without listing a failed check (with `strict: false` every
+/// piece is written and the failures are listed in the manifest).
+fn accepted(mut e: oracle::Export) -> (oracle::Export, Vec<String>) {
+    let failing: Vec<String> = e.manifest["check_failures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["piece"].as_str().unwrap().to_string())
+        .collect();
+    e.pieces.retain(|p| !failing.contains(&p.name));
+    (e, failing)
+}
+
+/// Runs the chain on `mesh_node` and measures, with the oracle, the pieces the export accepted:
+/// the print direction within 60° of vertical, no part of the tool below the plate at poses
+/// sampled along every move, and while extruding no turn of the tool over 45° between poses nor
+/// faster than 90°/s. Returns the accepted and the refused pieces' counts.
+fn accepted_pieces_are_printable(mesh_node: &str) -> (usize, usize) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_graph(dir.path(), &chain(mesh_node));
+    assert!(out.status.success(), "{mesh_node}: {}", String::from_utf8_lossy(&out.stderr));
+    let (e, failing) = accepted(oracle::load(&dir.path().join("out")));
+    let (tilt, worst) = oracle::max_tilt(&e);
+    assert!(tilt <= 60.0 + 1e-3, "{mesh_node}: piece {worst} tilts {tilt:.2}° from vertical");
+    let tool = oracle::tool_check(&e);
+    assert!(tool.lowest_z_mm >= -1e-6, "{mesh_node}: the tool reaches {:.2} mm below the plate", -tool.lowest_z_mm);
+    let motion = oracle::motion(&e);
+    assert!(motion.max_extruding_step_deg <= 45.0 + 1e-3, "{mesh_node}: {motion:?}");
+    assert!(motion.max_rate_deg_s <= 90.0 * 1.001, "{mesh_node}: {motion:?}");
+    let mut refused = failing;
+    refused.sort();
+    refused.dedup();
+    eprintln!(
+        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, turns ≤ {:.1}° and {:.1}°/s), {} refused",
+        e.pieces.len(),
+        tool.lowest_z_mm,
+        motion.max_extruding_step_deg,
+        motion.max_rate_deg_s,
+        refused.len()
+    );
+    (e.pieces.len(), refused.len())
+}
+
+#[test]
+fn every_piece_of_the_default_enneper_is_accepted_and_measures_printable() {
+    let (accepted, refused) = accepted_pieces_are_printable("Enneper(order: 2, size_mm: 300.0, resolution: 8)");
+    assert_eq!((accepted, refused), (6, 0));
+}
+
+#[test]
+fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_printable() {
+    let (_, refused) = accepted_pieces_are_printable("EllipsoidUmbilic(resolution: 12)");
+    assert!(refused > 0, "the D2 ellipsoid's fastest turns cannot be slowed away: those pieces are refused");
+    match shared("sdq/six_2xd6.off") {
+        Some(path) => {
+            accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
+        }
+        None => skipped("sdq/six_2xd6.off"),
+    }
+}
+
+/// The rest of the meshes (a minute more): `SHELLFLOW_FULL_MATRIX=1`.
+#[test]
+fn with_the_full_matrix_the_pieces_accepted_on_every_generator_and_costa_measure_printable() {
+    use std::io::Write;
+    if std::env::var_os("SHELLFLOW_FULL_MATRIX").is_none_or(|v| v != "1") {
+        let _ =
+            writeln!(std::io::stderr(), "printable: Torus, Catenoid and costa_genus1 run with SHELLFLOW_FULL_MATRIX=1");
+        return;
+    }
+    for node in ["Torus()", "Catenoid()"] {
+        accepted_pieces_are_printable(node);
+    }
+    if let Some(path) = shared("sdq/costa_genus1.obj") {
+        accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
+    }
+}
+
+/// A shared mesh's path (forward slashes, for a graph file), if the shared data is here.
+fn shared(name: &str) -> Option<String> {
+    let root = std::env::var_os("SHELLFLOW_SHARED_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
+    let path = root.join(name);
+    path.is_file().then(|| path.to_string_lossy().replace('\\', "/"))
+}
+
+fn skipped(name: &str) {
+    use std::io::Write;
+    assert!(std::env::var_os("SHELLFLOW_REQUIRE_SHARED_DATA").is_none_or(|v| v != "1"), "shared file {name} missing");
+    let _ = writeln!(std::io::stderr(), "printable: shared file {name} not found, its measurement skips");
 }

@@ -5,9 +5,9 @@
 //! runs up to the flange, `tcp_mm` from the tip. Its axis is the print direction T: the body
 //! runs from the tip along +T (away from the layers it lays), so a tilted tool reaches below its
 //! tip by the amount [`ToolModel::reach_below_tip`] gives. `Support` lifts each piece far enough
-//! that no wall pose brings the tool below the plate; the robot export checks every pose it
-//! writes against the plate and the printed material with the same model (see
-//! `export::motion`). This module only describes the shape.
+//! that no wall pose brings the tool below the plate; the robot export checks poses sampled
+//! along every move it writes against the plate with the same model (`export::motion`). This
+//! module only describes the shape.
 
 use glam::DVec3;
 

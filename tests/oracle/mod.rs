@@ -373,7 +373,7 @@ impl Tool {
             tcp: f(&robot["tool_length_mm"], 150.0),
             nozzle: f(&tool["nozzle_length_mm"], 25.0),
             half_angle_deg: f(&tool["nozzle_half_angle_deg"], 30.0),
-            tip: f(&tool["nozzle_tip_radius_mm"], 2.5),
+            tip: f(&tool["tip_radius_mm"], 2.5),
             radius: f(&tool["body_radius_mm"], 40.0),
             clearance: f(&tool["clearance_mm"], 1.0),
         }

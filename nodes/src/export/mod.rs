@@ -22,12 +22,20 @@
 //! failing piece, its poses (print point and position) and the reasons. With
 //! [`ExportOptions::strict`] off, everything is written and the failures are only listed.
 //!
+//! **Motion.** Every piece's program is also checked with the tool model of the chain (the one
+//! `Support` placed the plate with) at poses sampled along every move: nothing of the tool below
+//! the plate, and while extruding no turn of the tool frame over [`motion::MotionOptions`]'s
+//! bounds (45° between consecutive poses, 90°/s; moves that turn too fast are first slowed
+//! down, their flow with them). The result goes into the manifest entry; a piece that fails is
+//! refused like a failed check.
+//!
 //! Units follow `robot-export-conventions.md`: URScript in m, rad, m/s; print points and OBJ in
 //! millimetres like the pieces (print frame: build plate at z = 0); glTF in metres, Y up.
 //!
 //! This module produces bytes only: writing them (atomically) is the engine's job, and so is the
 //! node wrapper and `stats.json`. It does not change the pieces: every number comes from the
-//! fabrication stages (positions, T, h, w, speed, flow, segment types).
+//! fabrication stages (positions, T, h, w, speed, flow, segment types), except the speed and
+//! flow of moves the motion check slows down.
 
 use std::path::PathBuf;
 
@@ -38,6 +46,7 @@ pub mod assembly;
 pub mod frames;
 pub mod glb;
 pub mod kinematics;
+pub mod motion;
 pub mod obj;
 pub mod preflight;
 pub mod printpoints;
@@ -258,7 +267,8 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
     if opts.strict && !failures.is_empty() {
         return Err(ExportError::ChecksFailed { failures });
     }
-    type PieceExport = (Vec<ExportFile>, manifest::PieceEntry, Preflight);
+    let tool = pieces.params.support.map(|s| s.tool).unwrap_or_default();
+    type PieceExport = (Vec<ExportFile>, manifest::PieceEntry, Preflight, motion::MotionCheck);
     let per_piece: Vec<Result<PieceExport, ExportError>> = pieces
         .pieces
         .par_iter()
@@ -266,7 +276,24 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         .map(|(piece, name)| {
             let dir = PathBuf::from(name);
             let mut files = Vec::new();
-            let robot = urscript::robot_program(piece, name, &opts.robot)?;
+            let mut robot = urscript::robot_program(piece, name, &opts.robot)?;
+            // Moves that turn the tool too fast are slowed down (motion module docs), and the
+            // program is made again from the slowed piece.
+            let mut points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
+            let slowed = motion::slow_down(&mut points, &robot.tool_frames, &robot.waypoints, &opts.robot.motion);
+            let slowed_piece;
+            let piece = if slowed > 0 {
+                let mut p = piece.clone();
+                let mut it = points.iter();
+                for q in p.paths.iter_mut().flat_map(|path| path.points.iter_mut()) {
+                    *q = *it.next().expect("as many points as the piece has");
+                }
+                robot = urscript::robot_program(&p, name, &opts.robot)?;
+                slowed_piece = p;
+                &slowed_piece
+            } else {
+                piece
+            };
             if opts.wants(Format::UrScript) {
                 for part in &robot.parts {
                     files.push(ExportFile { path: dir.join(&part.file_name), bytes: part.text.clone().into_bytes() });
@@ -282,19 +309,32 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
             if opts.wants(Format::Gltf) {
                 files.push(ExportFile { path: dir.join(format!("{name}.glb")), bytes: glb::piece_glb(piece, name) });
             }
-            let entry = manifest::piece_entry(piece, name, &robot, &files);
-            Ok((files, entry, robot.preflight))
+            let mut motion =
+                motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &tool, &opts.robot.motion);
+            motion.slowed_moves = slowed;
+            let entry = manifest::piece_entry(piece, name, &robot, &files, &motion);
+            Ok((files, entry, robot.preflight, motion))
         })
         .collect();
     let mut files = Vec::new();
     let mut entries = Vec::new();
     let mut preflight = Vec::new();
+    let mut motion_failures = Vec::new();
     for (r, name) in per_piece.into_iter().zip(&names) {
-        let (f, e, p) = r?;
+        let (f, e, p, m) = r?;
         files.extend(f);
         entries.push(e);
         preflight.push((name.clone(), p));
+        motion_failures.extend(
+            m.problems()
+                .into_iter()
+                .map(|problem| CheckFailure { piece: name.clone(), problem: format!("motion: {problem}") }),
+        );
     }
+    if opts.strict && !motion_failures.is_empty() {
+        return Err(ExportError::ChecksFailed { failures: motion_failures });
+    }
+    failures.extend(motion_failures);
     let failed: Vec<(String, Preflight)> = preflight.iter().filter(|(_, p)| !p.passed).cloned().collect();
     if opts.strict && !failed.is_empty() {
         return Err(ExportError::PreflightFailed { pieces: failed, total: names.len() });
@@ -319,6 +359,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
 mod manifest {
     //! `manifest.json`: what the export contains (format `shellflow.export/1`).
 
+    use super::motion::MotionCheck;
     use super::preflight::Preflight;
     use super::urscript::RobotProgram;
     use super::{CheckFailure, ExportFile, ExportOptions};
@@ -342,6 +383,8 @@ mod manifest {
         pub farthest_from_base_m: f64,
         /// The inverse-kinematics checks of the piece's program.
         pub preflight: Preflight,
+        /// The tool's motion along it: the plate, turns while extruding.
+        pub motion: MotionCheck,
         /// The rigid motion from the piece's print frame (mm, plate at z = 0: the frame of its
         /// print points and OBJ) back to model coordinates (mm): `p_model = rotation · p +
         /// translation`, rotation as rows. Assembles the model from the exported files.
@@ -364,7 +407,13 @@ mod manifest {
         }
     }
 
-    pub fn piece_entry(piece: &Piece, name: &str, robot: &RobotProgram, files: &[ExportFile]) -> PieceEntry {
+    pub fn piece_entry(
+        piece: &Piece,
+        name: &str,
+        robot: &RobotProgram,
+        files: &[ExportFile],
+        motion: &MotionCheck,
+    ) -> PieceEntry {
         PieceEntry {
             name: name.to_string(),
             side: piece.side.name(),
@@ -379,6 +428,7 @@ mod manifest {
             max_flow_fraction: robot.max_flow_fraction,
             farthest_from_base_m: robot.farthest_m,
             preflight: robot.preflight.clone(),
+            motion: motion.clone(),
             print_to_model: Motion::of(&piece.transform.inverse()),
         }
     }
@@ -402,6 +452,8 @@ mod manifest {
             "preflight_failed": entries.iter().filter(|e| !e.preflight.passed).map(|e| e.name.as_str()).collect::<Vec<_>>(),
             "files": files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect::<Vec<_>>(),
         });
+        let mut doc = doc;
+        doc["robot"]["tool"] = serde_json::json!(stage.params.support.map(|s| s.tool).unwrap_or_default());
         let mut s = serde_json::to_string_pretty(&doc).expect("a manifest serializes");
         s.push('\n');
         s.into_bytes()

@@ -106,6 +106,8 @@ pub struct RobotOptions {
     pub max_moves_per_part: usize,
     /// The thresholds of the inverse-kinematics checks.
     pub preflight: PreflightOptions,
+    /// The bounds of the tool's motion (turns while extruding; the plate).
+    pub motion: super::motion::MotionOptions,
 }
 
 impl Default for RobotOptions {
@@ -127,6 +129,7 @@ impl Default for RobotOptions {
             analog_output: 0,
             max_moves_per_part: 2000,
             preflight: PreflightOptions::default(),
+            motion: super::motion::MotionOptions::default(),
         }
     }
 }
@@ -155,6 +158,17 @@ impl RobotOptions {
         };
         if !(self.tool_length_mm.is_finite() && self.tool_length_mm >= 0.0) {
             return Err(ExportError::invalid("robot.tool_length_mm", "a finite number ≥ 0", self.tool_length_mm));
+        }
+        positive("robot.motion.max_turn_deg", self.motion.max_turn_deg)?;
+        positive("robot.motion.max_turn_rate_deg_s", self.motion.max_turn_rate_deg_s)?;
+        positive("robot.motion.sample_mm", self.motion.sample_mm)?;
+        positive("robot.motion.sample_deg", self.motion.sample_deg)?;
+        if !(self.motion.min_speed_share > 0.0 && self.motion.min_speed_share <= 1.0) {
+            return Err(ExportError::invalid(
+                "robot.motion.min_speed_share",
+                "a number in (0, 1]",
+                self.motion.min_speed_share,
+            ));
         }
         finite("robot.plate_origin_m", &self.plate_origin_m)?;
         finite("robot.plate_rotation", &self.plate_rotation)?;
@@ -245,6 +259,9 @@ pub struct RobotProgram {
     pub preflight: Preflight,
     /// Per print point (in `Piece::points` order): its tool frame in the print frame.
     pub tool_frames: Vec<DMat3>,
+    /// The print points the program moves to, in order (a point closer than the smallest move
+    /// to the last one kept is skipped).
+    pub waypoints: Vec<usize>,
     /// Per print point: the blend radius at it in mm (0 for skipped points).
     pub blend_mm: Vec<f64>,
     /// [`RobotOptions::flow_full_scale_mm3_s`].
@@ -586,6 +603,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         farthest_m: farthest,
         preflight: solved.report,
         tool_frames,
+        waypoints: wps.iter().map(|w| w.point).collect(),
         blend_mm,
         flow_full_scale_mm3_s: opts.flow_full_scale_mm3_s,
     })

@@ -10,6 +10,7 @@ use shellflow_engine::{
 };
 
 use super::{get, value};
+use crate::export::motion::MotionOptions;
 use crate::export::{self, Branch, ExportOptions, Format, PreflightOptions, RobotModel, RobotOptions, ToolAxis};
 use crate::fab::FabricatedPieces;
 use crate::stats::{self, Stats};
@@ -69,6 +70,11 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
             min_wrist_deg: p.f64("min_wrist_deg"),
             branch: branch(p.text("branch"))?,
             ..PreflightOptions::default()
+        },
+        motion: MotionOptions {
+            max_turn_deg: p.f64("max_turn_deg"),
+            max_turn_rate_deg_s: p.f64("max_turn_rate_deg_s"),
+            ..MotionOptions::default()
         },
         ..RobotOptions::default()
     };
@@ -141,6 +147,18 @@ pub fn register(registry: &mut Registry) {
                 ParamType::POSITIVE,
                 robot.preflight.min_wrist_deg,
                 "least angle of wrist 2 from the wrist singularity",
+            ))
+            .param(ParamSpec::float(
+                "max_turn_deg",
+                ParamType::Float { min: 1.0, max: 180.0 },
+                robot.motion.max_turn_deg,
+                "largest turn of the tool between consecutive extruding poses (larger refuses the piece)",
+            ))
+            .param(ParamSpec::float(
+                "max_turn_rate_deg_s",
+                ParamType::POSITIVE,
+                robot.motion.max_turn_rate_deg_s,
+                "largest turn rate of the tool while extruding, at the print speed (faster refuses the piece)",
             ))
             .param(ParamSpec::int(
                 "max_moves_per_part",
