@@ -378,6 +378,12 @@ mod manifest {
         pub print_time_s: f64,
         pub piece_volume_mm3: f64,
         pub support_volume_mm3: f64,
+        /// Support volume over the piece's and the support's volume, percent.
+        pub support_share_pct: f64,
+        /// The wall beads' layer heights: smallest and largest (mm), and the share of the wall
+        /// bead length outside the paths' bounds (percent).
+        pub layer_height_mm: [f64; 2],
+        pub layer_height_outside_pct: f64,
         pub max_flow_fraction: f64,
         /// The largest distance of a pose or its flange from the robot's base origin, m.
         pub farthest_from_base_m: f64,
@@ -425,6 +431,20 @@ mod manifest {
             print_time_s: robot.print_time_s,
             piece_volume_mm3: piece.summary.piece().volume_mm3,
             support_volume_mm3: piece.summary.support().volume_mm3,
+            support_share_pct: {
+                let (v_piece, v_support) = (piece.summary.piece().volume_mm3, piece.summary.support().volume_mm3);
+                if v_piece + v_support > 0.0 {
+                    100.0 * v_support / (v_piece + v_support)
+                } else {
+                    0.0
+                }
+            },
+            layer_height_mm: piece.checks.layers.as_ref().map_or([0.0; 2], |l| [l.min_h, l.max_h]),
+            layer_height_outside_pct: piece
+                .checks
+                .layers
+                .as_ref()
+                .map_or(0.0, |l| 100.0 * l.out_of_bounds_length_share()),
             max_flow_fraction: robot.max_flow_fraction,
             farthest_from_base_m: robot.farthest_m,
             preflight: robot.preflight.clone(),
