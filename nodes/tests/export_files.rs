@@ -114,7 +114,14 @@ fn print_points_json_is_compas_slicers_flat_layout_with_every_key() {
             assert!((v3(&v["pt"]) - p.position).length() < 1e-9);
             assert_eq!(v["point"], v["pt"]);
             assert!(v["layer_height"].as_f64().unwrap() > 0.0);
-            assert_eq!(v["velocity"].as_f64().unwrap(), p.speed);
+            // The piece's speed, or slower where the export slows a move that turns the tool
+            // too fast (down to a quarter of it).
+            let velocity = v["velocity"].as_f64().unwrap();
+            assert!(
+                velocity <= p.speed && velocity >= 0.25 * p.speed - 1e-9,
+                "{n} point {i}: {velocity} for {}",
+                p.speed
+            );
             if p.segment != SegmentType::Start {
                 assert_eq!(p.speed, if p.segment.is_support() { 23.0 } else { 15.0 });
             }
@@ -125,7 +132,8 @@ fn print_points_json_is_compas_slicers_flat_layout_with_every_key() {
             assert_eq!(v["extruder_toggle"].as_bool().unwrap(), toggle, "{n} point {i}: the move leaving it");
             let a = &v["attributes"];
             assert_eq!(a["segment_type"], p.segment.name());
-            assert!((a["flow"].as_f64().unwrap() - p.flow).abs() < 1e-9);
+            // Slowed with the speed, so the bead keeps its h·w per mm.
+            assert!((a["flow"].as_f64().unwrap() - p.flow * velocity / p.speed).abs() < 1e-9);
             assert!((a["width"].as_f64().unwrap() - p.w).abs() < 1e-12);
         }
     }

@@ -391,6 +391,8 @@ mod manifest {
         pub preflight: Preflight,
         /// The tool's motion along it: the plate, turns while extruding.
         pub motion: MotionCheck,
+        /// Where its program is split into parts.
+        pub splits: Vec<super::urscript::PartSplit>,
         /// The rigid motion from the piece's print frame (mm, plate at z = 0: the frame of its
         /// print points and OBJ) back to model coordinates (mm): `p_model = rotation · p +
         /// translation`, rotation as rows. Assembles the model from the exported files.
@@ -449,6 +451,7 @@ mod manifest {
             farthest_from_base_m: robot.farthest_m,
             preflight: robot.preflight.clone(),
             motion: motion.clone(),
+            splits: robot.splits.clone(),
             print_to_model: Motion::of(&piece.transform.inverse()),
         }
     }

@@ -49,8 +49,11 @@
 //! radius early (not checked on a controller; unverified).
 //!
 //! **Parts.** A piece of more than [`RobotOptions::max_moves_per_part`] moves is split; a part
-//! ends, where it can, at the end of a path (before a move that does not extrude) within the
-//! last fifth of the limit, else at the limit. Parts are `<piece>_part01.script`, … .
+//! ends at the latest place within the limit before a move that does not extrude (the flow is
+//! already off), else at the latest layer change (the step to the next path: the part ends there
+//! with the flow set to 0, and the next starts at the same pose), else at the limit. Each split
+//! is listed ([`RobotProgram::splits`], the manifest's `splits`). Parts are
+//! `<piece>_part01.script`, … .
 //!
 //! **Reach.** Every pose of every part, in order, goes through [`super::preflight`] (inverse
 //! kinematics of [`RobotOptions::robot`] on one branch, joint steps, singularities, joint
@@ -262,6 +265,8 @@ pub struct RobotProgram {
     /// The print points the program moves to, in order (a point closer than the smallest move
     /// to the last one kept is skipped).
     pub waypoints: Vec<usize>,
+    /// Where each part after the first starts, and what kind of place it is.
+    pub splits: Vec<PartSplit>,
     /// Per print point: the blend radius at it in mm (0 for skipped points).
     pub blend_mm: Vec<f64>,
     /// [`RobotOptions::flow_full_scale_mm3_s`].
@@ -278,6 +283,15 @@ impl RobotProgram {
             0.0
         }
     }
+}
+
+/// Where a program is split: the print point the next part starts at, and whether it is
+/// `before_travel` (the flow already off), `at_layer_change` (the part ends with the flow set to 0
+/// at the end of a layer) or `inside_layer` (no such place within the move limit).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PartSplit {
+    pub at_point: usize,
+    pub kind: PartEnd,
 }
 
 /// A waypoint of the program: a kept print point.
@@ -363,20 +377,31 @@ fn analog_value(f: f64) -> f64 {
 }
 
 /// Where parts end: indices into the moves (a part is `bounds[k] .. bounds[k + 1]`).
-fn split_parts(extrudes: &[bool], max: usize) -> Vec<usize> {
-    let n = extrudes.len();
+fn split_parts(ends: &[PartEnd], max: usize) -> Vec<usize> {
+    let n = ends.len();
     let mut bounds = vec![0];
     let mut start = 0;
     while n - start > max {
         let limit = start + max;
-        let earliest = start + (max * 4).div_ceil(5);
-        // End before a move that does not extrude (a path's end), as late as possible.
-        let end = (earliest..=limit).rev().find(|&e| e < n && !extrudes[e] && e > start).unwrap_or(limit);
+        // The latest place of the best kind within the limit.
+        let best = |kind: PartEnd| (start + 1..=limit).rev().find(|&e| e < n && ends[e] == kind);
+        let end = best(PartEnd::BeforeTravel).or_else(|| best(PartEnd::AtLayerChange)).unwrap_or(limit);
         bounds.push(end);
         start = end;
     }
     bounds.push(n);
     bounds
+}
+
+/// Where a program part may end, before a move: the move does not extrude (the flow is already
+/// off), it steps to the next path (a layer change: the part ends there with the flow set to 0),
+/// or it lies inside a path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PartEnd {
+    BeforeTravel,
+    AtLayerChange,
+    InsideLayer,
 }
 
 /// The program of one piece (module docs).
@@ -440,8 +465,22 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         });
     }
     // Moves are waypoints 1..; split them into parts.
-    let move_extrudes: Vec<bool> = wps[1..].iter().map(|w| w.extrudes).collect();
-    let bounds = split_parts(&move_extrudes, opts.max_moves_per_part);
+    let path_of: Vec<usize> =
+        piece.paths.iter().enumerate().flat_map(|(k, path)| std::iter::repeat_n(k, path.points.len())).collect();
+    let move_ends: Vec<PartEnd> = (1..wps.len())
+        .map(|k| {
+            if !wps[k].extrudes {
+                PartEnd::BeforeTravel
+            } else if path_of[wps[k - 1].point] != path_of[wps[k].point] {
+                PartEnd::AtLayerChange
+            } else {
+                PartEnd::InsideLayer
+            }
+        })
+        .collect();
+    let bounds = split_parts(&move_ends, opts.max_moves_per_part);
+    let splits: Vec<PartSplit> =
+        bounds[1..bounds.len() - 1].iter().map(|&e| PartSplit { at_point: wps[e].point, kind: move_ends[e] }).collect();
     // The waypoint of each part's last move.
     let part_last: Vec<usize> = bounds[1..].to_vec();
     // Blend radii.
@@ -604,6 +643,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         preflight: solved.report,
         tool_frames,
         waypoints: wps.iter().map(|w| w.point).collect(),
+        splits,
         blend_mm,
         flow_full_scale_mm3_s: opts.flow_full_scale_mm3_s,
     })
@@ -614,13 +654,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn parts_end_before_a_travel_move_in_the_last_fifth_else_at_the_limit() {
-        let mut e = vec![true; 250];
-        e[90] = false;
-        e[150] = false; // too early for the second part (90 + 80 = 170 at least)
-        e[185] = false;
-        assert_eq!(split_parts(&e, 100), vec![0, 90, 185, 250]);
-        assert_eq!(split_parts(&[true; 250], 100), vec![0, 100, 200, 250]);
-        assert_eq!(split_parts(&[true; 100], 100), vec![0, 100]);
+    fn parts_end_before_the_latest_travel_else_at_the_latest_layer_change_else_at_the_limit() {
+        use PartEnd::*;
+        let mut e = vec![InsideLayer; 250];
+        e[40] = BeforeTravel;
+        e[90] = AtLayerChange;
+        e[150] = BeforeTravel;
+        e[160] = AtLayerChange;
+        // A travel within the limit wins over a later layer change; then the layer change.
+        assert_eq!(split_parts(&e, 100), vec![0, 40, 90, 150, 250]);
+        assert_eq!(split_parts(&[InsideLayer; 250], 100), vec![0, 100, 200, 250]);
+        assert_eq!(split_parts(&[InsideLayer; 100], 100), vec![0, 100]);
     }
 }
