@@ -231,7 +231,7 @@ fn rotation_vectors_never_jump_by_two_pi_and_follow_the_real_rotation() {
 }
 
 #[test]
-fn speeds_are_15_mm_s_on_the_piece_and_23_mm_s_on_support() {
+fn speeds_are_15_mm_s_on_the_piece_and_23_mm_s_on_support_or_slowed_for_fast_turns() {
     let robot = RobotOptions::default();
     let stage = enneper();
     for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
@@ -242,7 +242,15 @@ fn speeds_are_15_mm_s_on_the_piece_and_23_mm_s_on_support() {
             let ps: Vec<_> = moves(part).into_iter().filter(|m| m.0 == MoveKind::P).collect();
             for (m, &j) in ps.iter().zip(idx) {
                 let want = if pts[j].segment.is_support() { 0.023 } else { 0.015 };
-                assert_eq!(m.3, want, "{} point {j} ({:?})", parsed.name, pts[j].segment);
+                // Exactly that, or slower where a move turning the tool too fast is slowed (to
+                // at most a quarter of it).
+                assert!(
+                    m.3 <= want && m.3 >= 0.25 * want - 1e-9,
+                    "{} point {j} ({:?}): {}",
+                    parsed.name,
+                    pts[j].segment,
+                    m.3
+                );
                 if want == 0.023 {
                     on_support += 1;
                 } else {
@@ -376,7 +384,8 @@ fn check_part_layout(name: &str, file: &str, part: &[Stmt], tool_length_m: f64) 
 }
 
 #[test]
-fn programs_split_at_the_move_limit_into_self_contained_parts_that_start_where_the_last_ended() {
+fn programs_split_within_the_move_limit_at_travels_or_layer_changes_into_self_contained_parts_that_start_where_the_last_ended(
+) {
     for limit in [2000usize, 300] {
         let robot = RobotOptions { max_moves_per_part: limit, ..Default::default() };
         let stage = tube();
@@ -391,19 +400,20 @@ fn programs_split_at_the_move_limit_into_self_contained_parts_that_start_where_t
                 parsed.name
             );
             let n_parts = parsed.parts.len();
-            assert!(
-                n_parts >= total.div_ceil(limit) && n_parts <= total.div_ceil(limit * 4 / 5).max(1),
-                "{n_parts} parts"
-            );
+            assert!(n_parts >= total.div_ceil(limit), "{n_parts} parts");
+            // Every split is before a travel (the flow already off) or at a layer change (the
+            // part ends with the flow set to 0): the tube's strips always offer one.
+            let program = shellflow_nodes::export::urscript::robot_program(piece, &parsed.name, &robot).unwrap();
+            assert_eq!(program.splits.len() + 1, n_parts);
+            for s in &program.splits {
+                assert_ne!(s.kind, shellflow_nodes::export::urscript::PartEnd::InsideLayer, "{}: {s:?}", parsed.name);
+            }
             for (k, (part, file)) in parsed.parts.iter().zip(&parsed.files).enumerate() {
                 assert_eq!(file, &format!("{}_part{:02}.script", parsed.name, k + 1));
                 check_part_layout(&parsed.name, file, part, robot.tool_length_mm / 1000.0);
                 let ms = moves(part);
                 let n_p = ms.iter().filter(|m| m.0 == MoveKind::P).count();
                 assert!(n_p <= limit, "{file}: {n_p} moves");
-                if k + 1 < parsed.parts.len() {
-                    assert!(n_p >= limit * 4 / 5, "{file}: a part ends early only within the last fifth");
-                }
                 if k > 0 {
                     let prev = moves(&parsed.parts[k - 1]);
                     let last_print = prev[prev.len() - 2].1;
