@@ -101,16 +101,11 @@ fn replay(target: &str, body: fn(&[u8])) {
     let fuzz = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
     let seeds = files_in(&fuzz.join("seeds").join(target));
     assert!(!seeds.is_empty(), "no seeds for {target} in fuzz/seeds/{target}");
-    let mut inputs: Vec<Vec<u8>> = seeds.clone();
-    inputs.extend(files_in(&fuzz.join("corpus").join(target)));
-    inputs.extend(files_in(&fuzz.join("artifacts").join(target)));
-    let mut rng = fastrand::Rng::with_seed(0x5e11_f10e ^ target.len() as u64);
-    for _ in 0..cases() {
-        let base = &seeds[rng.usize(0..seeds.len())];
-        inputs.push(mutate(&mut rng, base, &seeds));
-    }
+    let mut files: Vec<Vec<u8>> = seeds.clone();
+    files.extend(files_in(&fuzz.join("corpus").join(target)));
+    files.extend(files_in(&fuzz.join("artifacts").join(target)));
     let mut failures = Vec::new();
-    for (i, input) in inputs.iter().enumerate() {
+    let mut run = |i: usize, input: &[u8]| {
         if let Err(panic) = catch_unwind(AssertUnwindSafe(|| body(input))) {
             let message = panic
                 .downcast_ref::<String>()
@@ -121,8 +116,18 @@ fn replay(target: &str, body: fn(&[u8])) {
             let _ = std::fs::write(&kept, input);
             failures.push(format!("input {i} (kept as {}): {message}", kept.display()));
         }
+    };
+    for (i, input) in files.iter().enumerate() {
+        run(i, input);
     }
-    eprintln!("fuzz replay {target}: {} inputs ({} seeds, {} mutations)", inputs.len(), seeds.len(), cases());
+    // Mutations are made and run one at a time (a long local run holds no more than one).
+    let mut rng = fastrand::Rng::with_seed(0x5e11_f10e ^ target.len() as u64);
+    for i in 0..cases() {
+        let base = &seeds[rng.usize(0..seeds.len())];
+        let input = mutate(&mut rng, base, &seeds);
+        run(files.len() + i, &input);
+    }
+    eprintln!("fuzz replay {target}: {} files ({} seeds) and {} mutations", files.len(), seeds.len(), cases());
     assert!(failures.is_empty(), "{target} panicked on {} inputs:\n{}", failures.len(), failures.join("\n"));
 }
 
