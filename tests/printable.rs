@@ -26,6 +26,7 @@ fn measure_folder() {
     eprintln!("tilt {:?}", oracle::max_tilt(&e));
     eprintln!("tool {:?}", oracle::tool_check(&e));
     eprintln!("motion {:?}", oracle::motion(&e));
+    eprintln!("same-side beads within 0.5 mm {:?}", oracle::same_side_overlap(&e, 0.5));
 }
 
 /// The default chain after `mesh_node` (strict off, so every piece is exported and measured).
@@ -63,11 +64,18 @@ fn accepted(mut e: oracle::Export) -> (oracle::Export, Vec<String>) {
     (e, failing)
 }
 
+struct Measured {
+    accepted: usize,
+    refused: usize,
+    overlap_mm: f64,
+}
+
 /// Runs the chain on `mesh_node` and measures, with the oracle, the pieces the export accepted:
 /// the print direction within 60° of vertical, no part of the tool below the plate at poses
 /// sampled along every move, and while extruding no turn of the tool over 45° between poses nor
-/// faster than 90°/s. Returns the accepted and the refused pieces' counts.
-fn accepted_pieces_are_printable(mesh_node: &str) -> (usize, usize) {
+/// faster than 90°/s. Returns the counts and the same-side bead overlap (the length of beads
+/// within 0.5 mm of another same-side piece's bead on the assembled model).
+fn accepted_pieces_are_printable(mesh_node: &str) -> Measured {
     let dir = tempfile::tempdir().unwrap();
     let out = run_graph(dir.path(), &chain(mesh_node));
     assert!(out.status.success(), "{mesh_node}: {}", String::from_utf8_lossy(&out.stderr));
@@ -79,33 +87,37 @@ fn accepted_pieces_are_printable(mesh_node: &str) -> (usize, usize) {
     let motion = oracle::motion(&e);
     assert!(motion.max_extruding_step_deg <= 45.0 + 1e-3, "{mesh_node}: {motion:?}");
     assert!(motion.max_rate_deg_s <= 90.0 * 1.001, "{mesh_node}: {motion:?}");
+    let (overlap_mm, pair) = oracle::same_side_overlap(&e, 0.5);
     let mut refused = failing;
     refused.sort();
     refused.dedup();
     eprintln!(
-        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, turns ≤ {:.1}° and {:.1}°/s), {} refused",
+        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}), {} refused",
         e.pieces.len(),
         tool.lowest_z_mm,
         motion.max_extruding_step_deg,
         motion.max_rate_deg_s,
         refused.len()
     );
-    (e.pieces.len(), refused.len())
+    Measured { accepted: e.pieces.len(), refused: refused.len(), overlap_mm }
 }
 
 #[test]
 fn every_piece_of_the_default_enneper_is_accepted_and_measures_printable() {
-    let (accepted, refused) = accepted_pieces_are_printable("Enneper(order: 2, size_mm: 300.0, resolution: 8)");
-    assert_eq!((accepted, refused), (6, 0));
+    let m = accepted_pieces_are_printable("Enneper(order: 2, size_mm: 300.0, resolution: 8)");
+    assert_eq!((m.accepted, m.refused), (6, 0));
+    assert_eq!(m.overlap_mm, 0.0, "no two same-side pieces print the same seam");
 }
 
 #[test]
 fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_printable() {
-    let (_, refused) = accepted_pieces_are_printable("EllipsoidUmbilic(resolution: 12)");
-    assert!(refused > 0, "the D2 ellipsoid's fastest turns cannot be slowed away: those pieces are refused");
+    let m = accepted_pieces_are_printable("EllipsoidUmbilic(resolution: 12)");
+    assert!(m.refused > 0, "the D2 ellipsoid's fastest turns cannot be slowed away: those pieces are refused");
+    assert_eq!(m.overlap_mm, 0.0);
     match shared("sdq/six_2xd6.off") {
         Some(path) => {
-            accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
+            let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
+            assert_eq!(m.overlap_mm, 0.0);
         }
         None => skipped("sdq/six_2xd6.off"),
     }
@@ -121,10 +133,13 @@ fn with_the_full_matrix_the_pieces_accepted_on_every_generator_and_costa_measure
         return;
     }
     for node in ["Torus()", "Catenoid()"] {
-        accepted_pieces_are_printable(node);
+        assert_eq!(accepted_pieces_are_printable(node).overlap_mm, 0.0, "{node}");
     }
     if let Some(path) = shared("sdq/costa_genus1.obj") {
-        accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
+        // Known: a few mm where U00 meets U13 (one rung's end on a cut), measured, not yet
+        // prevented.
+        let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
+        assert!(m.overlap_mm < 10.0, "costa: {} mm", m.overlap_mm);
     }
 }
 

@@ -578,3 +578,65 @@ pub fn motion(e: &Export) -> MotionReport {
     }
     rep
 }
+
+// ------------------------------------------------------------------------------------------------
+// Measures of the second printable issue: seams
+
+/// Bead length (mm) of wall and rib beads that lie within `within` mm (centre line to centre
+/// line, on the model assembled with each piece's `print_to_model`) of a bead of another piece
+/// of the same side, and the worst pair of pieces.
+pub fn same_side_overlap(e: &Export, within: f64) -> (f64, String) {
+    let step = 0.25 * within;
+    // Per piece, the bead centre line samples in model coordinates with the bead length each
+    // stands for.
+    let beads: Vec<Vec<(DVec3, f64)>> = e
+        .pieces
+        .iter()
+        .map(|piece| {
+            let mut out = Vec::new();
+            for (i, p) in piece.points.iter().enumerate().skip(1) {
+                if !(p.extrudes && p.seg.is_wall()) {
+                    continue;
+                }
+                let q = &piece.points[i - 1];
+                let a = piece.model(q.pos - p.t * (0.5 * p.h));
+                let b = piece.model(p.pos - p.t * (0.5 * p.h));
+                let n = ((b - a).length() / step).ceil().max(1.0) as usize;
+                let each = (b - a).length() / n as f64;
+                for k in 0..n {
+                    out.push((a.lerp(b, (k as f64 + 0.5) / n as f64), each));
+                }
+            }
+            out
+        })
+        .collect();
+    let mut grid = Grid::new(within.max(1.0));
+    for (k, samples) in beads.iter().enumerate() {
+        for &(q, _) in samples {
+            grid.insert(q, k as u32);
+        }
+    }
+    let mut total = 0.0;
+    let mut pairs: HashMap<(usize, usize), f64> = HashMap::new();
+    for (k, samples) in beads.iter().enumerate() {
+        for &(q, len) in samples {
+            let mut other = None;
+            grid.near(q, within, |_, owner| {
+                let o = owner as usize;
+                if o != k && e.pieces[o].side == e.pieces[k].side {
+                    other = Some(o);
+                }
+            });
+            if let Some(o) = other {
+                total += len;
+                *pairs.entry((k.min(o), k.max(o))).or_default() += len;
+            }
+        }
+    }
+    let worst = pairs
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|((a, b), l)| format!("{} and {}: {l:.0} mm", e.pieces[*a].name, e.pieces[*b].name))
+        .unwrap_or_default();
+    (total, worst)
+}
