@@ -27,6 +27,7 @@ fn measure_folder() {
     eprintln!("tool {:?}", oracle::tool_check(&e));
     eprintln!("motion {:?}", oracle::motion(&e));
     eprintln!("same-side beads within 0.5 mm {:?}", oracle::same_side_overlap(&e, 0.5));
+    eprintln!("screws whose 3 mm ring is not on both walls {:?}", oracle::screws_outside(&e, 3.0, 10.0));
 }
 
 /// The default chain after `mesh_node` (strict off, so every piece is exported and measured).
@@ -68,6 +69,7 @@ struct Measured {
     accepted: usize,
     refused: usize,
     overlap_mm: f64,
+    screws_outside: usize,
 }
 
 /// Runs the chain on `mesh_node` and measures, with the oracle, the pieces the export accepted:
@@ -88,18 +90,19 @@ fn accepted_pieces_are_printable(mesh_node: &str) -> Measured {
     assert!(motion.max_extruding_step_deg <= 45.0 + 1e-3, "{mesh_node}: {motion:?}");
     assert!(motion.max_rate_deg_s <= 90.0 * 1.001, "{mesh_node}: {motion:?}");
     let (overlap_mm, pair) = oracle::same_side_overlap(&e, 0.5);
+    let (screws_outside, screws) = oracle::screws_outside(&e, 3.0, 10.0);
     let mut refused = failing;
     refused.sort();
     refused.dedup();
     eprintln!(
-        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}), {} refused",
+        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}, {screws_outside} of {screws} screws without a 3 mm ring on both walls), {} refused",
         e.pieces.len(),
         tool.lowest_z_mm,
         motion.max_extruding_step_deg,
         motion.max_rate_deg_s,
         refused.len()
     );
-    Measured { accepted: e.pieces.len(), refused: refused.len(), overlap_mm }
+    Measured { accepted: e.pieces.len(), refused: refused.len(), overlap_mm, screws_outside }
 }
 
 #[test]
@@ -107,6 +110,7 @@ fn every_piece_of_the_default_enneper_is_accepted_and_measures_printable() {
     let m = accepted_pieces_are_printable("Enneper(order: 2, size_mm: 300.0, resolution: 8)");
     assert_eq!((m.accepted, m.refused), (6, 0));
     assert_eq!(m.overlap_mm, 0.0, "no two same-side pieces print the same seam");
+    assert_eq!(m.screws_outside, 0, "every screw's ring lies on both walls");
 }
 
 #[test]
@@ -117,7 +121,7 @@ fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_pri
     match shared("sdq/six_2xd6.off") {
         Some(path) => {
             let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
-            assert_eq!(m.overlap_mm, 0.0);
+            assert_eq!((m.overlap_mm, m.screws_outside), (0.0, 0));
         }
         None => skipped("sdq/six_2xd6.off"),
     }

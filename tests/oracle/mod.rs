@@ -640,3 +640,56 @@ pub fn same_side_overlap(e: &Export, within: f64) -> (f64, String) {
         .unwrap_or_default();
     (total, worst)
 }
+
+/// Where the line `o + s·d` meets the triangle (Möller–Trumbore), as `s`.
+fn ray_triangle(o: DVec3, d: DVec3, tri: &[DVec3; 3]) -> Option<f64> {
+    let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let t = o - tri[0];
+    let u = t.dot(p) / det;
+    let q = t.cross(e1);
+    let v = d.dot(q) / det;
+    (u >= 0.0 && v >= 0.0 && u + v <= 1.0).then(|| e2.dot(q) / det)
+}
+
+/// Screws (of `assembly.json`) whose ring of `diameter` mm around their axis does not lie
+/// wholly on the walls of both pieces they join: every one of 16 points of the ring, moved
+/// along the axis, must meet each piece's wall (its OBJ `wall`, assembled with
+/// `print_to_model`) within `reach` mm. Returns (screws outside, screws measured): screws of
+/// pieces not in `e` are not measured.
+pub fn screws_outside(e: &Export, diameter: f64, reach: f64) -> (usize, usize) {
+    let Some(assembly) = &e.assembly else { return (0, 0) };
+    let walls: HashMap<&str, Vec<[DVec3; 3]>> =
+        e.pieces.iter().map(|p| (p.name.as_str(), p.wall.iter().map(|t| t.map(|v| p.model(v))).collect())).collect();
+    let screws = assembly["screws"].as_array().cloned().unwrap_or_default();
+    let (mut outside, mut counted) = (0, 0);
+    for s in &screws {
+        let c = v3(&s["position_mm"]);
+        let axis = v3(&s["axis"]).normalize();
+        let a = axis.any_orthonormal_vector();
+        let b = axis.cross(a);
+        let ring: Vec<DVec3> = (0..16)
+            .map(|k| {
+                let phi = std::f64::consts::TAU * k as f64 / 16.0;
+                c + (a * phi.cos() + b * phi.sin()) * (0.5 * diameter)
+            })
+            .collect();
+        let on_wall = |name: &str| {
+            let Some(tris) = walls.get(name) else { return false };
+            ring.iter().all(|&q| tris.iter().any(|t| ray_triangle(q, axis, t).is_some_and(|s| s.abs() <= reach)))
+        };
+        let pieces: Vec<&str> = s["pieces"].as_array().unwrap().iter().map(|p| p.as_str().unwrap()).collect();
+        if !pieces.iter().all(|p| walls.contains_key(p)) {
+            continue;
+        }
+        counted += 1;
+        if !pieces.iter().all(|p| on_wall(p)) {
+            outside += 1;
+        }
+    }
+    (outside, counted)
+}

@@ -194,6 +194,31 @@ pub fn assembly_order(stage: &FabricatedPieces) -> AssemblyOrder {
     AssemblyOrder { steps, overlap_mm2: overlap, screws }
 }
 
+/// Fewest screws an overlapping U–V pair should have.
+pub const MIN_SCREWS_PER_PAIR: u32 = 2;
+
+impl AssemblyOrder {
+    /// Overlapping pairs of pieces (indices, U first) joined by fewer than
+    /// [`MIN_SCREWS_PER_PAIR`] screws, with their overlap (mm²) and screw count.
+    pub fn under_screwed(&self, stage: &FabricatedPieces) -> Vec<(usize, usize, f64, u32)> {
+        let n = self.screws.len();
+        let mut out = Vec::new();
+        for a in 0..n {
+            for b in 0..n {
+                let (pa, pb) = (&stage.pieces[a], &stage.pieces[b]);
+                if pa.side == Family::U
+                    && pb.side == Family::V
+                    && self.overlap_mm2[a][b] > 0.0
+                    && self.screws[a][b] < MIN_SCREWS_PER_PAIR
+                {
+                    out.push((a, b, self.overlap_mm2[a][b], self.screws[a][b]));
+                }
+            }
+        }
+        out
+    }
+}
+
 fn r3(v: glam::DVec3, decimals: usize) -> [f64; 3] {
     let f = 10f64.powi(decimals as i32);
     v.to_array().map(|x| (x * f).round() / f)
@@ -252,6 +277,10 @@ pub fn assembly_json(stage: &FabricatedPieces, order: &AssemblyOrder, names: &[S
         "units": "mm, model coordinates",
         "order": steps,
         "screws": screws,
+        "min_screws_per_pair": MIN_SCREWS_PER_PAIR,
+        "pairs_with_fewer_screws": order.under_screwed(stage).iter().map(|&(a, b, area, n)| serde_json::json!({
+            "pieces": [names[a], names[b]], "overlap_mm2": (area * 10.0).round() / 10.0, "screws": n,
+        })).collect::<Vec<_>>(),
     });
     let mut s = serde_json::to_string_pretty(&doc).expect("the assembly serializes");
     s.push('\n');
@@ -310,7 +339,25 @@ pub fn assembly_markdown(stage: &FabricatedPieces, order: &AssemblyOrder, names:
         );
     }
     let _ = writeln!(s, "\n## Screw points\n");
-    let _ = writeln!(s, "Where a U rib crosses a V rib; drill along the axis (the surface normal).\n");
+    let _ = writeln!(
+        s,
+        "{} screws, where a U rib crosses a V rib (moved inward where the crossing is at a piece's edge, so \
+         each screw's ring lies inside both walls); drill along the axis (the surface normal).\n",
+        stage.screws.len()
+    );
+    let few = order.under_screwed(stage);
+    if few.is_empty() {
+        let _ = writeln!(s, "Every overlapping U–V pair has at least {MIN_SCREWS_PER_PAIR} screws.\n");
+    } else {
+        let _ = writeln!(
+            s,
+            "Overlapping pairs with fewer than {MIN_SCREWS_PER_PAIR} screws (glue or add screws by hand):\n"
+        );
+        for (a, b, area, n) in &few {
+            let _ = writeln!(s, "- {} + {}: {:.1} cm² overlap, {n} screws", names[*a], names[*b], area / 100.0);
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(s, "| screw | vertex | x | y | z | axis | joins |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for (i, sp) in stage.screws.iter().enumerate() {

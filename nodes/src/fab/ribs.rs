@@ -25,9 +25,14 @@
 //! where a rib of the other side crosses: at a crossing vertex `x`, a layer whose bead's centre
 //! line lies within `1.5w + gap_mm` of `x` along T makes no excursion. The other side's rib
 //! (continuous) has its beads within `w/2` of `x`, so between its beads and the interrupted
-//! side's nearest ones there is `gap_mm` of play on each side ([`slot_reach`]). A **screw
-//! point** is recorded at every crossing (the mesh vertex, its normal as the screw axis, and
-//! the two pieces).
+//! side's nearest ones there is `gap_mm` of play on each side ([`slot_reach`]).
+//!
+//! **Screws.** A screw point joins the two pieces of a crossing (the mesh vertex, its normal as
+//! the screw axis, and the two pieces). It sits at the crossing when both pieces print every
+//! face around that vertex, so its ring lies inside both walls; a crossing at a piece's edge (a
+//! cut, a face `Tolerance` removed) moves its screw inward to the nearest vertex within two
+//! rings where both do, or has none. The assembly sheet lists overlapping pieces left with
+//! fewer than two screws.
 //!
 //! **Resting on support.** Excursions of later layers stand on the excursion below them; the
 //! first layer's excursions reach past the platform (one bead under the first path) and are
@@ -44,7 +49,7 @@ use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentTyp
 use super::offset::OffsetOptions;
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
 use crate::mesh::normals::{vertex_normals, VertexNormals};
-use crate::mesh::Family;
+use crate::mesh::{Family, SdqMesh};
 
 /// Parameters of [`ribs()`].
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -285,6 +290,51 @@ fn rib_path(
     path.points = out;
 }
 
+/// Per mesh vertex, the U and the V piece whose ribs cross there (`None` where no ribs of both
+/// sides meet); `coords` are each piece's rib coordinates.
+fn crossings(pieces: &[Piece], coords: &[Vec<i64>], opts: &RibOptions, n_v: usize) -> Vec<Option<[u32; 2]>> {
+    let continuous = opts.interrupted_side.other();
+    let cont_at = rib_vertices(pieces, coords, continuous, n_v);
+    let intr_at = rib_vertices(pieces, coords, opts.interrupted_side, n_v);
+    (0..n_v)
+        .map(|v| {
+            (cont_at[v] != NONE && intr_at[v] != NONE).then(|| {
+                if continuous == Family::U {
+                    [cont_at[v], intr_at[v]]
+                } else {
+                    [intr_at[v], cont_at[v]]
+                }
+            })
+        })
+        .collect()
+}
+
+/// Whether `piece` prints every face around the mesh vertex `v` (so a screw's ring there lies
+/// inside its walls: the nearest edge of the piece is a face away).
+fn printed_around(mesh: &SdqMesh, piece: &Piece, v: u32) -> bool {
+    let printed = |f: u32| piece.faces.binary_search(&f).is_ok() && piece.removed_faces.binary_search(&f).is_err();
+    !mesh.is_boundary_vertex(v) && mesh.outgoing(v).all(|he| printed(mesh.face(he)))
+}
+
+/// Where the screw of a crossing at `v` goes (module docs): `v` itself when both pieces print
+/// every face around it, else the nearest vertex within two rings of `v` where they do; `None`
+/// when there is none.
+fn screw_vertex(mesh: &SdqMesh, v: u32, pair: [&Piece; 2]) -> Option<u32> {
+    let inside = |x: u32| pair.iter().all(|p| printed_around(mesh, p, x));
+    if inside(v) {
+        return Some(v);
+    }
+    let ring = |x: u32| mesh.outgoing(x).map(|he| mesh.target(he)).collect::<Vec<u32>>();
+    let mut near: Vec<u32> = ring(v);
+    near.extend(near.clone().into_iter().flat_map(ring));
+    near.sort_unstable();
+    near.dedup();
+    let at = mesh.positions[v as usize];
+    near.into_iter().filter(|&x| x != v && inside(x)).min_by(|&a, &b| {
+        at.distance_squared(mesh.positions[a as usize]).total_cmp(&at.distance_squared(mesh.positions[b as usize]))
+    })
+}
+
 /// The Ribs stage (module docs).
 pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<FabricatedPieces, FabError> {
     opts.validate()?;
@@ -294,20 +344,22 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let mesh = &*supported.mesh;
     let n_v = mesh.num_vertices();
     let coords: Vec<Vec<i64>> = supported.pieces.iter().map(|p| rib_coords(p, opts.every)).collect();
-    let continuous = opts.interrupted_side.other();
-    let cont_at = rib_vertices(&supported.pieces, &coords, continuous, n_v);
-    let intr_at = rib_vertices(&supported.pieces, &coords, opts.interrupted_side, n_v);
+    let crossings = crossings(&supported.pieces, &coords, opts, n_v);
     let normals = vertex_normals(mesh);
-    let mut screws = Vec::new();
+    let mut screws: Vec<ScrewPoint> = Vec::new();
     let mut crossing = vec![false; n_v];
-    for v in 0..n_v {
-        if cont_at[v] != NONE && intr_at[v] != NONE {
+    for (v, pieces) in crossings.iter().enumerate() {
+        if let Some([u, w]) = *pieces {
             crossing[v] = true;
-            let (u, w) = if continuous == Family::U { (cont_at[v], intr_at[v]) } else { (intr_at[v], cont_at[v]) };
+            let pair = [&supported.pieces[u as usize], &supported.pieces[w as usize]];
+            let Some(at) = screw_vertex(mesh, v as u32, pair) else { continue };
+            if screws.iter().any(|s| s.vertex == at && s.pieces == [u, w]) {
+                continue;
+            }
             screws.push(ScrewPoint {
-                vertex: v as u32,
-                position: mesh.positions[v],
-                axis: normals.unit[v],
+                vertex: at,
+                position: mesh.positions[at as usize],
+                axis: normals.unit[at as usize],
                 pieces: [u, w],
             });
         }
@@ -390,8 +442,8 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
     let mesh = stage.mesh();
     let normals = vertex_normals(mesh);
     let reach = slot_reach(&offset, &opts);
-    let mut screw_vertices: Vec<u32> = stage.screws().iter().map(|s| s.vertex).collect();
-    screw_vertices.sort_unstable();
+    let all_coords: Vec<Vec<i64>> = stage.pieces().iter().map(|p| rib_coords(p, opts.every)).collect();
+    let crossing = crossings(stage.pieces(), &all_coords, &opts, mesh.num_vertices());
     stage
         .pieces()
         .par_iter()
@@ -415,9 +467,8 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                     }
                 }
             }
-            c.crossings = stage.screws().iter().filter(|s| s.pieces.contains(&(i as u32))).count() as u32;
-            let slots =
-                rib_slots(piece, &coords, |v| screw_vertices.binary_search(&v).is_ok(), mesh, &normals, &offset);
+            c.crossings = crossing.iter().filter(|c| c.is_some_and(|p| p.contains(&(i as u32)))).count() as u32;
+            let slots = rib_slots(piece, &coords, |v| crossing[v as usize].is_some(), mesh, &normals, &offset);
             let slots_at = |s: &super::StripGeom, r: u32| -> &[DVec3] {
                 coords.binary_search(&s.rung_coord[r as usize]).map(|j| &slots[j][..]).unwrap_or(&[])
             };
