@@ -33,14 +33,21 @@ use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use shellflow_engine::{
-    load_file_with, Cache, Diagnostics, DiskCache, Engine, LoadOptions, Override, Registry, RunOptions, RunReport,
-    Status, Watch, WatchEvent, WatchOptions,
+    load_file_with, Cache, Diagnostics, Engine, LoadOptions, Override, Registry, RunOptions, RunReport, Status, Watch,
+    WatchEvent, WatchOptions,
 };
+use shellflow_session::compare::Comparison;
+use shellflow_session::{final_nodes, model_name, stats_rows, CacheSettings, CompareError};
+
+/// `--version` with the build of the node kinds, which every node identity includes.
+static LONG_VERSION: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| format!("{}\nnode kinds: {}", env!("CARGO_PKG_VERSION"), shellflow_nodes::BUILD_ID));
 
 #[derive(Parser)]
 #[command(
     name = "shellflow",
     version,
+    long_version = LONG_VERSION.as_str(),
     about = "Turn SDQ quad meshes into double-shell pieces for non-planar robotic 3D printing."
 )]
 struct Cli {
@@ -244,33 +251,17 @@ fn print_diagnostics(diagnostics: &Diagnostics) {
 }
 
 fn engine_for(graph: &Path, exec: &ExecArgs) -> Engine {
-    let memory_limit = usize::try_from(exec.memory_cache_mb.saturating_mul(1 << 20)).unwrap_or(usize::MAX);
-    if exec.no_cache {
-        return Engine::new(Cache::in_memory(memory_limit));
+    let settings = CacheSettings {
+        disk: !exec.no_cache,
+        dir: exec.cache_dir.clone(),
+        disk_limit_mb: exec.cache_size_mb,
+        memory_limit_mb: exec.memory_cache_mb,
+    };
+    let (engine, note) = shellflow_session::open_engine(graph, &settings);
+    if let Some(note) = note {
+        eprintln!("{note}");
     }
-    let folder = exec.cache_dir.clone().unwrap_or_else(|| DiskCache::folder_for(graph));
-    match DiskCache::open(folder.clone(), exec.cache_size_mb.saturating_mul(1 << 20)) {
-        Ok(disk) => {
-            let swept = disk.swept();
-            if !swept.files.is_empty() {
-                eprintln!(
-                    "note: removed {} temporary file{} ({:.1} MiB) left in `{}` by a writer that stopped mid-write",
-                    swept.files.len(),
-                    if swept.files.len() == 1 { "" } else { "s" },
-                    swept.bytes as f64 / (1 << 20) as f64,
-                    folder.display()
-                );
-            }
-            Engine::new(Cache::with_disk(memory_limit, disk))
-        }
-        Err(err) => {
-            eprintln!(
-                "warning: cannot use the cache folder `{}` ({err}); running without a disk cache",
-                folder.display()
-            );
-            Engine::new(Cache::in_memory(memory_limit))
-        }
-    }
+    engine
 }
 
 fn run_options(exec: &ExecArgs, targets: Option<Vec<String>>) -> RunOptions {
@@ -315,147 +306,59 @@ fn run(registry: &Registry, args: RunArgs) -> ExitCode {
     }
 }
 
-/// The nodes whose results a run summarizes: those asked for, else the graph's sinks.
-fn final_nodes(graph: &shellflow_engine::Graph, asked: &[String]) -> Vec<usize> {
-    if !asked.is_empty() {
-        return asked.iter().filter_map(|id| graph.index_of(id)).collect();
-    }
-    (0..graph.nodes.len()).filter(|&i| graph.dependants[i].is_empty()).collect()
-}
-
-fn model_name(graph: &Path) -> String {
-    graph.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "model".into())
-}
-
-/// Table 1 rows for the final nodes that are finished chains.
-fn stats_rows(
-    graph: &shellflow_engine::Graph,
-    finals: &[usize],
-    outputs: &[Option<shellflow_engine::Value>],
-    label: &str,
-) -> Vec<(String, shellflow_nodes::stats::Stats)> {
-    let several = finals.len() > 1;
-    finals
-        .iter()
-        .zip(outputs)
-        .filter_map(|(&i, value)| {
-            let row_label = if several { format!("{label} / {}", graph.nodes[i].id) } else { label.to_string() };
-            value.as_ref().and_then(|v| shellflow_nodes::stats::of_value(v, label)).map(|s| (row_label, s))
-        })
-        .collect()
-}
-
-/// Splits `V1,V2,…` at top-level commas (not inside parentheses, brackets or quotes).
-fn split_values(text: &str) -> Vec<String> {
-    let (mut depth, mut quoted, mut start, mut out) = (0i32, false, 0usize, Vec::new());
-    for (i, c) in text.char_indices() {
-        match c {
-            '"' => quoted = !quoted,
-            '(' | '[' if !quoted => depth += 1,
-            ')' | ']' if !quoted => depth -= 1,
-            ',' if !quoted && depth == 0 => {
-                out.push(text[start..i].trim().to_string());
-                start = i + 1;
-            }
-            _ => {}
-        }
-    }
-    out.push(text[start..].trim().to_string());
-    out.into_iter().filter(|v| !v.is_empty()).collect()
-}
-
 fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
-    // The grid of overrides: every combination of the --set lists.
-    let mut grid: Vec<Vec<Override>> = vec![Vec::new()];
-    for set in &args.set {
-        let Some((target, values)) = set.split_once('=') else {
-            eprintln!("error: --set `{set}` is not NODE.PARAM=V1,V2,...");
-            return ExitCode::from(2);
-        };
-        let mut next = Vec::new();
-        for combination in &grid {
-            for value in split_values(values) {
-                match Override::parse(&format!("{target}={value}")) {
-                    Ok(o) => {
-                        let mut c = combination.clone();
-                        c.push(o);
-                        next.push(c);
-                    }
-                    Err(err) => {
-                        eprintln!("error: --set {err}");
-                        return ExitCode::from(2);
-                    }
-                }
-            }
-        }
-        grid = next;
+    if let Err(err) = shellflow_session::variant_grid(&args.set) {
+        eprintln!("error: {err}");
+        return ExitCode::from(2);
     }
     let engine = engine_for(&args.graphs[0], &args.exec);
     let options = run_options(&args.exec, None);
-    let mut rows = Vec::new();
-    let mut folders: Vec<(String, PathBuf)> = Vec::new();
+    let comparison = Comparison {
+        graphs: args.graphs.clone(),
+        sets: args.set.clone(),
+        nodes: args.nodes.clone(),
+        allow_outside: args.allow_outside,
+    };
     let mut failed = false;
-    for graph_path in &args.graphs {
-        for overrides in &grid {
-            let mut label = model_name(graph_path);
-            for o in overrides {
-                label.push_str(&format!(" {}.{}={}", o.node, o.param, o.value));
-            }
-            // Variants of --set values would all write the same paths: each gets its own folder.
-            let outputs_under = (!args.set.is_empty()).then(|| {
-                let taken: Vec<&PathBuf> = folders.iter().map(|(_, f)| f).collect();
-                variant_folder(graph_path, overrides, &taken)
-            });
-            let load = LoadOptions {
-                overrides: overrides.clone(),
-                allow_outside: args.allow_outside,
-                outputs_under: outputs_under.clone(),
-            };
-            let graph = match load_file_with(graph_path, registry, &load) {
-                Ok(graph) => graph,
-                Err(diagnostics) => {
-                    print_diagnostics(&diagnostics);
-                    return ExitCode::from(2);
-                }
-            };
-            for id in &args.nodes {
-                if graph.index_of(id).is_none() {
-                    eprintln!("error: --node {id}: {} has no node \"{id}\"", graph_path.display());
-                    return ExitCode::from(2);
-                }
-            }
-            let finals = final_nodes(&graph, &args.nodes);
-            let (report, outputs) = engine.run_with_outputs(&graph, &options, &finals);
-            let written_to = match &outputs_under {
-                Some(folder) => {
-                    let shown = graph.base_dir.join(folder);
-                    folders.push((label.clone(), folder.clone()));
-                    format!("; its outputs are in {}/", shown.display())
-                }
-                None => String::new(),
-            };
-            eprintln!(
-                "{label}: ran {} nodes, {} from the cache ({:.0} ms){written_to}",
-                report.with_status(Status::Ran).len(),
-                report.with_status(Status::Cached).len(),
-                report.total_ms
-            );
-            eprint!("{}{}", report.notes(), report.errors());
-            failed |= report.failed();
-            let found = stats_rows(&graph, &finals, &outputs, &label);
-            if found.is_empty() && !report.failed() {
-                eprintln!("{label}: no finished piece chain (a Ribs or RobotExport node) to compare");
-            }
-            rows.extend(found);
+    let result = shellflow_session::compare(registry, &engine, &comparison, &options, |variant| {
+        let report = &variant.report;
+        let written_to = match &variant.outputs_in {
+            Some(shown) => format!("; its outputs are in {}/", shown.display()),
+            None => String::new(),
+        };
+        eprintln!(
+            "{}: ran {} nodes, {} from the cache ({:.0} ms){written_to}",
+            variant.label,
+            report.with_status(Status::Ran).len(),
+            report.with_status(Status::Cached).len(),
+            report.total_ms
+        );
+        eprint!("{}{}", report.notes(), report.errors());
+        failed |= report.failed();
+        if variant.rows.is_empty() && !report.failed() {
+            eprintln!("{}: no finished piece chain (a Ribs or RobotExport node) to compare", variant.label);
         }
-    }
+    });
+    let variants = match result {
+        Ok(variants) => variants,
+        Err(CompareError::Load { diagnostics, .. }) => {
+            print_diagnostics(&diagnostics);
+            return ExitCode::from(2);
+        }
+        Err(err) => {
+            eprintln!("error: {err}");
+            return ExitCode::from(2);
+        }
+    };
+    let rows: Vec<(String, shellflow_nodes::stats::Stats)> = variants.iter().flat_map(|v| v.rows.clone()).collect();
     if args.csv {
         print!("{}", shellflow_nodes::stats::csv_table(&rows));
     } else {
         print!("{}", shellflow_nodes::stats::markdown_table(&rows));
+        let folders: Vec<_> = variants.iter().filter_map(|v| Some((&v.label, v.folder.as_ref()?))).collect();
         if !folders.is_empty() {
             println!("\nEach variant's outputs (below the graph's folder):\n");
-            for (label, folder) in &folders {
+            for (label, folder) in folders {
                 println!("- {label}: `{}/`", folder.display());
             }
         }
@@ -465,33 +368,6 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
     } else {
         ExitCode::SUCCESS
     }
-}
-
-/// The folder (relative to the graph's) where a `compare` variant writes its outputs:
-/// `out/variants/STEM-SETTINGS`, SETTINGS its overrides `NODE.PARAM=VALUE` joined by `_`, with
-/// every character but letters, digits and `.=-+` made `_` (runs of them one `_`), and `-2`,
-/// `-3`, … added when that name is `taken` already.
-fn variant_folder(graph: &Path, overrides: &[Override], taken: &[&PathBuf]) -> PathBuf {
-    let settings: Vec<String> = overrides.iter().map(|o| format!("{}.{}={}", o.node, o.param, o.value)).collect();
-    let raw = format!("{}-{}", model_name(graph), settings.join("_"));
-    let mut name = String::with_capacity(raw.len());
-    for c in raw.chars() {
-        let keep = c.is_ascii_alphanumeric() || ".=-+".contains(c);
-        if keep {
-            name.push(c);
-        } else if !name.ends_with('_') {
-            name.push('_');
-        }
-    }
-    let name = name.trim_matches('_').to_string();
-    let base = PathBuf::from("out").join("variants");
-    let mut folder = base.join(&name);
-    let mut k = 2;
-    while taken.contains(&&folder) {
-        folder = base.join(format!("{name}-{k}"));
-        k += 1;
-    }
-    folder
 }
 
 fn node_table(report: &RunReport) -> String {

@@ -11,15 +11,25 @@
 //! - `writes/<key>`: hashes of the files a result was saved to, so unchanged saves are skipped
 //!   without rendering them again.
 //!
+//! - `lock`: the folder's process lock (see below).
+//!
 //! Entries are evicted least recently used first (a hit touches the file's mtime) when the
 //! folder grows past its bound. Writes go to a locked temporary file and are renamed into place
 //! (see `atomic`); opening the folder sweeps the temporary files of writers that died, never a
-//! live one's, so `run`, `watch`, `compare` and other tools can share one cache at the same time.
+//! live one's, so `run`, `watch`, `compare`, the Python package and other tools can share one
+//! cache at the same time.
+//!
+//! **The process lock.** A run holds `lock` shared ([`Cache::hold_for_run`]) from its first
+//! look-up to its last write, so any number of processes run against the folder at once. The
+//! sweep on opening and the eviction after a run take it exclusively, without waiting: while
+//! another process is in a run, they are skipped (the next opening or run does them), so no
+//! entry a running process has looked up or just written is removed under it.
 //!
 //! The memory half is bounded by the encoded size of the values it holds (the caller's choice,
 //! `--memory-cache-mb` on the command line), least recently used evicted first.
 
 use std::collections::HashMap;
+use std::fs::{File, TryLockError};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::SystemTime;
@@ -31,6 +41,9 @@ use crate::kind::NodeError;
 use crate::value::{DataType, Hash, Value};
 
 const MAGIC: &[u8; 8] = b"SFCACHE1";
+
+/// The process lock's file in the cache folder.
+pub const LOCK_FILE: &str = "lock";
 
 /// A stored result without its value loaded.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,6 +99,13 @@ impl Cache {
 
     pub fn disk(&self) -> Option<&DiskCache> {
         self.disk.as_ref()
+    }
+
+    /// Holds the disk folder's process lock shared until the guard is dropped: a run does, so
+    /// that no other process sweeps or evicts the folder meanwhile. `None` without a disk cache
+    /// (or where the folder cannot be locked).
+    pub fn hold_for_run(&self) -> Option<FolderLock> {
+        self.disk.as_ref().and_then(DiskCache::hold_shared)
     }
 
     pub fn key_for_definition(&self, definition: Hash) -> Option<Hash> {
@@ -197,10 +217,18 @@ impl Cache {
         self.memory.lock().unwrap().writes.insert(key, record);
     }
 
-    /// Applies the disk bound; returns how many entries were evicted.
+    /// Applies the disk bound; returns how many entries were evicted (none while another
+    /// process holds the folder for a run).
     pub fn evict(&self) -> usize {
         self.disk.as_ref().map(DiskCache::evict).unwrap_or(0)
     }
+}
+
+/// A hold on a cache folder's process lock (shared or exclusive), released when dropped, and by
+/// the operating system when the process dies.
+#[derive(Debug)]
+pub struct FolderLock {
+    _file: File,
 }
 
 /// The on-disk half of the cache.
@@ -221,14 +249,38 @@ impl DiskCache {
     }
 
     /// Opens (creating) the folder and sweeps the temporary files that writers which died
-    /// mid-write left in it.
+    /// mid-write left in it (unless another process is in a run on it: module docs).
     pub fn open(root: PathBuf, limit_bytes: u64) -> std::io::Result<DiskCache> {
-        let mut swept = Swept::default();
         for sub in ["entries", "index", "writes"] {
             std::fs::create_dir_all(root.join(sub))?;
-            swept.add(sweep_stale_temp_files(&root.join(sub), STALE_AFTER));
         }
-        Ok(DiskCache { root, limit_bytes, swept, size_estimate: Mutex::new(None) })
+        let mut cache = DiskCache { root, limit_bytes, swept: Swept::default(), size_estimate: Mutex::new(None) };
+        if let Some(_alone) = cache.try_hold_exclusive() {
+            for sub in ["entries", "index", "writes"] {
+                cache.swept.add(sweep_stale_temp_files(&cache.root.join(sub), STALE_AFTER));
+            }
+        }
+        Ok(cache)
+    }
+
+    fn lock_file(&self) -> Option<File> {
+        File::options().read(true).write(true).create(true).truncate(false).open(self.root.join(LOCK_FILE)).ok()
+    }
+
+    /// The process lock, shared: waits while another process sweeps or evicts (moments).
+    pub fn hold_shared(&self) -> Option<FolderLock> {
+        let file = self.lock_file()?;
+        file.lock_shared().ok()?;
+        Some(FolderLock { _file: file })
+    }
+
+    /// The process lock, exclusive, when no other holder has it now; `None` otherwise.
+    pub fn try_hold_exclusive(&self) -> Option<FolderLock> {
+        let file = self.lock_file()?;
+        match file.try_lock() {
+            Ok(()) => Some(FolderLock { _file: file }),
+            Err(TryLockError::WouldBlock) | Err(TryLockError::Error(_)) => None,
+        }
     }
 
     /// What opening the folder swept.
@@ -384,12 +436,14 @@ impl DiskCache {
     }
 
     /// Deletes least recently used entries until the folder is within its bound. Lists the
-    /// folder only on the first call and when the running estimate passes the bound.
+    /// folder only on the first call and when the running estimate passes the bound. Does
+    /// nothing while another process holds the folder for a run (module docs).
     pub fn evict(&self) -> usize {
         let mut estimate = self.size_estimate.lock().unwrap();
         if estimate.is_some_and(|size| size <= self.limit_bytes) {
             return 0;
         }
+        let Some(_alone) = self.try_hold_exclusive() else { return 0 };
         let mut entries = self.entries();
         let mut total: u64 = entries.iter().map(|(_, len, _)| len).sum();
         *estimate = Some(total);

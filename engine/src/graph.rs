@@ -53,6 +53,9 @@ pub struct Graph {
     pub order: Vec<usize>,
     /// For each node, the nodes that read it.
     pub dependants: Vec<Vec<usize>>,
+    /// The build of the code behind the kinds (the registry's [`crate::Registry::build_id`] at
+    /// load), part of every node's identity.
+    pub build_id: String,
 }
 
 impl Graph {
@@ -66,7 +69,7 @@ impl Graph {
                 }
             }
         }
-        Graph { path, base_dir, source_hash, nodes, order, dependants }
+        Graph { path, base_dir, source_hash, nodes, order, dependants, build_id: String::new() }
     }
 
     pub fn index_of(&self, id: &str) -> Option<usize> {

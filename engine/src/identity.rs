@@ -1,12 +1,17 @@
 //! Node identities.
 //!
-//! Two hashes per node, both over its kind, the kind's version and its parameters:
+//! Two hashes per node, both over the build of the code behind the kinds (the graph's
+//! `build_id`, from its registry), its kind, the kind's version and its parameters:
 //! - the **definition identity** adds the content hash of every file the node reads and the
 //!   definition identities of its inputs. It is a Merkle hash of everything the output depends
 //!   on, computed before anything runs.
 //! - the **execution key** adds, instead of the inputs' definitions, the content hashes of the
 //!   inputs' *outputs*. A node whose inputs were recomputed but came out equal has an unchanged
 //!   execution key and is not rerun: that is early cut-off.
+//!
+//! The build id makes a cache shared by several programs safe across versions: a result made by
+//! other code (another commit, an edited source tree) has another identity, so it is never
+//! reused, whichever program (the command line, the Python package) made it.
 //!
 //! A file is identified by its content, never by its time stamp. `save` paths and the folders
 //! a node writes (`PathRole::Write` parameters) are not part of any identity: writing a file
@@ -20,7 +25,7 @@ use crate::kind::{InputFile, NodeError, ParamType, ParamValue, PathRole};
 use crate::value::Hash;
 
 /// Bump when the identity scheme or the cache entry layout changes.
-pub const IDENTITY_SCHEME: u32 = 2;
+pub const IDENTITY_SCHEME: u32 = 3;
 
 /// The files a node reads (by parameter), or why they could not be read.
 pub type NodeFiles = Result<BTreeMap<&'static str, InputFile>, NodeError>;
@@ -41,10 +46,17 @@ pub fn read_files(graph: &Graph, node: &Node) -> NodeFiles {
     Ok(files)
 }
 
-fn common(hasher: &mut blake3::Hasher, tag: &[u8], node: &Node, files: &BTreeMap<&'static str, InputFile>) {
+fn common(
+    hasher: &mut blake3::Hasher,
+    tag: &[u8],
+    build_id: &str,
+    node: &Node,
+    files: &BTreeMap<&'static str, InputFile>,
+) {
     let spec = node.kind.spec();
     hasher.update(tag);
     hasher.update(&IDENTITY_SCHEME.to_le_bytes());
+    update_str(hasher, build_id);
     update_str(hasher, spec.name);
     hasher.update(&spec.version.to_le_bytes());
     for (name, value) in node.params.iter() {
@@ -60,20 +72,31 @@ fn common(hasher: &mut blake3::Hasher, tag: &[u8], node: &Node, files: &BTreeMap
     }
 }
 
-/// The definition identity from the node's own description and its inputs' definitions.
-pub fn definition_id(node: &Node, files: &BTreeMap<&'static str, InputFile>, input_ids: &[Hash]) -> Hash {
+/// The definition identity from the build, the node's own description and its inputs'
+/// definitions.
+pub fn definition_id(
+    build_id: &str,
+    node: &Node,
+    files: &BTreeMap<&'static str, InputFile>,
+    input_ids: &[Hash],
+) -> Hash {
     let mut hasher = blake3::Hasher::new();
-    common(&mut hasher, b"definition", node, files);
+    common(&mut hasher, b"definition", build_id, node, files);
     for id in input_ids {
         hasher.update(&id.0);
     }
     Hash(*hasher.finalize().as_bytes())
 }
 
-/// The execution key from the node's own description and its inputs' output hashes.
-pub fn execution_key(node: &Node, files: &BTreeMap<&'static str, InputFile>, input_outputs: &[Hash]) -> Hash {
+/// The execution key from the build, the node's own description and its inputs' output hashes.
+pub fn execution_key(
+    build_id: &str,
+    node: &Node,
+    files: &BTreeMap<&'static str, InputFile>,
+    input_outputs: &[Hash],
+) -> Hash {
     let mut hasher = blake3::Hasher::new();
-    common(&mut hasher, b"execution", node, files);
+    common(&mut hasher, b"execution", build_id, node, files);
     for id in input_outputs {
         hasher.update(&id.0);
     }
@@ -133,7 +156,7 @@ pub fn definition_ids(graph: &Graph, files: &[NodeFiles]) -> Vec<Option<Hash>> {
         let node = &graph.nodes[i];
         let Ok(node_files) = &files[i] else { continue };
         let inputs: Option<Vec<Hash>> = node.inputs.iter().map(|&j| ids[j]).collect();
-        ids[i] = inputs.map(|inputs| definition_id(node, node_files, &inputs));
+        ids[i] = inputs.map(|inputs| definition_id(&graph.build_id, node, node_files, &inputs));
     }
     ids
 }

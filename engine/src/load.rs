@@ -280,7 +280,9 @@ pub fn load_str_with(
             source: p.source,
         })
         .collect();
-    Ok(Graph::new(path.to_path_buf(), base_dir, Hash::of_bytes(text.as_bytes()), nodes, order))
+    let mut graph = Graph::new(path.to_path_buf(), base_dir, Hash::of_bytes(text.as_bytes()), nodes, order);
+    graph.build_id = registry.build_id().to_string();
+    Ok(graph)
 }
 
 struct InputRef {

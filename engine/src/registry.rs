@@ -6,9 +6,14 @@ use std::sync::Arc;
 use crate::kind::NodeKind;
 
 /// Kinds by name. Built once at start-up; graphs are checked against it.
+///
+/// The registry also names the build of the code behind its kinds ([`Registry::build_id`]):
+/// every node identity of a graph loaded with it includes that id, so results computed by
+/// other code (another commit, an edited source tree) are never taken from a shared cache.
 #[derive(Clone, Default)]
 pub struct Registry {
     kinds: BTreeMap<&'static str, Arc<dyn NodeKind>>,
+    build_id: String,
 }
 
 impl Registry {
@@ -21,6 +26,18 @@ impl Registry {
         let kind: Arc<dyn NodeKind> = Arc::new(kind);
         self.kinds.insert(kind.spec().name, kind);
         self
+    }
+
+    /// Names the build of the code behind the kinds (empty by default). Whoever assembles a
+    /// registry from compiled kinds sets it, e.g. from a digest of their sources.
+    pub fn set_build_id(&mut self, build_id: impl Into<String>) -> &mut Registry {
+        self.build_id = build_id.into();
+        self
+    }
+
+    /// The build of the code behind the kinds, folded into every node identity.
+    pub fn build_id(&self) -> &str {
+        &self.build_id
     }
 
     pub fn get(&self, name: &str) -> Option<&Arc<dyn NodeKind>> {

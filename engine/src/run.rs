@@ -97,6 +97,8 @@ impl Engine {
     ) -> (RunReport, Vec<Option<Value>>) {
         crate::panic_capture::install();
         let started = Instant::now();
+        // No other process sweeps or evicts the disk cache while this run uses it.
+        let in_use = self.cache.hold_for_run();
         let n = graph.nodes.len();
         let included: Vec<bool> = match &options.targets {
             None => vec![true; n],
@@ -205,6 +207,7 @@ impl Engine {
                 _ => None,
             })
             .collect();
+        drop(in_use);
         self.cache.evict();
 
         let mut nodes: Vec<NodeReport> = (0..n)
@@ -313,7 +316,7 @@ fn resolve(shared: &Shared<'_>, i: usize) -> Outcome {
             (slot.definition.expect("inputs resolve first"), slot.output.expect("inputs succeeded"))
         })
         .unzip();
-    let definition = definition_id(node, &files, &input_definitions);
+    let definition = definition_id(&graph.build_id, node, &files, &input_definitions);
     {
         let mut slot = shared.slots[i].lock().unwrap();
         slot.definition = Some(definition);
@@ -331,7 +334,7 @@ fn resolve(shared: &Shared<'_>, i: usize) -> Outcome {
     let key = match key {
         Some(key) => key,
         None => {
-            let key = execution_key(node, &files, &input_outputs);
+            let key = execution_key(&graph.build_id, node, &files, &input_outputs);
             head = shared.cache.head(key, spec.output.name);
             shared.cache.record_definition(definition, key);
             key

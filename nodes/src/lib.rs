@@ -20,9 +20,17 @@ pub mod viewdata;
 
 use shellflow_engine::Registry;
 
+/// The build of the node kinds: the crate's version and a digest of the sources their results
+/// depend on (this crate's, the engine's and the workspace's lock file; see `build.rs`). It is
+/// part of every node identity, so a cache shared by programs built from different sources (an
+/// older `shellflow`, a Python wheel of another commit) never hands one of them the other's
+/// results, while programs built from the same sources share them.
+pub const BUILD_ID: &str = concat!("shellflow-nodes ", env!("CARGO_PKG_VERSION"), "+", env!("SHELLFLOW_SOURCE_DIGEST"));
+
 /// Every node kind shellflow ships.
 pub fn registry() -> Registry {
     let mut registry = Registry::new();
+    registry.set_build_id(BUILD_ID);
     debug::register(&mut registry);
     kinds::register(&mut registry);
     registry
