@@ -304,6 +304,7 @@ fn print_point_frames_follow_the_tool_axis_option() {
         robot: RobotOptions { tool_axis: ToolAxis::AlongT, ..Default::default() },
         // A tool pointing up, away from the overhead robot: the frames are what this is about.
         strict: false,
+        ..Default::default()
     };
     let files = export(stage, &opts).unwrap().files;
     let piece = &stage.pieces[0];

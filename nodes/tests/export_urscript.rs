@@ -51,7 +51,7 @@ fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
 /// arm cannot print): these specs are about the files; the preflight's own specs are in
 /// `export_preflight.rs` and `export_node.rs`.
 fn urscript_only(robot: RobotOptions) -> ExportOptions {
-    ExportOptions { formats: vec![Format::UrScript], robot, strict: false }
+    ExportOptions { formats: vec![Format::UrScript], robot, strict: false, ..Default::default() }
 }
 
 /// The moves of a part (of a UR10 program): a `movej` to joint values as the TCP pose they

@@ -15,6 +15,10 @@
 //! order and the screw points, [`assembly`]), `assembly.glb` (every wall back in model
 //! coordinates, screws as points) and `manifest.json` (pieces, files, robot settings, totals).
 //! [`ExportOptions::formats`] selects what is written (default: everything).
+//! [`ExportOptions::layout`] [`Layout::CompasSlicer`] writes each piece's print points as
+//! `U00/output/out_printpoints.json` instead, where compas_slicer's Grasshopper loader
+//! (`load_printpoints(path, "U00", "out_printpoints.json")`) looks; `manifest.json` lists the
+//! paths written either way.
 //!
 //! **Preflight.** Every piece's program is solved with the robot's inverse kinematics on one
 //! branch ([`preflight`]); the report goes into the piece's `manifest.json` entry (and, through
@@ -62,7 +66,7 @@ pub enum Format {
     /// `<piece>/<piece>_partNN.script`.
     #[serde(rename = "urscript")]
     UrScript,
-    /// `<piece>/<piece>_printpoints.json`.
+    /// `<piece>/<piece>_printpoints.json` (or where [`ExportOptions::layout`] puts it).
     #[serde(rename = "printpoints")]
     PrintPoints,
     /// `<piece>/<piece>.obj`.
@@ -95,6 +99,42 @@ impl Format {
     }
 }
 
+/// Where each piece's print points go (the other files do not move).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Layout {
+    /// `<piece>/<piece>_printpoints.json` (default): every file of a piece in its folder, named
+    /// after it.
+    #[default]
+    PerPiece,
+    /// `<piece>/output/out_printpoints.json`: compas_slicer's own layout, which its Grasshopper
+    /// loader reads (folder = the piece, file = `out_printpoints.json`).
+    CompasSlicer,
+}
+
+impl Layout {
+    pub const ALL: [Layout; 2] = [Layout::PerPiece, Layout::CompasSlicer];
+
+    /// The name used in graphs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::PerPiece => "PerPiece",
+            Layout::CompasSlicer => "CompasSlicer",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Layout> {
+        Layout::ALL.into_iter().find(|l| l.name() == name)
+    }
+
+    /// The print points' path of the piece `name`, relative to the export folder.
+    pub fn printpoints_path(self, name: &str) -> PathBuf {
+        match self {
+            Layout::PerPiece => PathBuf::from(name).join(format!("{name}_printpoints.json")),
+            Layout::CompasSlicer => PathBuf::from(name).join("output").join("out_printpoints.json"),
+        }
+    }
+}
+
 /// Parameters of [`export()`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
@@ -108,11 +148,18 @@ pub struct ExportOptions {
     /// (default). With `false` everything is written and the failures are listed in
     /// `manifest.json`.
     pub strict: bool,
+    /// Where the print points go (default [`Layout::PerPiece`]).
+    pub layout: Layout,
 }
 
 impl Default for ExportOptions {
     fn default() -> Self {
-        ExportOptions { formats: Format::ALL.to_vec(), robot: RobotOptions::default(), strict: true }
+        ExportOptions {
+            formats: Format::ALL.to_vec(),
+            robot: RobotOptions::default(),
+            strict: true,
+            layout: Layout::default(),
+        }
     }
 }
 
@@ -274,7 +321,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
             }
             if opts.wants(Format::PrintPoints) {
                 let bytes = printpoints::printpoints_json(piece, name, &robot);
-                files.push(ExportFile { path: dir.join(format!("{name}_printpoints.json")), bytes });
+                files.push(ExportFile { path: opts.layout.printpoints_path(name), bytes });
             }
             if opts.wants(Format::Obj) {
                 files.push(ExportFile { path: dir.join(format!("{name}.obj")), bytes: obj::piece_obj(piece, name) });

@@ -10,7 +10,7 @@ use shellflow_engine::{
 };
 
 use super::{get, value};
-use crate::export::{self, Branch, ExportOptions, Format, PreflightOptions, RobotModel, RobotOptions, ToolAxis};
+use crate::export::{self, Branch, ExportOptions, Format, Layout, PreflightOptions, RobotModel, RobotOptions, ToolAxis};
 use crate::fab::FabricatedPieces;
 use crate::stats::{self, Stats};
 
@@ -72,7 +72,8 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         },
         ..RobotOptions::default()
     };
-    let opts = ExportOptions { formats: formats(p.text("formats"))?, robot, strict: p.bool("strict") };
+    let layout = Layout::from_name(p.text("layout")).unwrap_or_default();
+    let opts = ExportOptions { formats: formats(p.text("formats"))?, robot, strict: p.bool("strict"), layout };
     let export = export::export(&pieces, &opts).map_err(|e| NodeError::new(e.to_string()))?;
     let mut stats = stats::stats(&pieces, p.text("model"));
     stats.check_failures = export.check_failures;
@@ -106,6 +107,12 @@ pub fn register(registry: &mut Registry) {
                 doc: "the export folder (relative to the graph)",
             })
             .param(ParamSpec::text("formats", "all", "`all` or a comma list of urscript, printpoints, obj, gltf, assembly"))
+            .param(ParamSpec::choice(
+                "layout",
+                &["PerPiece", "CompasSlicer"],
+                Layout::default().name(),
+                "where print points go: `<piece>/<piece>_printpoints.json`, or `<piece>/output/out_printpoints.json` for compas_slicer's Grasshopper loader",
+            ))
             .param(ParamSpec::text("model", "model", "the model name in stats.json"))
             .param(ParamSpec::choice("robot", &["UR10", "UR10e"], robot.robot.name(), "the robot model: its kinematics and joint ranges"))
             .param(ParamSpec::bool(
