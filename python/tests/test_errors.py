@@ -12,10 +12,11 @@ BROKEN = (
 )
 
 
-def test_a_graph_that_does_not_load_raises_with_every_problem_and_its_place(tmp_path, cli):
+def test_a_graph_that_does_not_load_raises_with_every_problem_and_its_place(tmp_path, cli, monkeypatch):
     graph = write_graph(tmp_path, BROKEN)
+    monkeypatch.chdir(tmp_path)
     with pytest.raises(sf.GraphError) as caught:
-        sf.run(graph)
+        sf.run("g.ron")
     message = str(caught.value)
     assert 'g.ron:4:14: error[unknown-kind] in node "a": unknown node kind `Constnt`' in message
     assert 'g.ron:5:26: error[unknown-input] in node "b"' in message
@@ -56,7 +57,7 @@ def test_a_failed_node_is_in_the_report_and_raises_when_its_output_is_asked_for(
     assert not result.ok
     assert [result.status(n) for n in result.nodes] == ["ran", "failed", "blocked", "ran"]
     assert result.error("f") == "no good"
-    assert result.output("h") == 2.0
+    assert result.output("h") == 1.0
     with pytest.raises(sf.NodeFailedError) as caught:
         result.raise_for_failures()
     assert caught.value.nodes == ["f"]
@@ -70,8 +71,8 @@ def test_a_failed_node_is_in_the_report_and_raises_when_its_output_is_asked_for(
 
 def test_a_bad_mesh_file_fails_its_node_naming_the_file_and_line(tmp_path):
     (tmp_path / "bad.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 9\n")
-    graph = write_graph(tmp_path, 'Graph(version: 1, nodes: { "m": LoadMesh(path: "bad.obj") })')
+    graph = write_graph(tmp_path, 'Graph(version: 1, nodes: { "m": Import(path: "bad.obj") })')
     result = sf.run(graph, cache=False)
     assert result.status("m") == "failed"
     error = result.error("m")
-    assert "bad.obj" in error and ":4" in error, error
+    assert error.startswith("bad.obj: face 0 (line 4) refers to vertex 9"), error
