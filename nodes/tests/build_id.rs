@@ -23,7 +23,8 @@ fn the_registry_carries_the_build_id_of_the_crate_version_and_its_sources() {
 #[test]
 fn every_source_the_results_depend_on_is_in_the_digest() {
     let (base, roots) = source_id::source_roots(&crate_dir());
-    let names: Vec<String> = roots.iter().map(|r| r.strip_prefix(&base).unwrap().to_string_lossy().replace('\\', "/")).collect();
+    let names: Vec<String> =
+        roots.iter().map(|r| r.strip_prefix(&base).unwrap().to_string_lossy().replace('\\', "/")).collect();
     assert_eq!(names, ["nodes/src", "nodes/Cargo.toml", "engine/src", "engine/Cargo.toml", "Cargo.lock"]);
     assert!(roots.iter().all(|r| r.exists()), "{roots:?}");
 }

@@ -21,7 +21,9 @@ use std::sync::OnceLock;
 use pyo3::exceptions::{PyException, PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use shellflow_engine::{load_file_with, Diagnostics, LoadOptions, Override, Registry, RunOptions, RunReport, Status, Value};
+use shellflow_engine::{
+    load_file_with, Diagnostics, LoadOptions, Override, Registry, RunOptions, RunReport, Status, Value,
+};
 use shellflow_nodes::stats::{self, Stats};
 use shellflow_session::{compare::Comparison as CompareRequest, overrides, plain, CacheSettings, Plain};
 
@@ -324,7 +326,8 @@ fn run(
         wanted.extend(&finals);
         let (report, values) = engine.run_with_outputs(&loaded, &options, &wanted);
         let final_values = &values[kept.len()..];
-        let rows = shellflow_session::stats_rows(&loaded, &finals, final_values, &shellflow_session::model_name(&graph));
+        let rows =
+            shellflow_session::stats_rows(&loaded, &finals, final_values, &shellflow_session::model_name(&graph));
         (report, values[..kept.len()].to_vec(), rows, note)
     });
     let outputs = kept.iter().zip(values).map(|(&i, v)| (loaded.nodes[i].id.clone(), v)).collect();

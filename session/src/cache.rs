@@ -74,10 +74,9 @@ pub fn open_engine(graph: &Path, settings: &CacheSettings) -> (Engine, Option<Ca
             });
             (Engine::new(Cache::with_disk(memory_limit, disk)), note)
         }
-        Err(err) => (
-            Engine::new(Cache::in_memory(memory_limit)),
-            Some(CacheNote::Unusable { folder, error: err.to_string() }),
-        ),
+        Err(err) => {
+            (Engine::new(Cache::in_memory(memory_limit)), Some(CacheNote::Unusable { folder, error: err.to_string() }))
+        }
     }
 }
 
@@ -112,6 +111,9 @@ mod tests {
         let (engine, note) = open_engine(&dir.path().join("g.ron"), &settings);
         assert!(engine.cache().disk().is_none());
         let text = note.unwrap().to_string();
-        assert!(text.starts_with("warning: cannot use the cache folder `") && text.contains("without a disk cache"), "{text}");
+        assert!(
+            text.starts_with("warning: cannot use the cache folder `") && text.contains("without a disk cache"),
+            "{text}"
+        );
     }
 }

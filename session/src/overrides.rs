@@ -27,7 +27,9 @@ impl SetValue {
             SetValue::Int(i) => i.to_string(),
             SetValue::Float(x) => ron::to_string(x).unwrap_or_else(|_| x.to_string()),
             SetValue::Text(t) => ron::to_string(t).unwrap_or_else(|_| format!("{t:?}")),
-            SetValue::Tuple(items) => format!("({})", items.iter().map(SetValue::to_ron).collect::<Vec<_>>().join(", ")),
+            SetValue::Tuple(items) => {
+                format!("({})", items.iter().map(SetValue::to_ron).collect::<Vec<_>>().join(", "))
+            }
         }
     }
 }

@@ -36,15 +36,23 @@ pub enum Plain {
     /// Keys in a fixed order.
     Map(Vec<(String, Plain)>),
     /// Row-major numbers of the given shape.
-    Floats { shape: Vec<usize>, data: Vec<f64> },
-    Ints { shape: Vec<usize>, data: Vec<i64> },
+    Floats {
+        shape: Vec<usize>,
+        data: Vec<f64>,
+    },
+    Ints {
+        shape: Vec<usize>,
+        data: Vec<i64>,
+    },
     Bools(Vec<bool>),
     Texts(Vec<String>),
 }
 
 /// An output without a plain-data form.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("an output of type {type_name} has no plain-data form (Mesh, Partition, Paths … Pieces, Export and Number have)")]
+#[error(
+    "an output of type {type_name} has no plain-data form (Mesh, Partition, Paths … Pieces, Export and Number have)"
+)]
 pub struct PlainError {
     pub type_name: String,
 }
@@ -134,7 +142,10 @@ pub fn of_value(value: &Value) -> Result<Plain, PlainError> {
     }
     if let Some(bundle) = value.get::<ExportBundle>() {
         let files = bundle.files.iter().map(|(path, _)| Plain::Text(path.to_string_lossy().replace('\\', "/")));
-        return Ok(Plain::map(vec![("files", Plain::List(files.collect())), ("stats", Plain::of_serde(&bundle.stats))]));
+        return Ok(Plain::map(vec![
+            ("files", Plain::List(files.collect())),
+            ("stats", Plain::of_serde(&bundle.stats)),
+        ]));
     }
     if let Some(number) = value.get::<Number>() {
         return Ok(Plain::Float(number.0));
@@ -220,8 +231,12 @@ fn piece_data(piece: &Piece) -> Plain {
     };
     let to_model = piece.transform.inverse();
     let r = to_model.rotation.transpose();
-    let failed: Vec<Plain> =
-        piece.checks.problems().into_iter().map(|(check, problem)| Plain::Text(format!("{check}: {problem}"))).collect();
+    let failed: Vec<Plain> = piece
+        .checks
+        .problems()
+        .into_iter()
+        .map(|(check, problem)| Plain::Text(format!("{check}: {problem}")))
+        .collect();
     Plain::map(vec![
         ("name", Plain::Text(piece.name())),
         ("side", Plain::Text(piece.side.name().to_string())),

@@ -10,7 +10,9 @@ use shellflow_engine::{
 };
 
 use super::{get, value};
-use crate::export::{self, Branch, ExportOptions, Format, Layout, PreflightOptions, RobotModel, RobotOptions, ToolAxis};
+use crate::export::{
+    self, Branch, ExportOptions, Format, Layout, PreflightOptions, RobotModel, RobotOptions, ToolAxis,
+};
 use crate::fab::FabricatedPieces;
 use crate::stats::{self, Stats};
 
