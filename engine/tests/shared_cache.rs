@@ -94,7 +94,7 @@ fn opening_the_folder_skips_the_sweep_while_another_process_is_in_a_run_and_does
     assert!(opened.swept().files.is_empty() && dead.exists(), "not swept under a running process");
     drop(in_run);
     let opened = DiskCache::open(folder.clone(), 1 << 30).unwrap();
-    assert_eq!(opened.swept().files, [dead.clone()]);
+    assert_eq!(opened.swept().files, std::slice::from_ref(&dead));
     assert!(!dead.exists());
 }
 
