@@ -40,7 +40,11 @@ def test_a_bad_override_raises_as_the_command_line_refuses_it(numbers, cli):
     assert 'the graph has no node "nope"' in cli(numbers.parent, "run", "g.ron", "--set", "nope.value=1").stderr
     with pytest.raises(sf.GraphError) as caught:
         sf.run(numbers, set={"a.value": "text"})
-    assert "a.value" in str(caught.value) or '"a"' in str(caught.value)
+    expected = 'error[bad-override] in node "a": --set a.value: parameter `value` expects a number, found `"text"`'
+    assert expected in str(caught.value)
+    assert expected in cli(numbers.parent, "check", "g.ron", "--set", 'a.value="text"').stderr
+    with pytest.raises(sf.GraphError, match="must be a number, found NaN"):
+        sf.run(numbers, set={"a.value": float("nan")})
     with pytest.raises(ValueError, match="NODE.PARAM"):
         sf.run(numbers, set={"value": 1})
     with pytest.raises(TypeError, match="parameter value"):
