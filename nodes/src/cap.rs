@@ -179,8 +179,9 @@ pub enum OrientRule {
     LeastTilt,
 }
 
-/// Steps of the search for the flattest base: rings every degree, points every few degrees.
-const SEARCH_STEP_DEG: f64 = 1.0;
+/// Steps of the search for the flattest base: rings every 2°, points about 2° apart on each,
+/// then six halvings around the best (to 1/32°).
+const SEARCH_STEP_DEG: f64 = 2.0;
 
 /// What the support under a piece costs for an axis: what [`print_axis`] minimises.
 pub struct SupportEstimate<'a> {
@@ -200,10 +201,10 @@ impl SupportEstimate<'_> {
     pub fn mean_height(&self, u: DVec3) -> f64 {
         let h: Vec<f64> = self.base.iter().map(|p| p.dot(u)).collect();
         let mut plate = h.iter().copied().fold(f64::INFINITY, f64::min) - self.base_clearance_mm;
+        // The tool's body along T: its vertical component with `u` up is `u · T`.
+        let reach = self.tool.reach();
         for &(p, t) in self.samples {
-            let tilt = angle_deg(u, t).to_radians();
-            let body = DVec3::new(tilt.sin(), 0.0, tilt.cos());
-            plate = plate.min(p.dot(u) - self.tool.reach_below_tip(body) - self.tool.clearance_mm);
+            plate = plate.min(p.dot(u) - reach.below_tip(u.dot(t).clamp(-1.0, 1.0)) - self.tool.clearance_mm);
         }
         let (mut sum, mut len) = (0.0, 0.0);
         for i in 1..self.base.len() {

@@ -72,17 +72,12 @@ impl ToolModel {
     /// How far below the tip (in −z) the tool reaches with its body along the unit `axis`: the
     /// lowest point over the cone and the cylinder (≥ 0 for a tool pointing down at the plate).
     pub fn reach_below_tip(&self, axis: DVec3) -> f64 {
-        let across = (1.0 - axis.z * axis.z).max(0.0).sqrt();
-        let tan = self.nozzle_half_angle_deg.to_radians().tan();
-        let cone_top = self.nozzle_length_mm;
-        [
-            self.tip_radius_mm * across,
-            -cone_top * axis.z + (self.tip_radius_mm + cone_top * tan) * across,
-            -cone_top * axis.z + self.body_radius_mm * across,
-            -self.tcp_mm * axis.z + self.body_radius_mm * across,
-        ]
-        .into_iter()
-        .fold(0.0, f64::max)
+        self.reach().below_tip(axis.z)
+    }
+
+    /// [`ToolModel::reach_below_tip`] with the cone's slope computed once, for many axes.
+    pub fn reach(&self) -> Reach {
+        Reach { tool: *self, tan: self.nozzle_half_angle_deg.to_radians().tan() }
     }
 
     pub fn validate(&self) -> Result<(), ToolError> {
@@ -131,5 +126,31 @@ mod tests {
         let want = -25.0 * 0.5 + 40.0 * 60f64.to_radians().sin();
         assert!((t.reach_below_tip(a) - want).abs() < 1e-9, "{}", t.reach_below_tip(a));
         assert!(t.reach_below_tip(-DVec3::Z) >= 150.0, "pointing up, the flange is below");
+    }
+}
+
+/// The tool's reach below its tip as a function of its axis's vertical component
+/// ([`ToolModel::reach`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Reach {
+    tool: ToolModel,
+    tan: f64,
+}
+
+impl Reach {
+    /// How far below the tip the tool reaches when its body's unit axis has vertical component
+    /// `axis_z` (whatever its direction across).
+    pub fn below_tip(&self, axis_z: f64) -> f64 {
+        let t = &self.tool;
+        let across = (1.0 - axis_z * axis_z).max(0.0).sqrt();
+        let cone_top = t.nozzle_length_mm;
+        [
+            t.tip_radius_mm * across,
+            -cone_top * axis_z + (t.tip_radius_mm + cone_top * self.tan) * across,
+            -cone_top * axis_z + t.body_radius_mm * across,
+            -t.tcp_mm * axis_z + t.body_radius_mm * across,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max)
     }
 }

@@ -8,7 +8,11 @@
 //! **Where the plate goes.** Low enough that no wall pose brings the tool below it: every wall
 //! point `p` with print direction T must be at least [`ToolModel::reach_below_tip`] (plus the
 //! tool's clearance) above the plate; and at least `min_scaffold_height_mm` below the
-//! platform's bottom. [`plate_height`] is the one rule; `Orient` places pieces with it.
+//! platform's bottom. [`plate_height`] is that rule; `Orient` places pieces with it. Then the
+//! moves between those points are sampled too (the hand-off from the support's last point to
+//! the first wall point, every move between wall points, and out along each wall point's inward
+//! normal by the rib depth, where `Ribs` may later take the tool; the axis turning evenly):
+//! where the tool would dip below, the plate goes lower.
 //!
 //! **Platform.** A wall standing along the base curve, from the plate up to it: its top carries
 //! the first path, its bottom stands on the plate beside the scaffold. The first layer's rib
@@ -319,6 +323,7 @@ pub(crate) fn support_piece(
     orient: &OrientOptions,
     max_tilt_deg: f64,
     piece_speed: f64,
+    rib_depth: f64,
     inward: f64,
 ) -> Result<(), FabError> {
     if piece.paths.iter().any(|p| p.kind != PathKind::Wall) {
@@ -331,13 +336,83 @@ pub(crate) fn support_piece(
     let first = piece.first_wall_path().expect("a base curve needs a first path");
     let closed = piece.paths[first].closed;
     let pts: Vec<DVec3> = base.iter().map(|b| b.0).collect();
-    let z_plate = plate_height(piece, &pts, opts);
     let w = opts.width_mm.unwrap_or(piece.paths[first].points[0].w);
+    // The plate as the wall points ask, then lower where a move between them (or the hand-off
+    // from the support's last point to the first wall point) brings the tool below it.
+    let mut z_plate = plate_height(piece, &pts, opts);
+    let mut paths = Vec::new();
+    for _ in 0..PLATE_PASSES {
+        paths = support_paths(piece, index, &base, closed, z_plate, w, inward, opts)?;
+        let last_support = paths.last().and_then(|p: &PrintPath| p.points.last()).copied();
+        // Every wall point, and out and back along its inward normal to where a rib excursion
+        // (added later, by `Ribs`) may take the tool.
+        let walls = piece.wall_paths().flat_map(|p| p.points.iter()).flat_map(|&p| {
+            let out = super::PrintPoint { position: p.position + p.normal * (inward * rib_depth), ..p };
+            [p, out, p]
+        });
+        let dip = tool_dip(last_support.into_iter().chain(walls), &opts.tool, z_plate);
+        if dip <= 0.0 {
+            break;
+        }
+        z_plate -= dip + DIP_MARGIN_MM;
+    }
+    paths.append(&mut piece.paths);
+    piece.paths = paths;
+    link(&mut piece.paths, piece_speed, opts.speed_mm_s);
+    transform_piece(piece, &Transform { rotation: glam::DMat3::IDENTITY, translation: DVec3::new(0.0, 0.0, -z_plate) });
+    piece.summary = summary::summarize(piece);
+    piece.checks.support = Some(check_support(piece, orient.box_mm));
+    piece.checks.orient = Some(check_orient(piece, orient, max_tilt_deg));
+    Ok(())
+}
+
+/// How many times the plate is lowered for the moves between wall points at most.
+const PLATE_PASSES: usize = 4;
+
+/// What the plate is lowered by beyond a measured dip, mm.
+const DIP_MARGIN_MM: f64 = 0.5;
+
+/// How far (mm) the tool would reach below `z_plate` plus its clearance on the moves between
+/// consecutive `points` (the tip moving straight, its axis turning evenly from one point's T to
+/// the next's; sampled every 2 mm and 2°); 0 or less when it stays clear.
+fn tool_dip(points: impl Iterator<Item = super::PrintPoint>, tool: &crate::tool::ToolModel, z_plate: f64) -> f64 {
+    let reach = tool.reach();
+    let mut worst = f64::NEG_INFINITY;
+    let mut prev: Option<super::PrintPoint> = None;
+    for p in points {
+        if let Some(q) = prev {
+            let turn = q.t.angle_between(p.t).to_degrees();
+            let n = (q.position.distance(p.position) / 2.0).max(turn / 2.0).ceil().clamp(1.0, 1e4) as usize;
+            for k in 0..=n {
+                let f = k as f64 / n as f64;
+                let axis = q.t.lerp(p.t, f).normalize_or_zero();
+                let tip = q.position.lerp(p.position, f);
+                let low = tip.z - reach.below_tip(axis.z.clamp(-1.0, 1.0)) - tool.clearance_mm;
+                worst = worst.max(z_plate - low);
+            }
+        }
+        prev = Some(p);
+    }
+    worst
+}
+
+/// The support paths of a piece with the plate at `z_plate`, lowest layers first.
+#[allow(clippy::too_many_arguments)]
+fn support_paths(
+    piece: &Piece,
+    index: usize,
+    base: &[(DVec3, DVec3)],
+    closed: bool,
+    z_plate: f64,
+    w: f64,
+    inward: f64,
+    opts: &SupportOptions,
+) -> Result<Vec<PrintPath>, FabError> {
     let layer_opts = opts.layers(w);
     // Lay every support wall, then print all their layers lowest first.
     let mut laid: Vec<(PathKind, super::paths::Laid)> = Vec::new();
     let mut count = 0usize;
-    for (kind, ribbon) in support_ribbons(&base, closed, z_plate, w, inward, opts) {
+    for (kind, ribbon) in support_ribbons(base, closed, z_plate, w, inward, opts) {
         let ribbon = densified(ribbon, opts.layer_height_mm);
         let mut cursor = None;
         let (layers, _, _) = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| None)
@@ -360,7 +435,7 @@ pub(crate) fn support_piece(
     let bottom = |l: &super::paths::Laid| l.points.iter().map(|p| p.position.z - p.h).fold(f64::INFINITY, f64::min);
     laid.sort_by(|a, b| bottom(&a.1).total_cmp(&bottom(&b.1)));
     let mut layer_no = [0u32; 2];
-    let mut paths: Vec<PrintPath> = laid
+    Ok(laid
         .into_iter()
         .map(|(kind, l)| {
             let k = (kind == PathKind::Platform) as usize;
@@ -369,15 +444,7 @@ pub(crate) fn support_piece(
             let points = l.points.into_iter().map(|p| super::PrintPoint { segment, ..p }).collect();
             PrintPath { kind, strip: None, layer: layer_no[k], closed: l.closed, points }
         })
-        .collect();
-    paths.append(&mut piece.paths);
-    piece.paths = paths;
-    link(&mut piece.paths, piece_speed, opts.speed_mm_s);
-    transform_piece(piece, &Transform { rotation: glam::DMat3::IDENTITY, translation: DVec3::new(0.0, 0.0, -z_plate) });
-    piece.summary = summary::summarize(piece);
-    piece.checks.support = Some(check_support(piece, orient.box_mm));
-    piece.checks.orient = Some(check_orient(piece, orient, max_tilt_deg));
-    Ok(())
+        .collect())
 }
 
 /// The Support stage: support paths first in every piece (module docs).
@@ -390,7 +457,8 @@ pub fn support(oriented: &OrientedPieces, opts: &SupportOptions) -> Result<Suppo
     let mut pieces = oriented.pieces.clone();
     pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| {
         let inward = offset.map(|o| -o.signed_offset(piece.side).signum()).unwrap_or(1.0);
-        support_piece(piece, i, opts, &orient, bound, piece_speed, inward)
+        let rib_depth = offset.map(|o| super::rib_depth(&o)).unwrap_or(0.0);
+        support_piece(piece, i, opts, &orient, bound, piece_speed, rib_depth, inward)
     })?;
     let mut params = oriented.params.clone();
     params.support = Some(*opts);

@@ -312,6 +312,10 @@ fn across(
     )
 }
 
+/// About how many rungs of a patch sample its walls for the tool's reach when choosing its
+/// axis (the plate itself is placed later, by `Support`, from every point).
+const REACH_SAMPLES: usize = 1000;
+
 /// The orientation a patch is printed with (see [`crate::cap::print_axis`]): within the tilt
 /// bound, the axis that needs the least support under its first strip (`rule`), oriented along
 /// its print order (`first` is a face of its first strip), and the largest tilt from that axis.
@@ -350,7 +354,7 @@ pub(crate) fn patch_orientation(
     };
     // Samples of the walls for the tool's reach: every face's rung ends with their direction.
     let mesh = &*w.mesh;
-    let stride = (view.faces.len() / 2000).max(1);
+    let stride = (view.faces.len() / REACH_SAMPLES).max(1);
     let samples: Vec<(DVec3, DVec3)> = orientations
         .iter()
         .flat_map(|(leaving, sgn)| leaving.iter().map(move |&r| (r, *sgn)))
