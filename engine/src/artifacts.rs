@@ -48,6 +48,15 @@ pub struct WrittenFile {
     pub modified_ns: u128,
 }
 
+impl WrittenFile {
+    /// The record of `file`, just written (or found unchanged) with `size` bytes hashing to
+    /// `hash`, under the name `path` (relative to an artifact folder, or the resolved path of a
+    /// `save` file in the cache's writes record).
+    pub fn stamped(path: String, file: &Path, size: u64, hash: Hash) -> WrittenFile {
+        WrittenFile { path, size, blake3: hash.to_hex(), modified_ns: modified_ns(file) }
+    }
+}
+
 /// The content of [`RECORD_FILE`].
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FolderRecord {
@@ -181,6 +190,45 @@ pub fn recorded(folder: &Path) -> FolderRecord {
 pub fn still_as_written(path: &Path, written: &WrittenFile) -> bool {
     let Ok(meta) = std::fs::metadata(path) else { return false };
     written.modified_ns != 0 && meta.len() == written.size && modified_ns(path) == written.modified_ns
+}
+
+/// A recorded file whose size and modification time still say "as written" but whose content
+/// does not: found by [`verify`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Disowned {
+    pub path: PathBuf,
+    /// The content hash the record promised.
+    pub recorded: String,
+}
+
+/// Reads back every file `folder`'s record vouches for by size and modification time and
+/// compares its content with the recorded hash (what a run trusts without reading). A file
+/// that differs loses its time stamp in the record, so no run trusts it again without
+/// reading it (the next run of its node rewrites it). Returns how many files were read and
+/// those that differed.
+pub fn verify(folder: &Path) -> Result<(usize, Vec<Disowned>), ArtifactError> {
+    if !folder.join(RECORD_FILE).exists() {
+        return Ok((0, Vec::new()));
+    }
+    let _lock = lock_folder(folder);
+    let mut record = read_record(folder, &mut Vec::new());
+    let mut checked = 0;
+    let mut disowned = Vec::new();
+    for file in &mut record.files {
+        let path = folder.join(&file.path);
+        if !still_as_written(&path, file) {
+            continue; // nothing trusts it without reading it
+        }
+        checked += 1;
+        if content_matches(&path, file) != Some(true) {
+            disowned.push(Disowned { path, recorded: file.blake3.clone() });
+            file.modified_ns = 0;
+        }
+    }
+    if !disowned.is_empty() {
+        write_record(folder, &record)?;
+    }
+    Ok((checked, disowned))
 }
 
 /// Steps 2–4 of the module docs: `record` lists the pending removals.

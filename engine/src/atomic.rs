@@ -29,6 +29,12 @@ pub const STALE_AFTER: Duration = Duration::from_secs(60);
 /// Writes `bytes` to `path` through a locked temporary file in the same folder and a rename, so
 /// a reader never sees a half-written file. Creates missing parent folders.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    write_atomically_parts(path, &[bytes])
+}
+
+/// [`write_atomically`] of the concatenation of `parts`, without building it in memory (a cache
+/// entry's header before a payload of gigabytes).
+pub fn write_atomically_parts(path: &Path, parts: &[&[u8]]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
@@ -37,7 +43,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let mut file = tempfile::Builder::new().prefix(TEMP_PREFIX).suffix(TEMP_SUFFIX).tempfile_in(dir)?;
     // Held until `file` is dropped, after the rename: a sweep never takes a live writer's file.
     file.as_file().lock()?;
-    file.write_all(bytes)?;
+    for part in parts {
+        file.write_all(part)?;
+    }
     // Temporary files are private; the result should look like any other file the user saves.
     let permissions = match std::fs::metadata(path) {
         Ok(meta) => meta.permissions(),

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use crate::kind::{NodeKind, Params};
+use crate::kind::{NodeKind, ParamType, Params, PathRole};
 use crate::value::Hash;
 
 /// Where a node was declared, for messages at run time.
@@ -102,6 +102,19 @@ impl Graph {
             }
         }
         dirs
+    }
+
+    /// The folders `node`'s artifacts go to: the values of its `PathRole::Write` parameters,
+    /// resolved against the graph's folder.
+    pub fn artifact_folders(&self, node: &Node) -> Vec<PathBuf> {
+        node.kind
+            .spec()
+            .params
+            .iter()
+            .filter(|p| p.ty == ParamType::Path(PathRole::Write))
+            .filter_map(|p| node.params.opt_text(p.name))
+            .map(|dir| self.base_dir.join(dir))
+            .collect()
     }
 
     /// (node index, resolved path) of every file that nodes read.

@@ -399,6 +399,14 @@ pub trait NodeKind: Send + Sync + 'static {
         let _ = (value, params);
         Ok(Vec::new())
     }
+
+    /// A small JSON description of the output (a few kilobytes at most, such as a table row),
+    /// made when the node runs and kept beside the output in the cache, so a run can report it
+    /// (`NodeReport::summary`) without loading the output. `None`: the kind has none.
+    fn summary(&self, value: &Value) -> Option<serde_json::Value> {
+        let _ = value;
+        None
+    }
 }
 
 /// A node's `run` as a plain function.
@@ -408,17 +416,25 @@ pub type SaveFn = fn(&Value, &Path) -> Result<Vec<u8>, NodeError>;
 /// A node's `artifacts` as a plain function.
 pub type ArtifactsFn = fn(&Value, &Params) -> Result<Vec<Artifact>, NodeError>;
 
+/// A node's `summary` as a plain function.
+pub type SummaryFn = fn(&Value) -> Option<serde_json::Value>;
+
 /// A kind made of a spec and plain functions: what most kinds are.
 pub struct FnKind {
     pub spec: KindSpec,
     pub run: RunFn,
     pub save: Option<SaveFn>,
     pub artifacts: Option<ArtifactsFn>,
+    pub summary: Option<SummaryFn>,
 }
 
 impl FnKind {
     pub fn new(spec: KindSpec, run: RunFn) -> FnKind {
-        FnKind { spec, run, save: None, artifacts: None }
+        FnKind { spec, run, save: None, artifacts: None, summary: None }
+    }
+    pub fn with_summary(mut self, summary: SummaryFn) -> FnKind {
+        self.summary = Some(summary);
+        self
     }
     pub fn with_save(mut self, save: SaveFn) -> FnKind {
         self.save = Some(save);
@@ -448,5 +464,8 @@ impl NodeKind for FnKind {
             Some(artifacts) => artifacts(value, params),
             None => Ok(Vec::new()),
         }
+    }
+    fn summary(&self, value: &Value) -> Option<serde_json::Value> {
+        self.summary.and_then(|summary| summary(value))
     }
 }

@@ -6,7 +6,19 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
+use crate::cache::{Fill, Usage};
 use crate::text::escape_controls;
+
+fn mib(bytes: u64) -> String {
+    format!("{:.1} MiB", bytes as f64 / (1u64 << 20) as f64)
+}
+
+fn evicted_text(fill: &Fill) -> String {
+    match fill.evicted {
+        0 => "; nothing else was left to evict".into(),
+        n => format!("; {n} older entr{} ({}) were evicted", if n == 1 { "y" } else { "ies" }, mib(fill.evicted_bytes)),
+    }
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -42,6 +54,13 @@ pub struct NodeReport {
     pub notes: Vec<String>,
     /// Short content hash of the output.
     pub output: Option<String>,
+    /// The kind's summary of the output (see `NodeKind::summary`), from the cache when the node
+    /// was cached: no output is loaded to report it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub summary: Option<serde_json::Value>,
+    /// The cache had held this node's result, but it had been evicted (the cache's bound), so
+    /// the node ran again; `notes` says so too.
+    pub recomputed_after_eviction: bool,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -50,6 +69,8 @@ pub struct RunReport {
     pub nodes: Vec<NodeReport>,
     pub total_ms: f64,
     pub threads: usize,
+    /// How full the cache is after the run, against its bounds.
+    pub cache: Usage,
 }
 
 impl RunReport {
@@ -101,6 +122,30 @@ impl RunReport {
             }
         }
         escape_controls(&out).into_owned()
+    }
+
+    /// When the latest runs' results alone exceed the disk cache's bound (it is soft: they are
+    /// never evicted), a line saying so.
+    pub fn disk_cache_note(&self) -> Option<String> {
+        let disk = self.cache.disk.as_ref().filter(|d| d.exceeded())?;
+        Some(format!(
+            "note: the disk cache holds {}, over its bound of {} (--cache-size-mb): what the latest run of each graph produced is never evicted, so the bound is soft{}",
+            mib(disk.bytes),
+            mib(disk.limit),
+            evicted_text(disk),
+        ))
+    }
+
+    /// When the latest run's values alone exceed the memory cache's bound (what `watch` keeps
+    /// between reruns; soft in the same way), a line saying so.
+    pub fn memory_cache_note(&self) -> Option<String> {
+        let memory = Some(&self.cache.memory).filter(|m| m.exceeded())?;
+        Some(format!(
+            "note: the memory cache holds {}, over its bound of {} (--memory-cache-mb): the latest run's values are kept until the next run, so the bound is soft{}",
+            mib(memory.bytes),
+            mib(memory.limit),
+            evicted_text(memory),
+        ))
     }
 
     /// The errors, one block per failed node, for a terminal (through [`escape_controls`]).

@@ -18,12 +18,14 @@ use std::time::Instant;
 
 use crossbeam::channel;
 
-use crate::artifacts::{self, relative_inside, ArtifactError, FolderChange, FolderRecord};
+use crate::artifacts::{
+    self, relative_inside, still_as_written, ArtifactError, FolderChange, FolderRecord, WrittenFile,
+};
 use crate::atomic::write_atomically;
-use crate::cache::{Cache, Head, WriteRecord};
+use crate::cache::{Cache, Head, Lookup, Summary, WriteRecord};
 use crate::graph::{Graph, Node};
 use crate::identity::{definition_id, execution_key, read_files};
-use crate::kind::{InputFile, NodeError, ParamType, PathRole, RunContext};
+use crate::kind::{InputFile, NodeError, RunContext};
 use crate::report::{NodeReport, RunReport, Status};
 use crate::value::{Hash, Value};
 
@@ -60,6 +62,11 @@ struct Slot {
     output: Option<Hash>,
     files: Option<Arc<BTreeMap<&'static str, InputFile>>>,
     value: Option<Value>,
+    summary: Option<Summary>,
+    /// The cache had held this result, but it had been evicted: the node ran again.
+    recomputed_after_eviction: bool,
+    /// Things to tell the user that the run learned on the way (added to the node's report).
+    notes: Vec<String>,
 }
 
 struct Shared<'a> {
@@ -176,6 +183,8 @@ impl Engine {
                     removed: written.removed,
                     notes: written.notes,
                     output,
+                    summary: None,
+                    recomputed_after_eviction: false,
                 });
                 if st == Status::Failed {
                     block_downstream(graph, i, &mut status);
@@ -205,7 +214,8 @@ impl Engine {
                 _ => None,
             })
             .collect();
-        self.cache.evict();
+        let keys: Vec<Hash> = shared.slots.iter().filter_map(|slot| slot.lock().unwrap().key).collect();
+        let usage = self.cache.finish_run(&graph.path, &keys);
 
         let mut nodes: Vec<NodeReport> = (0..n)
             .map(|i| {
@@ -222,11 +232,17 @@ impl Engine {
                         removed: Vec::new(),
                         notes: Vec::new(),
                         output: None,
+                        summary: None,
+                        recomputed_after_eviction: false,
                     }
                 })
             })
             .collect();
-        for (node, report) in graph.nodes.iter().zip(&mut nodes) {
+        for ((node, report), slot) in graph.nodes.iter().zip(&mut nodes).zip(shared.slots) {
+            let slot = slot.into_inner().unwrap();
+            report.summary = slot.summary.map(|summary| summary.as_ref().clone());
+            report.recomputed_after_eviction = slot.recomputed_after_eviction;
+            report.notes.extend(slot.notes);
             if matches!(report.status, Status::Failed | Status::Blocked) {
                 retire_outputs(graph, node, report);
             }
@@ -236,6 +252,7 @@ impl Engine {
             nodes,
             total_ms: started.elapsed().as_secs_f64() * 1e3,
             threads,
+            cache: usage,
         };
         (report, outputs)
     }
@@ -244,7 +261,7 @@ impl Engine {
 /// A node without a current output (failed, or blocked by an input that failed) leaves no file
 /// of an earlier run in its artifact folders looking current.
 fn retire_outputs(graph: &Graph, node: &Node, report: &mut NodeReport) {
-    for folder in artifact_folders(graph, node) {
+    for folder in graph.artifact_folders(node) {
         match artifacts::retire(&folder, &node.id) {
             Ok(change) => {
                 if !change.removed.is_empty() {
@@ -320,49 +337,90 @@ fn resolve(shared: &Shared<'_>, i: usize) -> Outcome {
         slot.files = Some(files.clone());
     }
 
+    // The index names the key this definition had; when its entry is gone although the key
+    // comes out the same, an eviction is what makes the node run again.
     let mut key = None;
     let mut head = None;
+    let mut evicted = None;
     if let Some(known) = shared.cache.key_for_definition(definition) {
-        if let Some(found) = shared.cache.head(known, spec.output.name) {
-            key = Some(known);
-            head = Some(found);
+        match shared.cache.lookup(known, spec.output.name) {
+            Lookup::Hit(found) => {
+                key = Some(known);
+                head = Some(found);
+            }
+            Lookup::Missing => evicted = Some(known),
+            Lookup::Refused => {}
         }
     }
     let key = match key {
         Some(key) => key,
         None => {
             let key = execution_key(node, &files, &input_outputs);
-            head = shared.cache.head(key, spec.output.name);
+            if evicted != Some(key) {
+                head = shared.cache.head(key, spec.output.name);
+            }
             shared.cache.record_definition(definition, key);
             key
         }
     };
-    shared.slots[i].lock().unwrap().key = Some(key);
+    {
+        let mut slot = shared.slots[i].lock().unwrap();
+        slot.key = Some(key);
+        if head.is_none() && evicted == Some(key) {
+            slot.recomputed_after_eviction = true;
+            slot.notes.push(
+                "ran again: its cached result had been evicted (the cache is bounded by --cache-size-mb and --memory-cache-mb)"
+                    .into(),
+            );
+        }
+    }
 
     let status = match head {
-        Some(Head::Ok { output, .. }) => {
-            shared.slots[i].lock().unwrap().output = Some(output);
+        Some(Head::Ok { output, summary, .. }) => {
+            let mut slot = shared.slots[i].lock().unwrap();
+            slot.output = Some(output);
+            slot.summary = summary;
             Status::Cached
         }
         Some(Head::Err(error)) => return Outcome::Failed { error, from_cache: true },
-        None => {
-            let result = compute(shared, i);
-            let result = shared.cache.store(key, result);
-            match result {
-                Ok(value) => {
-                    let mut slot = shared.slots[i].lock().unwrap();
-                    slot.output = Some(value.hash());
-                    slot.value = Some(value);
-                    Status::Ran
-                }
-                Err(error) => return Outcome::Failed { error, from_cache: false },
-            }
-        }
+        None => match store(shared, i, key, compute(shared, i)) {
+            Ok(_) => Status::Ran,
+            Err(error) => return Outcome::Failed { error, from_cache: false },
+        },
     };
     match write_outputs(shared, i, key) {
         Ok(written) => Outcome::Done { status, written },
         Err(error) => Outcome::Failed { error, from_cache: false },
     }
+}
+
+/// Caches a node's fresh result with its kind's summary and puts it in the node's slot; a
+/// result the disk cache could not keep is noted on the node.
+fn store(shared: &Shared<'_>, i: usize, key: Hash, result: Result<Value, NodeError>) -> Result<Value, NodeError> {
+    let node = &shared.graph.nodes[i];
+    let mut notes = Vec::new();
+    let summary = match &result {
+        Ok(value) => match catch_unwind(AssertUnwindSafe(|| node.kind.summary(value))) {
+            Ok(summary) => summary.map(Arc::new),
+            Err(payload) => {
+                notes.push(format!("its summary failed: {}", crate::panic_capture::describe(payload)));
+                None
+            }
+        },
+        Err(_) => None,
+    };
+    let (result, problem) = shared.cache.store(key, result, summary.clone());
+    if let Some(problem) = problem {
+        notes.push(format!("its result is not in the disk cache, so it will run again next time: {problem}"));
+    }
+    let mut slot = shared.slots[i].lock().unwrap();
+    slot.notes.extend(notes);
+    if let Ok(value) = &result {
+        slot.output = Some(value.hash());
+        slot.value = Some(value.clone());
+        slot.summary = summary;
+    }
+    result
 }
 
 /// The node's value: in its slot, in the cache, or recomputed when the cached copy turns out
@@ -380,10 +438,14 @@ fn value_of(shared: &Shared<'_>, i: usize) -> Result<Value, NodeError> {
             slot.key.expect("a node is resolved before its value is asked for")
         };
         let value = if inputs_ready {
-            shared.cache.store(key, compute(shared, j))?
+            store(shared, j, key, compute(shared, j))?
         } else if let Some(value) = shared.cache.load(key, shared.graph.nodes[j].kind.spec().output) {
             value
         } else {
+            shared.slots[j].lock().unwrap().notes.push(
+                "ran again for a node that needs its output: its cached result could not be loaded (evicted, or changed on disk, since it was looked up)"
+                    .into(),
+            );
             pending.push((j, true));
             pending.extend(shared.graph.nodes[j].inputs.iter().map(|&input| (input, false)));
             continue;
@@ -441,25 +503,12 @@ impl Written {
     }
 }
 
-/// The folders a node's artifacts go to: the values of its `PathRole::Write` parameters,
-/// resolved against the graph's folder.
-pub(crate) fn artifact_folders(graph: &Graph, node: &Node) -> Vec<PathBuf> {
-    node.kind
-        .spec()
-        .params
-        .iter()
-        .filter(|p| p.ty == ParamType::Path(PathRole::Write))
-        .filter_map(|p| node.params.opt_text(p.name))
-        .map(|dir| graph.base_dir.join(dir))
-        .collect()
-}
-
 /// Writes the node's `save` file and artifacts when they are missing or differ, and removes
 /// the files of its earlier runs that this one no longer has (see `artifacts`).
 fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Written, NodeError> {
     let graph = shared.graph;
     let node = &graph.nodes[i];
-    let folders = artifact_folders(graph, node);
+    let folders = graph.artifact_folders(node);
     let mut written = Written::default();
     if node.save.is_none() && folders.is_empty() {
         return Ok(written);
@@ -474,17 +523,16 @@ fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Written, No
         }
     }
     let value = value_of(shared, i)?;
-    let mut record: WriteRecord = Vec::new();
+    let mut files: Vec<(PathBuf, u64, Hash)> = Vec::new();
     if let Some(path) = &save_path {
         let bytes = node.kind.save(&value, path)?;
         let hash = Hash::of_bytes(&bytes);
-        let unchanged = std::fs::read(path).map(|old| Hash::of_bytes(&old) == hash).unwrap_or(false);
-        if !unchanged {
+        if !holds(path, bytes.len() as u64, hash) {
             write_atomically(path, &bytes)
                 .map_err(|err| NodeError::new(format!("cannot write `{}`: {err}", path.display())))?;
             written.wrote.push(path.clone());
         }
-        record.push((path.clone(), hash));
+        files.push((path.clone(), bytes.len() as u64, hash));
     }
     if !folders.is_empty() {
         let mut by_folder: Vec<Vec<(String, Vec<u8>)>> = vec![Vec::new(); folders.len()];
@@ -495,44 +543,55 @@ fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Written, No
                 let folder = folders[0].clone();
                 return Err(NodeError::new(ArtifactError::OutsideFolder { path, folder }.to_string()));
             };
-            record.push((path, Hash::of_bytes(&artifact.bytes)));
+            files.push((path, artifact.bytes.len() as u64, Hash::of_bytes(&artifact.bytes)));
             by_folder[k].push((rel, artifact.bytes));
         }
         for (folder, files) in folders.iter().zip(&by_folder) {
             written.add(artifacts::replace(folder, &node.id, files).map_err(|e| NodeError::new(e.to_string()))?);
         }
     }
+    // Stamped once everything is in place: a cached run checks each file with one `stat`.
+    let record: WriteRecord = files
+        .into_iter()
+        .map(|(path, size, hash)| WrittenFile::stamped(path.to_string_lossy().into_owned(), &path, size, hash))
+        .collect();
     shared.cache.record_writes(key, record);
     Ok(written)
 }
 
+/// Whether the file at `path` already holds `size` bytes hashing to `hash` (read only when the
+/// size matches).
+fn holds(path: &Path, size: u64, hash: Hash) -> bool {
+    std::fs::metadata(path).is_ok_and(|meta| meta.len() == size)
+        && std::fs::read(path).is_ok_and(|old| Hash::of_bytes(&old) == hash)
+}
+
 /// Whether the files a cached result was written to are all still there, unchanged, and are
 /// exactly what each artifact folder's record lists (another graph writing the same folder
-/// since would have changed that). Files the folder's record vouches for (same size and
-/// modification time as when written) are not read back.
+/// since would have changed that). A file whose size and modification time are still the
+/// recorded ones is not read back; only one that was touched since is read and hashed.
 fn outputs_intact(record: &WriteRecord, save: Option<&Path>, folders: &[PathBuf]) -> bool {
-    if save.is_some_and(|p| !record.iter().any(|(r, _)| r == p)) {
+    if save.is_some_and(|p| !record.iter().any(|r| Path::new(&r.path) == p)) {
         return false;
     }
     let recorded: Vec<FolderRecord> = folders.iter().map(|f| artifacts::recorded(f)).collect();
-    let mut expected: Vec<BTreeMap<String, String>> = vec![BTreeMap::new(); folders.len()];
-    for (path, hash) in record {
-        let placed = folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, path).map(|rel| (k, rel)));
-        let vouched = match placed {
-            Some((k, rel)) => {
-                let entry = recorded[k].files.iter().find(|w| w.path == rel && w.blake3 == hash.to_hex());
-                expected[k].insert(rel, hash.to_hex());
-                entry.is_some_and(|w| artifacts::still_as_written(path, w))
-            }
-            None => false,
-        };
-        if !vouched && !std::fs::read(path).is_ok_and(|bytes| Hash::of_bytes(&bytes) == *hash) {
+    let mut expected: Vec<BTreeMap<String, &str>> = vec![BTreeMap::new(); folders.len()];
+    for file in record {
+        let path = Path::new(&file.path);
+        if let Some((k, rel)) = folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, path).map(|r| (k, r))) {
+            expected[k].insert(rel, &file.blake3);
+        } else if save != Some(path) {
+            return false;
+        }
+        let unchanged = still_as_written(path, file)
+            || std::fs::read(path).is_ok_and(|bytes| Hash::of_bytes(&bytes).to_hex() == file.blake3);
+        if !unchanged {
             return false;
         }
     }
     recorded.iter().zip(&expected).all(|(folder_record, expected)| {
         folder_record.pending_removal.is_empty()
             && folder_record.files.len() == expected.len()
-            && folder_record.files.iter().all(|w| expected.get(&w.path) == Some(&w.blake3))
+            && folder_record.files.iter().all(|w| expected.get(&w.path) == Some(&w.blake3.as_str()))
     })
 }

@@ -186,34 +186,89 @@ fn a_panicking_node_fails_alone_with_its_message_and_location() {
     assert_eq!(report.node("r").unwrap().status, Status::Ran);
 }
 
-#[test]
-fn a_corrupt_cache_entry_is_recomputed_not_trusted() {
-    let counter = Counter::default();
-    let registry = registry(&counter);
-    let ws = Workspace::new();
-    ws.write_graph("\"a\": Source(value: 1.0),\n\"b\": AddOne(x: \"a\"),\n\"c\": AddOne(x: \"b\"),");
-    let first = run(&ws.disk_engine(), &ws.load(&registry));
-    let entries = DiskCache::folder_for(&ws.graph_path()).join("entries");
-    // Flip one payload byte in every entry, truncate none: the header still parses, the hash does not.
-    for entry in std::fs::read_dir(&entries).unwrap() {
+/// Flips the last payload byte of every entry: the header still parses and the size is right,
+/// only the content differs from what the header's hash names.
+fn flip_every_payload(entries: &std::path::Path) {
+    for entry in std::fs::read_dir(entries).unwrap() {
         let path = entry.unwrap().path();
         let mut bytes = std::fs::read(&path).unwrap();
         let last = bytes.len() - 1;
         bytes[last] ^= 0x55;
         std::fs::write(&path, bytes).unwrap();
     }
+}
+
+#[test]
+fn a_cache_hit_is_trusted_by_its_header_and_size_and_a_changed_payload_is_caught_when_loaded() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Source(value: 1.0),\n\"b\": AddOne(x: \"a\"),\n\"c\": AddOne(x: \"b\"),");
+    let first = run(&ws.disk_engine(), &ws.load(&registry));
+    flip_every_payload(&DiskCache::folder_for(&ws.graph_path()).join("entries"));
+
+    // A fully cached rerun reads headers only: the payloads were hashed when they were written.
+    counter.reset();
+    let cached = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 0, "no payload was read, so none was found changed");
+    assert_eq!(ids_with(&cached, Status::Cached).len(), 3);
+
+    // A node that needs `c`'s value loads it, and loading hashes it: `c`, and the inputs it
+    // needs to run again, are recomputed rather than trusted.
+    ws.write_graph(
+        "\"a\": Source(value: 1.0),\n\"b\": AddOne(x: \"a\"),\n\"c\": AddOne(x: \"b\"),\n\"d\": AddOne(x: \"c\"),",
+    );
+    counter.reset();
+    let extended = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!((counter.count("a"), counter.count("b"), counter.count("c"), counter.count("d")), (1, 1, 1, 1));
+    for id in ["a", "b", "c"] {
+        assert_eq!(extended.node(id).unwrap().output, first.node(id).unwrap().output, "{id} has its true value");
+    }
+    let c = extended.node("c").unwrap();
+    assert!(c.notes.iter().any(|n| n.contains("could not be loaded")), "{:?}", c.notes);
+}
+
+#[test]
+fn cache_verify_hashes_every_entry_and_deletes_those_whose_payload_changed() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Source(value: 1.0),\n\"b\": AddOne(x: \"a\"),\n\"c\": AddOne(x: \"b\"),");
+    let first = run(&ws.disk_engine(), &ws.load(&registry));
+    let folder = DiskCache::folder_for(&ws.graph_path());
+    let disk = DiskCache::open(folder.clone(), 1 << 30).unwrap();
+    let clean = disk.verify();
+    assert_eq!((clean.entries, clean.removed.len()), (3, 0), "{clean:?}");
+
+    flip_every_payload(&folder.join("entries"));
+    let found = disk.verify();
+    assert_eq!(found.entries, 3);
+    assert_eq!(found.removed.len(), 3, "{found:?}");
+    assert!(found.removed.iter().all(|(_, why)| why.contains("does not hash")), "{found:?}");
+
     counter.reset();
     let second = run(&ws.disk_engine(), &ws.load(&registry));
-    assert_eq!(counter.total(), 3, "every corrupt entry was recomputed");
+    assert_eq!(counter.total(), 3, "every deleted entry was recomputed");
     assert_eq!(
         first.nodes.iter().map(|n| &n.output).collect::<Vec<_>>(),
         second.nodes.iter().map(|n| &n.output).collect::<Vec<_>>()
     );
-    // Truncated and garbage entries too.
-    for entry in std::fs::read_dir(&entries).unwrap() {
-        let path = entry.unwrap().path();
-        std::fs::write(&path, b"SFCACHE1\xff\xff").unwrap();
-    }
+}
+
+#[test]
+fn a_truncated_or_garbage_entry_is_refused_at_lookup_and_recomputed() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Source(value: 1.0),\n\"b\": AddOne(x: \"a\"),\n\"c\": AddOne(x: \"b\"),");
+    run(&ws.disk_engine(), &ws.load(&registry));
+    let entries = DiskCache::folder_for(&ws.graph_path()).join("entries");
+    let paths: Vec<_> = std::fs::read_dir(&entries).unwrap().map(|e| e.unwrap().path()).collect();
+    // One truncated by a byte (the header promises more payload), one garbage, one of an older layout.
+    let bytes = std::fs::read(&paths[0]).unwrap();
+    std::fs::write(&paths[0], &bytes[..bytes.len() - 1]).unwrap();
+    std::fs::write(&paths[1], b"SFCACHE2\xff\xff").unwrap();
+    std::fs::write(&paths[2], b"SFCACHE1\x02\x00\x00\x00{}").unwrap();
     counter.reset();
     run(&ws.disk_engine(), &ws.load(&registry));
     assert_eq!(counter.total(), 3);
@@ -242,6 +297,139 @@ fn the_disk_cache_evicts_least_recently_used_entries_past_its_bound() {
     ws.write_graph("\"a\": Source(value: 0.0),");
     run(&engine(), &ws.load(&registry));
     assert_eq!(counter.total(), 1);
+}
+
+/// Twenty sources: twenty entries of a couple of hundred bytes each, several kilobytes in all.
+fn twenty_sources(offset: usize) -> String {
+    (0..20).map(|i| format!("\"s{i}\": Source(value: {}.0),\n", i + offset)).collect()
+}
+
+#[test]
+fn the_latest_run_is_never_evicted_so_the_bound_is_soft_and_the_report_says_so() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let folder = DiskCache::folder_for(&ws.graph_path());
+    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
+    ws.write_graph(&twenty_sources(0));
+    let first = run(&engine(), &ws.load(&registry));
+    let disk = first.cache.disk.clone().unwrap();
+    assert!(disk.exceeded() && disk.bytes > 1000, "{disk:?}");
+    assert_eq!(disk.evicted, 0, "nothing but the latest run is there to evict");
+    let note = first.disk_cache_note().expect("the report says the bound is exceeded");
+    assert!(note.contains("soft") && note.contains("--cache-size-mb"), "{note}");
+
+    counter.reset();
+    let again = run(&engine(), &ws.load(&registry));
+    assert_eq!(counter.total(), 0, "the whole latest run is still cached");
+    assert_eq!(ids_with(&again, Status::Cached).len(), 20);
+}
+
+#[test]
+fn another_graphs_latest_run_is_kept_while_its_file_exists() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let folder = DiskCache::folder_for(&ws.graph_path());
+    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
+    let other = ws.path("other.ron");
+    std::fs::write(&other, graph_text(&twenty_sources(100))).unwrap();
+    let load_other = || shellflow_engine::load_file(&other, &registry, &[]).unwrap();
+    run(&engine(), &load_other());
+    ws.write_graph(&twenty_sources(0));
+    let mine = run(&engine(), &ws.load(&registry));
+    assert_eq!(mine.cache.disk.as_ref().unwrap().evicted, 0, "the other graph's run is pinned too");
+    counter.reset();
+    run(&engine(), &load_other());
+    assert_eq!(counter.total(), 0);
+
+    // Once its graph file is gone, its entries are what the bound evicts.
+    std::fs::remove_file(&other).unwrap();
+    let after = run(&engine(), &ws.load(&registry));
+    assert_eq!(after.cache.disk.as_ref().unwrap().evicted, 20);
+}
+
+#[test]
+fn a_node_that_runs_again_because_its_entry_was_evicted_says_so() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let folder = DiskCache::folder_for(&ws.graph_path());
+    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
+    for v in 0..20 {
+        ws.write_graph(&format!("\"a\": Source(value: {v}.0),"));
+        run(&engine(), &ws.load(&registry));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    ws.write_graph("\"a\": Source(value: 0.0),");
+    let report = run(&engine(), &ws.load(&registry));
+    let a = report.node("a").unwrap();
+    assert_eq!(a.status, Status::Ran);
+    assert!(a.recomputed_after_eviction);
+    assert!(a.notes.iter().any(|n| n.contains("evicted")), "{:?}", a.notes);
+
+    // A node that runs for the first time was not evicted.
+    ws.write_graph("\"a\": Source(value: 0.0),\n\"b\": AddOne(x: \"a\"),");
+    let b = run(&engine(), &ws.load(&registry)).node("b").unwrap().clone();
+    assert_eq!(b.status, Status::Ran);
+    assert!(!b.recomputed_after_eviction && b.notes.is_empty(), "{:?}", b.notes);
+}
+
+#[test]
+fn the_memory_cache_keeps_the_latest_run_past_its_bound_for_the_next_rerun() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    let engine = Engine::new(Cache::in_memory(64));
+    ws.write_graph(&twenty_sources(0));
+    let first = run(&engine, &ws.load(&registry));
+    assert!(first.cache.memory.exceeded(), "{:?}", first.cache.memory);
+    assert!(first.memory_cache_note().unwrap().contains("--memory-cache-mb"));
+    counter.reset();
+    run(&engine, &ws.load(&registry));
+    assert_eq!(counter.total(), 0);
+
+    // The run after the next one may evict what only the earlier run used.
+    ws.write_graph(&twenty_sources(50));
+    let third = run(&engine, &ws.load(&registry));
+    assert_eq!(third.cache.memory.evicted, 20, "{:?}", third.cache.memory);
+}
+
+#[test]
+fn a_cached_run_checks_saved_files_against_their_recorded_size_and_time_not_their_content() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    ws.write_graph("\"a\": Source(value: 1.0, save: \"out/a.txt\"),");
+    run(&ws.disk_engine(), &ws.load(&registry));
+    let saved = ws.path("out/a.txt");
+    let stamp = filetime::FileTime::from_last_modification_time(&std::fs::metadata(&saved).unwrap());
+
+    // Other bytes of the same length, the time stamp put back: a cached run does not read it.
+    std::fs::write(&saved, "7\n").unwrap();
+    filetime::set_file_mtime(&saved, stamp).unwrap();
+    let trusted = run(&ws.disk_engine(), &ws.load(&registry));
+    assert!(trusted.node("a").unwrap().wrote.is_empty());
+    assert_eq!(std::fs::read_to_string(&saved).unwrap(), "7\n");
+
+    // `cache verify` reads it, finds it changed and drops the record: the next run rewrites it.
+    let disk = DiskCache::open(DiskCache::folder_for(&ws.graph_path()), 1 << 30).unwrap();
+    let found = disk.verify();
+    assert_eq!((found.files, found.records_removed.len()), (1, 1), "{found:?}");
+    let rewritten = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(rewritten.node("a").unwrap().wrote, [saved.clone()]);
+    assert_eq!(std::fs::read_to_string(&saved).unwrap(), "1\n");
+
+    // A file touched since (same content, new time) is read and, being the same, not rewritten.
+    std::thread::sleep(Duration::from_millis(20));
+    std::fs::write(&saved, "1\n").unwrap();
+    let touched = run(&ws.disk_engine(), &ws.load(&registry));
+    assert!(touched.node("a").unwrap().wrote.is_empty());
+    // Changed content of another length is rewritten without anything read.
+    std::fs::write(&saved, "12\n").unwrap();
+    let changed = run(&ws.disk_engine(), &ws.load(&registry));
+    assert_eq!(changed.node("a").unwrap().wrote, [saved.clone()]);
+    assert_eq!(counter.count("a"), 1, "the node itself ran once");
 }
 
 #[test]
