@@ -65,6 +65,28 @@ enum Command {
     View(ViewArgs),
     /// Run a graph (cached) and render one node's output (a Mesh, a Partition or pieces) to PNG.
     Snapshot(SnapshotArgs),
+    /// Look after a graph's disk cache.
+    #[command(subcommand)]
+    Cache(CacheCommand),
+}
+
+#[derive(Subcommand)]
+enum CacheCommand {
+    /// Read and hash everything a run trusts without reading: every cache entry (a run checks
+    /// its header and size), every saved file and every file of the graph's export folders (a
+    /// run checks their recorded size and modification time). What does not verify is deleted
+    /// or forgotten, so the next run recomputes or rewrites it; exits with 1 when anything did
+    /// not verify.
+    Verify(CacheVerifyArgs),
+}
+
+#[derive(Args)]
+struct CacheVerifyArgs {
+    #[command(flatten)]
+    graph: GraphArgs,
+    /// The disk cache folder (default: `.shellflow-cache` beside the graph).
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -144,11 +166,14 @@ struct ExecArgs {
     /// The disk cache folder (default: `.shellflow-cache` beside the graph).
     #[arg(long, value_name = "DIR")]
     cache_dir: Option<PathBuf>,
-    /// Bound of the disk cache in MiB; least recently used entries are evicted past it.
+    /// Bound of the disk cache in MiB; least recently used entries are evicted past it. The
+    /// bound is soft: what the latest run of each graph (whose file still exists) produced is
+    /// never evicted, so the folder may hold more; the run's output says so when it does.
     #[arg(long, value_name = "MIB", default_value_t = 2048)]
     cache_size_mb: u64,
     /// Bound of the memory cache in MiB (what `watch` keeps between reruns, counted as the
-    /// values' encoded size); least recently used values are evicted past it.
+    /// values' encoded size); least recently used values are evicted past it. Soft as well:
+    /// the latest run's values are kept until the next run finishes (said when exceeded).
     #[arg(long, value_name = "MIB", default_value_t = 1024)]
     memory_cache_mb: u64,
 }
@@ -218,6 +243,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare(&registry, args),
         Command::View(args) => view(&registry, args),
         Command::Snapshot(args) => snapshot(&registry, args),
+        Command::Cache(CacheCommand::Verify(args)) => cache_verify(&registry, args),
     }
 }
 
@@ -295,12 +321,13 @@ fn run(registry: &Registry, args: RunArgs) -> ExitCode {
     let targets = (!args.nodes.is_empty()).then(|| args.nodes.clone());
     let engine = engine_for(&args.graph.graph, &args.exec);
     let finals = final_nodes(&graph, &args.nodes);
-    let (report, outputs) = engine.run_with_outputs(&graph, &run_options(&args.exec, targets), &finals);
+    let report = engine.run(&graph, &run_options(&args.exec, targets));
     match args.report {
         ReportFormat::Json => std::println!("{}", shellflow_engine::escape_controls_json(&report.to_json())),
         ReportFormat::Text => {
             print!("{}", node_table(&report));
-            let rows = stats_rows(&graph, &finals, &outputs, &model_name(&args.graph.graph));
+            eprint!("{}", cache_notes(&report));
+            let rows = stats_rows(&graph, &finals, &report, &model_name(&args.graph.graph));
             if !rows.is_empty() {
                 print!("\n{}", shellflow_nodes::stats::markdown_table(&rows));
                 print!("{}", shellflow_nodes::stats::failures_text(&rows));
@@ -327,22 +354,29 @@ fn model_name(graph: &Path) -> String {
     graph.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_else(|| "model".into())
 }
 
-/// Table 1 rows for the final nodes that are finished chains.
+/// Table 1 rows for the final nodes that are finished chains, from the summaries the run
+/// reports (kept beside the values in the cache: no value is loaded for them).
 fn stats_rows(
     graph: &shellflow_engine::Graph,
     finals: &[usize],
-    outputs: &[Option<shellflow_engine::Value>],
+    report: &RunReport,
     label: &str,
 ) -> Vec<(String, shellflow_nodes::stats::Stats)> {
     let several = finals.len() > 1;
     finals
         .iter()
-        .zip(outputs)
-        .filter_map(|(&i, value)| {
-            let row_label = if several { format!("{label} / {}", graph.nodes[i].id) } else { label.to_string() };
-            value.as_ref().and_then(|v| shellflow_nodes::stats::of_value(v, label)).map(|s| (row_label, s))
+        .filter_map(|&i| {
+            let id = &graph.nodes[i].id;
+            let row_label = if several { format!("{label} / {id}") } else { label.to_string() };
+            let summary = report.node(id)?.summary.as_ref()?;
+            shellflow_nodes::stats::from_summary(summary, label).map(|s| (row_label, s))
         })
         .collect()
+}
+
+/// The run's notes on the cache: a bound exceeded (they are soft).
+fn cache_notes(report: &RunReport) -> String {
+    [report.disk_cache_note(), report.memory_cache_note()].into_iter().flatten().map(|n| n + "\n").collect()
 }
 
 /// Splits `V1,V2,…` at top-level commas (not inside parentheses, brackets or quotes).
@@ -425,7 +459,7 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
                 }
             }
             let finals = final_nodes(&graph, &args.nodes);
-            let (report, outputs) = engine.run_with_outputs(&graph, &options, &finals);
+            let report = engine.run(&graph, &options);
             let written_to = match &outputs_under {
                 Some(folder) => {
                     let shown = graph.base_dir.join(folder);
@@ -440,9 +474,9 @@ fn compare(registry: &Registry, args: CompareArgs) -> ExitCode {
                 report.with_status(Status::Cached).len(),
                 report.total_ms
             );
-            eprint!("{}{}", report.notes(), report.errors());
+            eprint!("{}{}{}", report.notes(), cache_notes(&report), report.errors());
             failed |= report.failed();
-            let found = stats_rows(&graph, &finals, &outputs, &label);
+            let found = stats_rows(&graph, &finals, &report, &label);
             if found.is_empty() && !report.failed() {
                 eprintln!("{label}: no finished piece chain (a Ribs or RobotExport node) to compare");
             }
@@ -774,8 +808,7 @@ fn publish_watch_state(
             let every: Vec<usize> = (0..graph.nodes.len()).collect();
             let options = RunOptions { progress: false, ..RunOptions::default() };
             let (_, outputs) = watch.engine().run_with_outputs(graph, &options, &every);
-            let final_outputs: Vec<_> = finals.iter().map(|&i| outputs[i].clone()).collect();
-            *last = state_json(graph, report, &stats_rows(graph, &finals, &final_outputs, label));
+            *last = state_json(graph, report, &stats_rows(graph, &finals, report, label));
             shared.publish_outputs(source, node_outputs(graph, outputs));
         }
         WatchEvent::LoadFailed(diagnostics) => {
@@ -812,8 +845,7 @@ fn view(registry: &Registry, args: ViewArgs) -> ExitCode {
         let (report, outputs) = engine.run_with_outputs(graph, &options, &every);
         eprintln!("{}{}", if graphs.len() > 1 { format!("{label}: ") } else { String::new() }, report.summary());
         eprint!("{}", report.errors());
-        let final_outputs: Vec<_> = finals.iter().map(|&i| outputs[i].clone()).collect();
-        let rows = stats_rows(graph, &finals, &final_outputs, label);
+        let rows = stats_rows(graph, &finals, &report, label);
         shared.publish_outputs(source, node_outputs(graph, outputs));
         shared.publish(source, state_json(graph, &report, &rows));
     }
@@ -917,6 +949,69 @@ fn snapshot(registry: &Registry, args: SnapshotArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+fn cache_verify(registry: &Registry, args: CacheVerifyArgs) -> ExitCode {
+    let graph = match load_graph(registry, &args.graph) {
+        Ok(graph) => graph,
+        Err(code) => return code,
+    };
+    let mut problems = 0;
+    let folder = args.cache_dir.clone().unwrap_or_else(|| DiskCache::folder_for(&args.graph.graph));
+    if folder.is_dir() {
+        let disk = match DiskCache::open(folder.clone(), u64::MAX) {
+            Ok(disk) => disk,
+            Err(err) => {
+                eprintln!("error: cannot open the cache folder `{}`: {err}", folder.display());
+                return ExitCode::from(2);
+            }
+        };
+        let found = disk.verify();
+        println!(
+            "{}: {} entries ({:.1} MiB) read and hashed, {} saved files read back",
+            folder.display(),
+            found.entries,
+            found.bytes as f64 / (1 << 20) as f64,
+            found.files
+        );
+        for (path, why) in &found.removed {
+            println!("  deleted the entry `{}`: it {why}", path.display());
+        }
+        for (path, why) in &found.records_removed {
+            println!("  forgot the writes record `{}`: {why}", path.display());
+        }
+        problems += found.removed.len() + found.records_removed.len();
+    } else {
+        println!("{}: no disk cache there", folder.display());
+    }
+    let folders: std::collections::BTreeSet<PathBuf> =
+        graph.nodes.iter().flat_map(|node| graph.artifact_folders(node)).collect();
+    for folder in folders {
+        match shellflow_engine::artifacts::verify(&folder) {
+            Ok((checked, disowned)) => {
+                println!("{}: {checked} files read back", folder.display());
+                for file in &disowned {
+                    println!(
+                        "  `{}` has its recorded size and time but not its recorded content (BLAKE3 {}): the next run rewrites it",
+                        file.path.display(),
+                        file.recorded
+                    );
+                }
+                problems += disowned.len();
+            }
+            Err(err) => {
+                eprintln!("error: {err}");
+                problems += 1;
+            }
+        }
+    }
+    if problems == 0 {
+        println!("everything verified");
+        ExitCode::SUCCESS
+    } else {
+        println!("{problems} problem{} found and put right", if problems == 1 { "" } else { "s" });
+        ExitCode::from(1)
+    }
+}
+
 fn print_watch_event(event: WatchEvent, prefix: &str, cache: &Cache) {
     let now = time_of_day();
     match event {
@@ -928,7 +1023,7 @@ fn print_watch_event(event: WatchEvent, prefix: &str, cache: &Cache) {
                 mib(cache.memory_bytes()),
                 mib(cache.memory_limit())
             );
-            eprint!("{}{}", report.notes(), report.errors());
+            eprint!("{}{}{}", report.notes(), cache_notes(&report), report.errors());
         }
         WatchEvent::LoadFailed(diagnostics) => {
             eprintln!("[{now}] {prefix}the graph does not load; keeping the last good graph:");

@@ -101,6 +101,19 @@ pub fn of_value(value: &Value, model: &str) -> Option<Stats> {
     value.get::<FabricatedPieces>().map(|p| stats(p, model))
 }
 
+/// The summary the `Ribs` and `RobotExport` kinds keep beside their output in the cache (see
+/// `NodeKind::summary`): the output's statistics without a model name, so `run` and `compare`
+/// print the table of a cached chain without loading the chain.
+pub fn summary(value: &Value) -> Option<serde_json::Value> {
+    of_value(value, "").and_then(|stats| serde_json::to_value(stats).ok())
+}
+
+/// The statistics a [`summary`] holds, for `model`.
+pub fn from_summary(summary: &serde_json::Value, model: &str) -> Option<Stats> {
+    let stats: Stats = serde_json::from_value(summary.clone()).ok()?;
+    Some(Stats { model: model.to_string(), ..stats })
+}
+
 /// The columns of the paper's Table 1 as `shellflow` prints them (the first is the variant).
 pub const COLUMNS: [&str; 12] = [
     "variant",

@@ -52,7 +52,10 @@ fn matrix(fit: f64) -> Vec<(String, SdqMesh)> {
     out
 }
 
-fn cut(mesh: SdqMesh, opts: &AngleOptions) -> Result<(Partition, shellflow_nodes::geometric::AngleReport), GeometricError> {
+fn cut(
+    mesh: SdqMesh,
+    opts: &AngleOptions,
+) -> Result<(Partition, shellflow_nodes::geometric::AngleReport), GeometricError> {
     let mesh = Arc::new(mesh);
     let p = topological_cut(&mesh, &TopoOptions::default()).unwrap();
     let (p, _) = size_cut(&p, &SizeOptions::default()).unwrap();
@@ -109,7 +112,8 @@ fn every_shared_mesh_and_generator_is_cut_so_every_piece_fits_the_tilt_bound_on_
 fn a_half_cylinder_is_cut_by_the_tilt_bound_and_its_cuts_are_counted_as_tilt_cuts() {
     // A vault: one side's print direction turns through 180° across the strips; γ = 180° lets
     // the angle cut leave it whole, so only the tilt bound cuts.
-    let vault = SdqMesh::build(generate::cylinder(150.0, 300.0, 180.0, 24, 12).unwrap(), &BuildOptions::default()).unwrap();
+    let vault =
+        SdqMesh::build(generate::cylinder(150.0, 300.0, 180.0, 24, 12).unwrap(), &BuildOptions::default()).unwrap();
     let (p, r) = cut(vault.clone(), &AngleOptions { gamma_deg: 360.0, ..Default::default() }).unwrap();
     assert_eq!(r.cuts, [0, 0], "no angle cut at γ = 360°");
     assert!(r.tilt_cuts.iter().sum::<usize>() > 0, "{r:?}");
@@ -139,16 +143,16 @@ fn the_orientation_for_the_least_support_keeps_the_tilt_bound_and_lowers_the_bas
 fn the_shared_enneper_at_gamma_120_keeps_three_pieces_a_side_with_a_75_degree_bound() {
     let Some(path) = common::sdq_file("enneper_d6.obj") else { return };
     let mesh = common::load_with(&path, &ImportOptions { fit_mm: Some(300.0), ..Default::default() }).unwrap();
-    let (p, r) = cut(mesh.clone(), &AngleOptions { gamma_deg: 120.0, max_tilt_deg: Some(75.0), ..Default::default() })
-        .unwrap();
+    let (p, r) =
+        cut(mesh.clone(), &AngleOptions { gamma_deg: 120.0, max_tilt_deg: Some(75.0), ..Default::default() }).unwrap();
     assert_eq!(r.pieces, [3, 3]);
     assert_eq!(r.cuts, [0, 0], "no geometric (angle) cut");
     assert_eq!(r.tilt_cuts, [0, 0]);
     assert!(traced_tilts(&p).iter().all(|&t| t <= 75.0 + 1e-6));
     // With the default bound of 60°: report what the smallest cap gives (the paper's 0.5(h + m)
     // leaves 58–71°).
-    let (p60, r60) = cut(mesh, &AngleOptions { gamma_deg: 120.0, orient_for: OrientRule::LeastTilt, ..Default::default() })
-        .unwrap();
+    let (p60, r60) =
+        cut(mesh, &AngleOptions { gamma_deg: 120.0, orient_for: OrientRule::LeastTilt, ..Default::default() }).unwrap();
     eprintln!(
         "enneper_d6 γ 120, bound 60°: pieces {:?}, tilt cuts {:?}, smallest-cap tilt {:?}, traced {:?}",
         r60.pieces,

@@ -156,6 +156,7 @@ pub fn register(registry: &mut Registry) {
             }),
             run_export,
         )
-        .with_artifacts(artifacts),
+        .with_artifacts(artifacts)
+        .with_summary(crate::stats::summary),
     );
 }

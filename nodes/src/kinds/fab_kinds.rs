@@ -302,6 +302,7 @@ pub fn register(registry: &mut Registry) {
             .param(ParamSpec::float("gap_mm", ParamType::NON_NEGATIVE, ribs.gap_mm, "tolerance gap at rib crossings")),
             run_ribs,
         )
-        .with_save(save_pieces),
+        .with_save(save_pieces)
+        .with_summary(crate::stats::summary),
     );
 }
