@@ -1055,6 +1055,7 @@ fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
                         "name": p.name, "type": p.ty.describe(), "default": default_text(&p.default), "doc": p.doc
                     })).collect::<Vec<_>>(),
                     "checks": spec.checks.iter().map(|c| c.doc).collect::<Vec<_>>(),
+                    "limits": spec.limits,
                 })
             })
             .collect();
@@ -1075,6 +1076,9 @@ fn nodes(registry: &Registry, args: NodesArgs) -> ExitCode {
         println!("    {:18} {:28} = {:10}  write the output to this file", "save", "a path to write", "None");
         for check in &spec.checks {
             println!("    checked together: {}", check.doc);
+        }
+        for limit in &spec.limits {
+            println!("    limit when it runs: {limit}");
         }
         println!();
     }

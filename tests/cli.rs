@@ -249,6 +249,67 @@ fn the_whole_pipeline_writes_stats_json_with_the_table_1_columns() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/topo.partition.json")).unwrap()).unwrap();
     assert_eq!(partition["format"], "shellflow.partition/1");
     assert!(dir.path().join("out/export/U00").is_dir(), "one folder per piece");
+
+    // The cached rerun prints the same table, from the summary kept in the cache.
+    let again = shellflow(dir.path(), &["run", "g.ron"]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let table = |out: &str| out.lines().filter(|l| l.starts_with('|')).map(str::to_string).collect::<Vec<_>>();
+    assert_eq!(table(&stdout(&again)), table(&stdout(&out)));
+    assert!(stdout(&again).contains("ran: - · cached:"), "{}", stdout(&again));
+    // `cache verify` reads the export folder back too.
+    let verified = shellflow(dir.path(), &["cache", "verify", "g.ron"]);
+    assert_eq!(verified.status.code(), Some(0), "{}{}", stdout(&verified), stderr(&verified));
+    let export_line = stdout(&verified).lines().find(|l| l.contains("export:")).map(str::to_string);
+    assert!(export_line.is_some_and(|l| !l.contains(": 0 files")), "{}", stdout(&verified));
+}
+
+#[test]
+fn cache_verify_reads_back_what_runs_trust_and_puts_right_what_changed() {
+    let dir = workspace(GRAPH);
+    assert!(shellflow(dir.path(), &["run", "g.ron"]).status.success());
+    let clean = shellflow(dir.path(), &["cache", "verify", "g.ron"]);
+    assert_eq!(clean.status.code(), Some(0), "{}", stderr(&clean));
+    let text = stdout(&clean);
+    assert!(text.contains("3 entries") && text.contains("1 saved files read back"), "{text}");
+    assert!(text.contains("everything verified"), "{text}");
+
+    // Other content of the same size under the old time stamp: a run trusts it, verify does not.
+    let saved = dir.path().join("out/r.txt");
+    let stamp = std::fs::metadata(&saved).unwrap().modified().unwrap();
+    std::fs::write(&saved, "3\n").unwrap();
+    std::fs::File::options().write(true).open(&saved).unwrap().set_modified(stamp).unwrap();
+    let trusted = report(&shellflow(dir.path(), &["run", "g.ron", "--report", "json"]));
+    assert!(trusted["nodes"][1]["wrote"].as_array().unwrap().is_empty(), "{trusted}");
+    let found = shellflow(dir.path(), &["cache", "verify", "g.ron"]);
+    assert_eq!(found.status.code(), Some(1), "{}", stdout(&found));
+    assert!(stdout(&found).contains("forgot the writes record"), "{}", stdout(&found));
+    let rerun = report(&shellflow(dir.path(), &["run", "g.ron", "--report", "json"]));
+    assert_eq!(rerun["nodes"][1]["wrote"].as_array().unwrap().len(), 1, "{rerun}");
+    assert_eq!(std::fs::read_to_string(&saved).unwrap(), "2\n");
+    assert!(statuses(&rerun).iter().all(|(_, s)| s == "cached"), "nothing recomputed, only rewritten");
+
+    // A garbled entry is deleted and its node runs again.
+    let entries = dir.path().join(".shellflow-cache/entries");
+    let entry = std::fs::read_dir(&entries).unwrap().next().unwrap().unwrap().path();
+    let mut bytes = std::fs::read(&entry).unwrap();
+    *bytes.last_mut().unwrap() ^= 0x55;
+    std::fs::write(&entry, bytes).unwrap();
+    let found = shellflow(dir.path(), &["cache", "verify", "g.ron"]);
+    assert_eq!(found.status.code(), Some(1));
+    assert!(
+        stdout(&found).contains("deleted the entry") && stdout(&found).contains("does not hash"),
+        "{}",
+        stdout(&found)
+    );
+    let after = report(&shellflow(dir.path(), &["run", "g.ron", "--report", "json"]));
+    assert_eq!(statuses(&after).iter().filter(|(_, s)| s == "ran").count(), 1, "{after}");
+}
+
+#[test]
+fn the_help_says_the_cache_bounds_are_soft() {
+    let help = stdout(&shellflow(Path::new("."), &["run", "--help"]));
+    assert!(help.contains("The bound is soft"), "{help}");
+    assert!(help.contains("never evicted"), "{help}");
 }
 
 #[test]

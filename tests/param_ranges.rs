@@ -149,3 +149,53 @@ fn an_unknown_export_format_is_refused_at_check() {
         "{err}"
     );
 }
+
+#[test]
+fn a_bead_width_hatch_spacing_or_layer_height_below_what_a_printer_lays_is_refused_at_check() {
+    let oriented = format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\"), \"o\": Offset(paths: \"p\"), \"r\": Orient(shells: \"o\"),");
+    for (node, words) in [
+        (format!("{oriented} \"s\": Support(pieces: \"r\", hatch_spacing_mm: 0.01),"), "`hatch_spacing_mm` must be a number ≥ 0.2, found 0.01"),
+        (format!("{oriented} \"s\": Support(pieces: \"r\", hatch_spacing_mm: 0.001),"), "`hatch_spacing_mm` must be a number ≥ 0.2"),
+        (format!("{oriented} \"s\": Support(pieces: \"r\", layer_height_mm: 0.001),"), "`layer_height_mm` must be a number ≥ 0.05"),
+        (format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\", layer_height_mm: 0.01),"), "`layer_height_mm` must be a number ≥ 0.05"),
+        (format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\", width_mm: 0.1),"), "`width_mm` must be a number ≥ 0.2"),
+        (format!("{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\"), \"o\": Offset(paths: \"p\", nozzle_mm: 0.05),"), "`nozzle_mm` must be a number ≥ 0.2"),
+    ] {
+        let (code, err) = check(&node, &[]);
+        assert_eq!(code, Some(2), "{node}\n{err}");
+        assert!(err.contains("error[mistyped-param]") && err.contains(words), "`{words}` missing: {err}");
+    }
+    let nodes = String::from_utf8_lossy(&shellflow(Path::new("."), &["nodes"]).stdout).to_string();
+    let support = nodes.split("\n\n").find(|k| k.starts_with("Support(")).unwrap();
+    assert!(support.contains("hatch_spacing_mm") && support.contains("a number ≥ 0.2"), "{support}");
+}
+
+#[test]
+fn shellflow_nodes_states_the_support_points_per_piece_past_which_support_fails() {
+    let nodes = String::from_utf8_lossy(&shellflow(Path::new("."), &["nodes"]).stdout).to_string();
+    let support = nodes.split("\n\n").find(|k| k.starts_with("Support(")).unwrap();
+    let stated = format!("at most {} support points (moves) per piece", "2,000,000");
+    assert!(support.contains(&format!("limit when it runs: {stated}")), "{support}");
+    assert_eq!(shellflow_nodes::fab::MAX_SUPPORT_POINTS, 2_000_000, "the stated limit is the enforced one");
+    let json: serde_json::Value =
+        serde_json::from_slice(&shellflow(Path::new("."), &["nodes", "--json"]).stdout).unwrap();
+    let kind = json.as_array().unwrap().iter().find(|k| k["kind"] == "Support").unwrap();
+    assert!(kind["limits"][0].as_str().unwrap().contains(&stated), "{kind}");
+}
+
+#[test]
+fn a_hatch_spacing_below_the_pieces_bead_width_fails_when_support_runs_naming_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let graph = format!(
+        "Graph(\n    version: 1,\n    nodes: {{\n{MESH}\"t\": TopologicalCut(mesh: \"m\"), \"p\": Paths(partition: \"t\"), \"o\": Offset(paths: \"p\", nozzle_mm: 2.5), \"r\": Orient(shells: \"o\"), \"s\": Support(pieces: \"r\", hatch_spacing_mm: 1.0),\n    }},\n)\n"
+    );
+    std::fs::write(dir.path().join("g.ron"), graph).unwrap();
+    assert_eq!(shellflow(dir.path(), &["check", "g.ron"]).status.code(), Some(0), "legal at check");
+    let out = shellflow(dir.path(), &["run", "g.ron", "--no-cache"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("`hatch_spacing_mm` = 1 is below the bead width these pieces are printed with, 2.5 mm"),
+        "{err}"
+    );
+}

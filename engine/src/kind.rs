@@ -208,6 +208,10 @@ pub struct KindSpec {
     pub params: Vec<ParamSpec>,
     /// Rules over several parameters, checked at load after every parameter passed its range.
     pub checks: Vec<ParamCheck>,
+    /// Bounds on the work a run does where it depends on the data, not only on the parameters
+    /// (such as the most moves of one piece): past one the node fails with an error saying so.
+    /// Shown by `shellflow nodes`.
+    pub limits: Vec<&'static str>,
 }
 
 impl KindSpec {
@@ -220,10 +224,16 @@ impl KindSpec {
             output: DataType::of::<T>(),
             params: Vec::new(),
             checks: Vec::new(),
+            limits: Vec::new(),
         }
     }
     pub fn check(mut self, doc: &'static str, check: fn(&Params) -> Result<(), ParamProblem>) -> KindSpec {
         self.checks.push(ParamCheck { doc, check });
+        self
+    }
+    /// Declares a bound on the work a run does (see [`KindSpec::limits`]); the kind enforces it.
+    pub fn limit(mut self, doc: &'static str) -> KindSpec {
+        self.limits.push(doc);
         self
     }
     pub fn input(mut self, name: &'static str, ty: &'static str, doc: &'static str) -> KindSpec {

@@ -36,6 +36,16 @@ impl Data for FabricatedPieces {
 
 const SIDES: &[&str] = &["U", "V"];
 
+/// The narrowest bead a nozzle lays, mm: no layer width, nozzle or hatch spacing below it is a
+/// print (and a smaller one would multiply the moves without bound).
+pub const MIN_BEAD_MM: f64 = 0.2;
+/// The thinnest layer a printer lays, mm.
+pub const MIN_LAYER_MM: f64 = 0.05;
+/// A length of at least [`MIN_BEAD_MM`].
+const BEAD: ParamType = ParamType::Float { min: MIN_BEAD_MM, max: f64::INFINITY };
+/// A layer height of at least [`MIN_LAYER_MM`].
+const LAYER: ParamType = ParamType::Float { min: MIN_LAYER_MM, max: f64::INFINITY };
+
 fn side(ctx: &RunContext<'_>, name: &str) -> Family {
     if ctx.params.text(name) == "U" {
         Family::U
@@ -144,7 +154,15 @@ fn run_orient(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
 
 fn run_support(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let pieces = ctx.input::<OrientedPieces>(0)?;
-    value(fab::support(&pieces, &support_options(ctx.params)).map_err(fab_error)?)
+    let opts = support_options(ctx.params);
+    let bead = pieces.params.paths.width_mm;
+    if opts.hatch_spacing_mm < bead {
+        return Err(NodeError::new(format!(
+            "`hatch_spacing_mm` = {} is below the bead width these pieces are printed with, {bead} mm (the nozzle): the scaffolding's beads would overlap, which is not a print",
+            opts.hatch_spacing_mm
+        )));
+    }
+    value(fab::support(&pieces, &opts).map_err(fab_error)?)
 }
 
 fn run_ribs(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
@@ -157,6 +175,10 @@ fn run_ribs(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     value(fab::ribs(&pieces, &opts).map_err(fab_error)?)
 }
 
+/// What `shellflow nodes` says of [`fab::MAX_SUPPORT_POINTS`].
+const SUPPORT_LIMIT: &str =
+    "at most 2,000,000 support points (moves) per piece; past it the node fails naming the piece";
+
 pub fn register(registry: &mut Registry) {
     let paths = PathOptions::default();
     registry.register(
@@ -167,12 +189,7 @@ pub fn register(registry: &mut Registry) {
                 "Subdivide every strip into print paths (position, print direction T, layer height, width, flow), every layer height within the bounds.",
             )
             .input("partition", "Partition", "the partitioned mesh")
-            .param(ParamSpec::float(
-                "layer_height_mm",
-                ParamType::POSITIVE,
-                paths.layer_height_mm,
-                "target layer height",
-            ))
+            .param(ParamSpec::float("layer_height_mm", LAYER, paths.layer_height_mm, "target layer height"))
             .param(opt_positive("min_layer_height_mm", "lowest layer height allowed (default half the target)"))
             .param(opt_positive("max_layer_height_mm", "highest layer height allowed (default the layer width)"))
             .param(ParamSpec::choice(
@@ -181,7 +198,7 @@ pub fn register(registry: &mut Registry) {
                 "Adaptive",
                 "Adaptive: layers per rung, partial paths where a strip widens or narrows; Uniform: the paper's N paths per strip",
             ))
-            .param(ParamSpec::float("width_mm", ParamType::POSITIVE, paths.width_mm, "layer width before Offset"))
+            .param(ParamSpec::float("width_mm", BEAD, paths.width_mm, "layer width before Offset"))
             .param(ParamSpec::float("speed_mm_s", ParamType::POSITIVE, paths.speed_mm_s, "tool speed on the piece"))
             .check("min_layer_height_mm ≤ layer_height_mm ≤ max_layer_height_mm", |p| {
                 path_options(p).validate().map_err(fab_refused)
@@ -199,7 +216,7 @@ pub fn register(registry: &mut Registry) {
                 "Move each side's paths onto its wall: ±(t/2 − 0.5n) along the quad normals.",
             )
             .input("paths", "Paths", "the print paths on the mid surface")
-            .param(ParamSpec::float("nozzle_mm", ParamType::POSITIVE, offset.nozzle_mm, "nozzle diameter n"))
+            .param(ParamSpec::float("nozzle_mm", BEAD, offset.nozzle_mm, "nozzle diameter n"))
             .param(opt_positive("thickness_mm", "total shell thickness t (default 4n)"))
             .param(opt_positive("offset_mm", "each wall's distance from the mid surface (default t/2 − 0.5n)"))
             .param(ParamSpec::choice(
@@ -258,17 +275,12 @@ pub fn register(registry: &mut Registry) {
             )
             .input("pieces", "OrientedPieces", "the oriented pieces")
             .param(ParamSpec::float("speed_mm_s", ParamType::POSITIVE, support.speed_mm_s, "tool speed on support"))
-            .param(ParamSpec::float(
-                "layer_height_mm",
-                ParamType::POSITIVE,
-                support.layer_height_mm,
-                "support layer height",
-            ))
+            .param(ParamSpec::float("layer_height_mm", LAYER, support.layer_height_mm, "support layer height"))
             .param(ParamSpec::float(
                 "hatch_spacing_mm",
-                ParamType::POSITIVE,
+                BEAD,
                 support.hatch_spacing_mm,
-                "spacing of the scaffolding hatch",
+                "spacing of the scaffolding hatch (when it runs: at least the pieces' bead width)",
             ))
             .param(ParamSpec::float(
                 "clearance_mm",
@@ -278,7 +290,8 @@ pub fn register(registry: &mut Registry) {
             ))
             .check("layer_height_mm within the support's layer-height bounds", |p| {
                 support_options(p).validate().map_err(fab_refused)
-            }),
+            })
+            .limit(SUPPORT_LIMIT),
             run_support,
         )
         .with_save(save_supported),
