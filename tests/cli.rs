@@ -249,14 +249,21 @@ fn the_whole_pipeline_writes_stats_json_with_the_table_1_columns() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/topo.partition.json")).unwrap()).unwrap();
     assert_eq!(partition["format"], "shellflow.partition/1");
     assert!(dir.path().join("out/export/U00").is_dir(), "one folder per piece");
+}
 
-    // The cached rerun prints the same table, from the summary kept in the cache.
+#[test]
+fn a_cached_rerun_prints_the_table_from_the_cache_and_verify_reads_the_export_back() {
+    let lenient = PIPELINE.replace(r#"model: "enneper")"#, r#"model: "enneper", strict: false)"#);
+    assert_ne!(lenient, PIPELINE);
+    let dir = workspace(&lenient);
+    let out = shellflow(dir.path(), &["run", "g.ron"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("| variant | dimensions (cm) | #sings |"), "{}", stdout(&out));
     let again = shellflow(dir.path(), &["run", "g.ron"]);
     assert!(again.status.success(), "{}", stderr(&again));
     let table = |out: &str| out.lines().filter(|l| l.starts_with('|')).map(str::to_string).collect::<Vec<_>>();
-    assert_eq!(table(&stdout(&again)), table(&stdout(&out)));
+    assert_eq!(table(&stdout(&again)), table(&stdout(&out)), "the same table, from the summary in the cache");
     assert!(stdout(&again).contains("ran: - · cached:"), "{}", stdout(&again));
-    // `cache verify` reads the export folder back too.
     let verified = shellflow(dir.path(), &["cache", "verify", "g.ron"]);
     assert_eq!(verified.status.code(), Some(0), "{}{}", stdout(&verified), stderr(&verified));
     let export_line = stdout(&verified).lines().find(|l| l.contains("export:")).map(str::to_string);
