@@ -336,10 +336,11 @@ fn bench_rerun(cfg: &Config, registry: &Registry, sizes: &[usize], title: &str) 
             elapsed
         });
 
-        // Every run ends by applying the disk bound, which lists the cache folder; on its own:
+        // Every run ends by pinning its keys and applying the disk bound (which lists the cache
+        // folder when it may be over it); on its own, with no keys to pin:
         let evict = repeat(cfg, || {
             let clock = Instant::now();
-            black_box(first_engine.cache().evict());
+            black_box(first_engine.cache().finish_run(&graph.path, &[]));
             clock.elapsed()
         });
 

@@ -417,7 +417,7 @@ fn a_cached_run_checks_saved_files_against_their_recorded_size_and_time_not_thei
     let found = disk.verify();
     assert_eq!((found.files, found.records_removed.len()), (1, 1), "{found:?}");
     let rewritten = run(&ws.disk_engine(), &ws.load(&registry));
-    assert_eq!(rewritten.node("a").unwrap().wrote, [saved.clone()]);
+    assert_eq!(rewritten.node("a").unwrap().wrote, std::slice::from_ref(&saved));
     assert_eq!(std::fs::read_to_string(&saved).unwrap(), "1\n");
 
     // A file touched since (same content, new time) is read and, being the same, not rewritten.
@@ -428,7 +428,7 @@ fn a_cached_run_checks_saved_files_against_their_recorded_size_and_time_not_thei
     // Changed content of another length is rewritten without anything read.
     std::fs::write(&saved, "12\n").unwrap();
     let changed = run(&ws.disk_engine(), &ws.load(&registry));
-    assert_eq!(changed.node("a").unwrap().wrote, [saved.clone()]);
+    assert_eq!(changed.node("a").unwrap().wrote, std::slice::from_ref(&saved));
     assert_eq!(counter.count("a"), 1, "the node itself ran once");
 }
 
