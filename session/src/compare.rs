@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use shellflow_engine::{load_file_with, Diagnostics, Engine, LoadOptions, Override, Registry, RunOptions, RunReport};
 use shellflow_nodes::stats::Stats;
 
-use crate::rows::{final_nodes, model_name, stats_rows};
+use crate::rows::{final_nodes, model_name, stats_rows_from_report};
 
 /// Why variants could not be compared (nothing after the problem ran).
 #[derive(Debug, thiserror::Error)]
@@ -149,8 +149,8 @@ pub fn compare(
                 return Err(CompareError::UnknownNode { graph: graph_path.clone(), node: node.clone() });
             }
             let finals = final_nodes(&graph, &comparison.nodes);
-            let (report, outputs) = engine.run_with_outputs(&graph, options, &finals);
-            let rows = stats_rows(&graph, &finals, &outputs, &label);
+            let report = engine.run(&graph, options);
+            let rows = stats_rows_from_report(&graph, &finals, &report, &label);
             let outputs_in = folder.as_ref().map(|f| graph.base_dir.join(f));
             let variant = Variant { label, graph: graph_path.clone(), folder, outputs_in, report, rows };
             ran(&variant);

@@ -21,4 +21,4 @@ pub use cache::{open_engine, CacheNote, CacheSettings};
 pub use compare::{compare, variant_grid, CompareError, Variant};
 pub use overrides::SetValue;
 pub use plain::{Plain, PlainError};
-pub use rows::{final_nodes, model_name, stats_rows};
+pub use rows::{final_nodes, model_name, stats_rows, stats_rows_from_report};

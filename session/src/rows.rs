@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use shellflow_engine::{Graph, Value};
+use shellflow_engine::{Graph, RunReport, Value};
 use shellflow_nodes::stats::{self, Stats};
 
 /// The nodes whose results a run summarizes: those asked for, else the graph's sinks.
@@ -28,6 +28,26 @@ pub fn stats_rows(graph: &Graph, finals: &[usize], outputs: &[Option<Value>], la
         .filter_map(|(&i, value)| {
             let row_label = if several { format!("{label} / {}", graph.nodes[i].id) } else { label.to_string() };
             value.as_ref().and_then(|v| stats::of_value(v, label)).map(|s| (row_label, s))
+        })
+        .collect()
+}
+
+/// [`stats_rows`] from the summaries a run reports (kept beside the values in the cache), so no
+/// value is loaded for them.
+pub fn stats_rows_from_report(
+    graph: &Graph,
+    finals: &[usize],
+    report: &RunReport,
+    label: &str,
+) -> Vec<(String, Stats)> {
+    let several = finals.len() > 1;
+    finals
+        .iter()
+        .filter_map(|&i| {
+            let id = &graph.nodes[i].id;
+            let row_label = if several { format!("{label} / {id}") } else { label.to_string() };
+            let summary = report.node(id)?.summary.as_ref()?;
+            stats::from_summary(summary, label).map(|s| (row_label, s))
         })
         .collect()
 }
