@@ -76,3 +76,17 @@ fn node_ids_with_control_characters_are_shown_escaped_in_the_run_table() {
     assert_terminal_safe("run's table", &out.stdout);
     assert!(String::from_utf8_lossy(&out.stdout).contains("a\\u{1b}[2J"));
 }
+
+#[test]
+fn a_one_based_off_file_is_read_and_run_says_so_in_a_note_under_the_import_node() {
+    let off = "OFF\n9 4 0\n0 0 0\n1 0 0\n2 0 0\n0 1 0\n1 1 0\n2 1 0\n0 2 0\n1 2 0\n2 2 0\n\
+               4 1 2 5 4\n4 2 3 6 5\n4 4 5 8 7\n4 5 6 9 8\n";
+    let graph = r#"Graph(version: 1, nodes: { "m": Import(path: "grid.off") })"#;
+    let dir = workspace(graph, &[("grid.off", off)]);
+    let out = shellflow(dir.path(), &["run", "g.ron", "--no-cache"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    // The node table: `m  Import  ran …`, then `   note: grid.off: the file numbers its vertices from 1 …`.
+    let note = text.lines().find(|l| l.trim_start().starts_with("note: ")).unwrap_or_default();
+    assert!(note.contains("grid.off") && note.contains("numbers its vertices from 1"), "{text}");
+}

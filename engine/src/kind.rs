@@ -361,9 +361,17 @@ pub struct RunContext<'a> {
     pub files: &'a BTreeMap<&'static str, InputFile>,
     /// The graph file's folder; relative paths resolve against it.
     pub base_dir: &'a Path,
+    /// What the kind tells the user about this run besides its value (see [`RunContext::note`]).
+    pub notes: &'a std::sync::Mutex<Vec<String>>,
 }
 
 impl RunContext<'_> {
+    /// Tells the user something about this run that is not an error (e.g. how a file was
+    /// read): it appears in the run's report as a note on the node, when the node runs.
+    pub fn note(&self, text: impl Into<String>) {
+        self.notes.lock().unwrap_or_else(|e| e.into_inner()).push(text.into());
+    }
+
     /// The input on port `index`, downcast to the port's type (checked at load).
     pub fn input<T: Data>(&self, index: usize) -> Result<Arc<T>, NodeError> {
         let value = self.inputs.get(index).ok_or_else(|| NodeError::new(format!("input {index} missing")))?;

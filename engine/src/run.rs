@@ -466,14 +466,17 @@ fn compute(shared: &Shared<'_>, i: usize) -> Result<Value, NodeError> {
     let node = &graph.nodes[i];
     let inputs: Vec<Value> = node.inputs.iter().map(|&j| value_of(shared, j)).collect::<Result<_, _>>()?;
     let files = shared.slots[i].lock().unwrap().files.clone().unwrap_or_default();
+    let notes = std::sync::Mutex::new(Vec::new());
     let ctx = RunContext {
         node_id: &node.id,
         params: &node.params,
         inputs: &inputs,
         files: &files,
         base_dir: &graph.base_dir,
+        notes: &notes,
     };
     let result = catch_unwind(AssertUnwindSafe(|| node.kind.run(&ctx)));
+    shared.slots[i].lock().unwrap().notes.extend(notes.into_inner().unwrap_or_else(|e| e.into_inner()));
     let value = match result {
         Ok(result) => result?,
         Err(payload) => return Err(NodeError::new(crate::panic_capture::describe(payload))),

@@ -81,9 +81,12 @@ fn import(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         weld: ctx.params.f64("weld"),
         u: u_choice(ctx),
     };
-    let mesh =
-        mesh::import(&file.bytes, format, &options).map_err(|e| NodeError::new(format!("{}: {e}", file.written)))?;
-    value(mesh)
+    let imported = mesh::import_with_notes(&file.bytes, format, &options)
+        .map_err(|e| NodeError::new(format!("{}: {e}", file.written)))?;
+    for note in &imported.notes {
+        ctx.note(format!("{}: {note}", file.written));
+    }
+    value(imported.mesh)
 }
 
 fn refine(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
