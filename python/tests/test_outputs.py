@@ -67,7 +67,13 @@ def test_pieces_carry_per_point_arrays_equal_to_their_exported_print_points(pipe
         assert len(points) == n, piece["name"]
         np.testing.assert_allclose(piece["position"], [p["point"] for p in points], atol=1e-9)
         np.testing.assert_allclose(piece["layer_height"], [p["layer_height"] for p in points], atol=1e-9)
-        np.testing.assert_allclose(piece["flow"], [p["attributes"]["flow"] for p in points], atol=1e-9)
+        # The export may slow a move that turns the tool too fast, its flow with it: the flow per
+        # mm (h·w) is the piece's.
+        velocity = np.array([p["velocity"] for p in points])
+        assert np.all(velocity <= piece["speed"] + 1e-9) and np.all(velocity >= 0.25 * piece["speed"] - 1e-9)
+        np.testing.assert_allclose(
+            piece["flow"] / piece["speed"], [p["attributes"]["flow"] for p in points] / velocity, atol=1e-9
+        )
         assert list(piece["move_type"]) == [p["attributes"]["segment_type"] for p in points]
         assert list(piece["extrudes"]) == [p["attributes"]["extrudes"] for p in points]
         assert list(piece["path"]) == [p["attributes"]["path"] for p in points]
