@@ -65,18 +65,22 @@ fn no_entry_is_evicted_while_another_process_holds_the_folder_for_a_run() {
     ws.write_graph(CHAIN);
     let folder = DiskCache::folder_for(&ws.graph_path());
     std::fs::create_dir_all(&folder).unwrap();
+    run(&tiny_cache(&ws), &ws.load(&registry));
+    assert_eq!(entries(&ws), 3, "the latest run's entries are kept over the bound (it is soft)");
 
     // Another process in the middle of a run (a lock on its own open file, as a process has).
     let other = DiskCache::open(folder.clone(), 1 << 30).unwrap();
     let in_run = other.hold_shared().expect("the folder can be locked");
+    // An edit: three new entries, and the first run's three are no run's latest any more.
+    ws.write_graph(&CHAIN.replace("value: 1.0", "value: 10.0"));
     run(&tiny_cache(&ws), &ws.load(&registry));
-    assert_eq!(entries(&ws), 3, "over the bound, but nothing is evicted under the other run");
+    assert_eq!(entries(&ws), 6, "over the bound, but nothing is evicted under the other run");
     assert!(other.try_hold_exclusive().is_none(), "the other run still holds it");
 
     drop(in_run);
     let report = run(&tiny_cache(&ws), &ws.load(&registry));
     assert_eq!(ids_with(&report, Status::Cached), ["a", "b", "c"]);
-    assert!(entries(&ws) < 3, "once alone, the run that ends applies the bound");
+    assert_eq!(entries(&ws), 3, "once alone, the run that ends evicts the entries no run pins");
 }
 
 #[test]
