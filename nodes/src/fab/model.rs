@@ -131,7 +131,7 @@ impl PrintPath {
         pts.iter()
             .enumerate()
             .filter(move |&(i, p)| {
-                p.segment != SegmentType::Rib && !pts.get(i + 1).is_some_and(|q| q.segment == SegmentType::Rib)
+                p.segment != SegmentType::Rib && pts.get(i + 1).is_none_or(|q| q.segment != SegmentType::Rib)
             })
             .map(|(_, p)| p)
     }
