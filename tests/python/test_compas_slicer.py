@@ -78,7 +78,9 @@ def test_every_print_point_loads_with_compas_slicer(loaded):
             raw = data[str(k)]
             assert close(pp.pt, raw["pt"]) and close(pp.pt, raw["point"])
             assert pp.layer_height > 0
-            assert pp.velocity in (15.0, 23.0)
+            # 15 mm/s on the piece, 23 on support, or slower where the export slows a move that
+            # turns the tool too fast (to at most a quarter).
+            assert any(0.25 * v - 1e-9 <= pp.velocity <= v for v in (15.0, 23.0)), pp.velocity
             assert pp.wait_time == 0.0
             assert pp.blend_radius >= 0.0
             assert isinstance(pp.extruder_toggle, bool)
@@ -99,7 +101,7 @@ def test_frames_point_their_z_axis_against_up_and_support_points_lie_one_layer_b
             assert abs(pp.distance_to_support - pp.layer_height) < 1e-9
 
 
-def test_support_is_printed_first_at_23_mm_s_and_flow_is_h_w_v(loaded):
+def test_support_is_printed_first_at_23_mm_s_or_slower_and_flow_is_h_w_v(loaded):
     for _, _, points in loaded:
         kinds = [pp.attributes["path_kind"] for pp in points]
         first_wall = kinds.index("wall")
@@ -108,9 +110,9 @@ def test_support_is_printed_first_at_23_mm_s_and_flow_is_h_w_v(loaded):
         for pp in points:
             a = pp.attributes
             if a["segment_type"] in ("platform", "scaffold"):
-                assert pp.velocity == 23.0
+                assert 0.25 * 23.0 <= pp.velocity <= 23.0
             if a["segment_type"] in ("wall", "rib"):
-                assert pp.velocity == 15.0
+                assert 0.25 * 15.0 <= pp.velocity <= 15.0
             if a["extrudes"]:
                 assert math.isclose(a["flow"], pp.layer_height * a["width"] * pp.velocity, rel_tol=1e-9)
                 assert 0.0 < a["flow_fraction"] <= 1.0
