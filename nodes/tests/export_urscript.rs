@@ -263,7 +263,7 @@ fn speeds_are_15_mm_s_on_the_piece_and_23_mm_s_on_support_or_slowed_for_fast_tur
 }
 
 #[test]
-fn blend_radii_never_overlap_and_are_zero_where_speed_or_extrusion_changes() {
+fn blend_radii_never_overlap_are_zero_where_extrusion_changes_and_span_speed_changes_while_extruding() {
     let robot = RobotOptions::default();
     let max_r = robot.max_blend_mm / 1000.0;
     for stage in [enneper(), tube()] {
@@ -297,8 +297,16 @@ fn blend_radii_never_overlap_and_are_zero_where_speed_or_extrusion_changes() {
                     let l_out = pk.distance(pn);
                     assert!(r <= 0.3 * l_out + 1e-9, "{}: r = {r} for a move out of {l_out}", p.name);
                     assert!(r + rn <= l_out + 1e-12, "{}: blends {r} and {rn} overlap on {l_out}", p.name);
-                    if v != vn || e != en {
-                        assert_eq!(r, 0.0, "{}: blend where speed {v}→{vn} or extrusion {e}→{en} changes", p.name);
+                    if e != en {
+                        assert_eq!(r, 0.0, "{}: blend where extrusion {e}→{en} changes", p.name);
+                    } else if v != vn && e {
+                        // A speed change while extruding (a slowed move) blends: the robot does
+                        // not stop with the flow on.
+                        assert!(
+                            r > 0.0 || l_in.min(l_out) < 1e-5,
+                            "{}: a stop at a speed change {v}→{vn} while extruding",
+                            p.name
+                        );
                     }
                     if r > 0.0 {
                         blended += 1;

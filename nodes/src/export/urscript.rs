@@ -37,8 +37,8 @@
 //! speed of the point the move ends at (15 mm/s on the piece and 23 mm/s on support, from the
 //! pieces), `a` [`RobotOptions::acceleration_m_s2`]. The blend radius at a waypoint is
 //! `min(max_blend, 0.3·|move in|, 0.3·|move out|)` (so neighbouring blend zones never overlap:
-//! 0.3 + 0.3 < 1), rounded down to the µm, and 0 where the speed or the extrusion (on/off)
-//! changes, at the last move of a part, and before the first.
+//! 0.3 + 0.3 < 1), rounded down to the µm, and 0 where the extrusion (on/off) changes, at the
+//! last move of a part, and before the first; a speed change is blended.
 //!
 //! **Flow.** The extruder's rate is `set_standard_analog_out(n, f)` with `f = Q/Q_max ∈ [0, 1]`,
 //! `Q` the point's volume flow (`h·w·v`, mm³/s) and `Q_max` [`RobotOptions::flow_full_scale_mm3_s`]
@@ -491,8 +491,9 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
             continue;
         }
         let (a, b) = (&wps[k], &wps[k + 1]);
-        let same_speed = (a.speed_m_s - b.speed_m_s).abs() <= 1e-9 * a.speed_m_s.max(b.speed_m_s);
-        if !same_speed || a.extrudes != b.extrudes {
+        // A speed change blends (the controller changes speed within the blend, so a slowed move
+        // does not stop the robot with the flow on); a change of extrusion stops.
+        if a.extrudes != b.extrudes {
             continue;
         }
         let r = max_r.min(BLEND_FRACTION * a.length_m).min(BLEND_FRACTION * b.length_m);
