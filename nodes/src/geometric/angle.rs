@@ -173,14 +173,7 @@ pub(crate) fn angle_patch(w: &mut Work, side: Family, faces: &[u32], gamma: f64,
     if lines.is_empty() {
         return block("every boundary between its strips is cut on the other side".into(), true);
     }
-    if w.try_cut(side, faces, &lines) {
-        return Outcome::Cut;
-    }
-    let mut any = false;
-    for line in &lines {
-        any |= w.try_cut(side, faces, std::slice::from_ref(line));
-    }
-    if any {
+    if w.try_cut_all_or_each(side, faces, &lines) {
         Outcome::Cut
     } else {
         block("no cut between its strips keeps its parts simple stacks".into(), true)

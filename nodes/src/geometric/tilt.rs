@@ -242,14 +242,7 @@ pub(crate) fn tilt_patch(w: &mut Work, side: Family, faces: &[u32], bound_deg: f
         }
     }
     let lines: Vec<Vec<u32>> = cuts.iter().map(|&b| view.boundaries[b].clone()).collect();
-    if w.try_cut(side, faces, &lines) {
-        return Outcome::Cut;
-    }
-    let mut any = false;
-    for line in &lines {
-        any |= w.try_cut(side, faces, std::slice::from_ref(line));
-    }
-    if any {
+    if w.try_cut_all_or_each(side, faces, &lines) {
         Outcome::Cut
     } else {
         block("no cut between its strips keeps its parts simple stacks".into(), true)

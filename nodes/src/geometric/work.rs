@@ -613,4 +613,17 @@ impl Work {
             false
         }
     }
+
+    /// [`Work::try_cut`] with every line at once, else with each line alone (keeping those that
+    /// leave feasible parts). Returns whether any line was kept.
+    pub fn try_cut_all_or_each(&mut self, side: Family, faces: &[u32], lines: &[Vec<u32>]) -> bool {
+        if self.try_cut(side, faces, lines) {
+            return true;
+        }
+        let mut any = false;
+        for line in lines {
+            any |= self.try_cut(side, faces, std::slice::from_ref(line));
+        }
+        any
+    }
 }
