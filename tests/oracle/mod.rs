@@ -440,6 +440,8 @@ pub struct ToolReport {
     pub samples: usize,
     pub lowest_z_mm: f64,
     pub poses_in_material: usize,
+    /// Of those, the poses on moves that extrude.
+    pub extruding_in_material: usize,
     pub first_hit: Option<String>,
 }
 
@@ -526,6 +528,9 @@ pub fn tool_check(e: &Export) -> ToolReport {
             });
             if let Some((owner, s)) = hit {
                 rep.poses_in_material += 1;
+                if piece.points[reached[k]].extrudes {
+                    rep.extruding_in_material += 1;
+                }
                 if rep.first_hit.is_none() {
                     rep.first_hit = Some(format!(
                         "{} move {k}: material of point {owner} ({:?}) {s:.1} mm up the tool",

@@ -41,6 +41,74 @@ impl ToolAxis {
     }
 }
 
+/// How the tool's spin about its own axis is chosen (the nozzle is round, so the spin is free;
+/// it decides the wrist's turns).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum ToolSpin {
+    /// Parallel transport first; where the piece's robot preflight fails with it, a fixed
+    /// heading, trying [`HEADINGS`] in turn and keeping the first that passes (else the one
+    /// with the fewest failed checks).
+    #[default]
+    Auto,
+    /// x carried along the sequence by parallel transport ([`tool_frames`]): the wrist turns
+    /// about the tool axis only as T makes it, but over closed paths the turns add up.
+    Transported,
+    /// x is this direction of the print frame's xy plane (degrees from +x about +z) projected
+    /// onto the plane ⟂ the tool axis ([`heading_frames`]): the spin is a function of the tool
+    /// axis alone, so wrist 3 winds by nothing over a closed path.
+    Heading(f64),
+}
+
+/// The headings [`ToolSpin::Auto`] tries after parallel transport, degrees.
+pub const HEADINGS: [f64; 8] = [0.0, 90.0, 180.0, 270.0, 45.0, 135.0, 225.0, 315.0];
+
+impl ToolSpin {
+    /// The spins to try, in order.
+    pub fn candidates(self) -> Vec<ToolSpin> {
+        match self {
+            ToolSpin::Auto => {
+                std::iter::once(ToolSpin::Transported).chain(HEADINGS.iter().map(|&d| ToolSpin::Heading(d))).collect()
+            }
+            other => vec![other],
+        }
+    }
+
+    /// The frames of a sequence of tool axes `z` with path directions `tangent` under this spin
+    /// (`Auto` is parallel transport).
+    pub fn frames(self, z: &[DVec3], tangent: &[DVec3]) -> Vec<DMat3> {
+        match self {
+            ToolSpin::Auto | ToolSpin::Transported => tool_frames(z, tangent, None),
+            ToolSpin::Heading(deg) => heading_frames(z, deg),
+        }
+    }
+
+    /// In words, for the program's header and the manifest.
+    pub fn describe(self) -> String {
+        match self {
+            ToolSpin::Auto | ToolSpin::Transported => "transported".to_string(),
+            ToolSpin::Heading(d) => format!("heading {d}"),
+        }
+    }
+}
+
+/// Frames whose x axis is the print-frame direction at `heading_deg` about +z projected onto the
+/// plane ⟂ each tool axis (falling back to the direction 90° further where the axis is parallel
+/// to it, which a tool within 90° of vertical never is).
+pub fn heading_frames(z: &[DVec3], heading_deg: f64) -> Vec<DMat3> {
+    let (s, c) = heading_deg.to_radians().sin_cos();
+    let d = DVec3::new(c, s, 0.0);
+    let d_perp = DVec3::new(-s, c, 0.0);
+    z.iter()
+        .map(|&zi| {
+            let zi = zi.normalize();
+            let x = project(d, zi).or_else(|| project(d_perp, zi)).unwrap_or_else(|| {
+                project(DVec3::Z, zi).expect("z and a horizontal direction cannot both be parallel to a unit axis")
+            });
+            DMat3::from_cols(x, zi.cross(x), zi)
+        })
+        .collect()
+}
+
 /// Smallest length of a projected vector still used as an axis.
 const MIN_PROJECTION: f64 = 1e-6;
 
@@ -195,6 +263,32 @@ mod tests {
         // Principal vectors would flip: check that the case is really at θ = π.
         let principal: Vec<DVec3> = frames.iter().map(rotation_vector).collect();
         assert!(principal.windows(2).any(|w| (w[1] - w[0]).length() > 6.0));
+    }
+
+    #[test]
+    fn a_heading_frame_keeps_its_x_in_the_plane_of_the_heading_and_the_axis_and_comes_back_after_a_loop() {
+        // A tool tilted 40° going once round the vertical: parallel transport comes back turned
+        // about its axis, the heading frame comes back as it left.
+        let z: Vec<DVec3> = (0..=72)
+            .map(|i| {
+                let a = (i as f64 * 5.0).to_radians();
+                -DVec3::new(
+                    40f64.to_radians().sin() * a.cos(),
+                    40f64.to_radians().sin() * a.sin(),
+                    40f64.to_radians().cos(),
+                )
+            })
+            .collect();
+        let tangent = vec![DVec3::ZERO; z.len()];
+        let h = heading_frames(&z, 90.0);
+        for (m, zi) in h.iter().zip(&z) {
+            assert!(m.x_axis.dot(DVec3::Y.cross(*zi)).abs() < 1e-12, "x stays in the plane of +y and z");
+            assert!(m.x_axis.dot(DVec3::Y) > 0.0);
+            assert!((m.z_axis - *zi).length() < 1e-12 && (m.determinant() - 1.0).abs() < 1e-12);
+        }
+        assert!(close(&h[0], &h[72]) < 1e-12);
+        let t = tool_frames(&z, &tangent, None);
+        assert!(close(&t[0], &t[72]) > 0.1, "parallel transport winds over the loop");
     }
 
     #[test]

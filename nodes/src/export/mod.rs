@@ -57,7 +57,7 @@ pub mod printpoints;
 pub mod urscript;
 
 pub use assembly::{assembly_order, AssemblyOrder, AssemblyStep};
-pub use frames::ToolAxis;
+pub use frames::{ToolAxis, ToolSpin};
 pub use kinematics::{Branch, RobotModel};
 pub use preflight::{Preflight, PreflightOptions};
 pub use urscript::{RobotOptions, ScriptPart};
@@ -440,6 +440,8 @@ mod manifest {
         pub motion: MotionCheck,
         /// Where its program is split into parts.
         pub splits: Vec<super::urscript::PartSplit>,
+        /// The tool's spin about its axis the program uses (`transported` or `heading <deg>`).
+        pub spin: String,
         /// The rigid motion from the piece's print frame (mm, plate at z = 0: the frame of its
         /// print points and OBJ) back to model coordinates (mm): `p_model = rotation · p +
         /// translation`, rotation as rows. Assembles the model from the exported files.
@@ -499,6 +501,7 @@ mod manifest {
             preflight: robot.preflight.clone(),
             motion: motion.clone(),
             splits: robot.splits.clone(),
+            spin: robot.spin.describe(),
             print_to_model: Motion::of(&piece.transform.inverse()),
         }
     }

@@ -17,8 +17,12 @@
 //! **Poses.** Every print point becomes a pose `p[x, y, z, rx, ry, rz]` of the tool centre
 //! point in the robot's base frame: the point (mm, print frame) divided by 1000 and carried by
 //! the plate's and the base's placements into the base frame; the rotation is the tool frame of
-//! [`super::frames`] (tool z = −T by default, x carried along the sequence) as a rotation vector
-//! continuous with the previous one. Positions are written with 7 decimals (0.1 µm), rotation
+//! [`super::frames`] (tool z = −T by default) as a rotation vector continuous with the previous
+//! one. The spin about the tool axis is [`RobotOptions::spin`]: by default x is carried along
+//! the sequence (parallel transport), and where the piece's preflight fails with that (wrist 3
+//! winding over a torus's closed layers, a flip), the first fixed heading of
+//! [`frames::HEADINGS`] with which it passes (else the one with the fewest failed checks); the
+//! kept spin is named in the header and the manifest. Positions are written with 7 decimals (0.1 µm), rotation
 //! vectors with 8. Points closer than 1e-4 mm to the previous one are skipped (a move of zero
 //! length carries no material and only asks for a stop).
 //!
@@ -62,7 +66,7 @@
 
 use glam::{DAffine3, DMat3, DVec3};
 
-use super::frames::{self, ToolAxis};
+use super::frames::{self, ToolAxis, ToolSpin};
 use super::kinematics::RobotModel;
 use super::preflight::{self, PoseKind, Preflight, PreflightOptions, ProgramPose};
 use super::ExportError;
@@ -111,6 +115,8 @@ pub struct RobotOptions {
     pub preflight: PreflightOptions,
     /// The bounds of the tool's motion (turns while extruding; the plate).
     pub motion: super::motion::MotionOptions,
+    /// How the tool's spin about its axis is chosen (default [`ToolSpin::Auto`]).
+    pub spin: ToolSpin,
 }
 
 impl Default for RobotOptions {
@@ -133,6 +139,7 @@ impl Default for RobotOptions {
             max_moves_per_part: 2000,
             preflight: PreflightOptions::default(),
             motion: super::motion::MotionOptions::default(),
+            spin: ToolSpin::Auto,
         }
     }
 }
@@ -262,6 +269,8 @@ pub struct RobotProgram {
     pub preflight: Preflight,
     /// Per print point (in `Piece::points` order): its tool frame in the print frame.
     pub tool_frames: Vec<DMat3>,
+    /// The spin the frames were made with (under [`ToolSpin::Auto`], the one kept).
+    pub spin: ToolSpin,
     /// The print points the program moves to, in order (a point closer than the smallest move
     /// to the last one kept is skipped).
     pub waypoints: Vec<usize>,
@@ -294,11 +303,20 @@ pub struct PartSplit {
     pub kind: PartEnd,
 }
 
+/// A program's poses and their preflight under one spin of the tool.
+struct SpinPlan {
+    spin: ToolSpin,
+    tool_frames: Vec<DMat3>,
+    kept_frames: Vec<DMat3>,
+    poses: Vec<ProgramPose>,
+    approach_pose: Vec<usize>,
+    solved: preflight::Solved,
+}
+
 /// A waypoint of the program: a kept print point.
 struct Waypoint {
     point: usize,
     pos: DVec3,
-    rv: DVec3,
     /// The move ending here.
     length_m: f64,
     speed_m_s: f64,
@@ -421,7 +439,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
             });
         }
     }
-    // Tool frames in the print frame, x carried along the whole sequence.
+    // Tool axes and path directions in the print frame.
     let n = points.len();
     let tangent: Vec<DVec3> = (0..n)
         .map(|i| {
@@ -433,9 +451,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         })
         .collect();
     let z: Vec<DVec3> = points.iter().map(|p| opts.tool_axis.z(p.t.normalize())).collect();
-    let tool_frames = frames::tool_frames(&z, &tangent, None);
     let plate = opts.plate_rotation_in_base();
-    let base_frames: Vec<DMat3> = tool_frames.iter().map(|f| plate * *f).collect();
 
     // Waypoints: the points that move.
     let mut kept: Vec<usize> = vec![0];
@@ -445,8 +461,6 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
             kept.push(i);
         }
     }
-    let kept_frames: Vec<DMat3> = kept.iter().map(|&i| base_frames[i]).collect();
-    let rvs = frames::continuous_rotation_vectors(&kept_frames);
     let mut wps: Vec<Waypoint> = Vec::with_capacity(kept.len());
     for (k, &i) in kept.iter().enumerate() {
         let p = points[i];
@@ -456,7 +470,6 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         wps.push(Waypoint {
             point: i,
             pos,
-            rv: rvs[k],
             length_m,
             speed_m_s: p.speed / 1000.0,
             extrudes,
@@ -500,37 +513,58 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         wps[k].blend_m = (r * 1e6).floor() / 1e6;
     }
 
-    // Every pose of every part in execution order, for the preflight.
+    // Every pose of every part in execution order, for the preflight, under each spin tried
+    // (frames::ToolSpin): the first whose preflight passes is kept, else the one with the
+    // fewest failed checks.
     let lift = |k: usize| -> DVec3 {
         let t = plate * points[wps[k].point].t.normalize();
         wps[k].pos + t * (opts.approach_mm / 1000.0)
     };
     let tcp = opts.tool_length_mm / 1000.0;
     let n_parts = bounds.len() - 1;
-    let mut poses: Vec<ProgramPose> = Vec::with_capacity(wps.len() + 3 * n_parts);
-    let mut approach_pose = Vec::with_capacity(n_parts);
-    for part in 0..n_parts {
-        let (m0, m1) = (bounds[part], bounds[part + 1]);
-        let at = |pos: DVec3, k: usize, kind: PoseKind| ProgramPose {
-            tcp: DAffine3::from_mat3_translation(kept_frames[k], pos),
-            kind,
-            part,
-            point: wps[k].point,
-            position_mm: points[wps[k].point].position,
-        };
-        approach_pose.push(poses.len());
-        poses.push(at(lift(m0), m0, PoseKind::Approach));
-        for (k, w) in wps.iter().enumerate().take(m1 + 1).skip(m0) {
-            poses.push(at(w.pos, k, PoseKind::Print));
+    let plate_in_base = opts.plate_in_base();
+    let plan = |spin: ToolSpin| {
+        let tool_frames = spin.frames(&z, &tangent);
+        let kept_frames: Vec<DMat3> = kept.iter().map(|&i| plate * tool_frames[i]).collect();
+        let mut poses: Vec<ProgramPose> = Vec::with_capacity(wps.len() + 3 * n_parts);
+        let mut approach_pose = Vec::with_capacity(n_parts);
+        for part in 0..n_parts {
+            let (m0, m1) = (bounds[part], bounds[part + 1]);
+            let at = |pos: DVec3, k: usize, kind: PoseKind| ProgramPose {
+                tcp: DAffine3::from_mat3_translation(kept_frames[k], pos),
+                kind,
+                part,
+                point: wps[k].point,
+                position_mm: points[wps[k].point].position,
+            };
+            approach_pose.push(poses.len());
+            poses.push(at(lift(m0), m0, PoseKind::Approach));
+            for (k, w) in wps.iter().enumerate().take(m1 + 1).skip(m0) {
+                poses.push(at(w.pos, k, PoseKind::Print));
+            }
+            poses.push(at(lift(m1), m1, PoseKind::Retract));
         }
-        poses.push(at(lift(m1), m1, PoseKind::Retract));
+        let solved = preflight::preflight(opts.robot, tcp, &plate_in_base, &poses, &opts.preflight);
+        SpinPlan { spin, tool_frames, kept_frames, poses, approach_pose, solved }
+    };
+    let mut best: Option<SpinPlan> = None;
+    for spin in opts.spin.candidates() {
+        let tried = plan(spin);
+        let passed = tried.solved.report.passed;
+        if best.as_ref().is_none_or(|b| tried.solved.report.failure_count < b.solved.report.failure_count) {
+            best = Some(tried);
+        }
+        if passed {
+            break;
+        }
     }
+    let SpinPlan { spin, tool_frames, kept_frames, poses, approach_pose, solved } =
+        best.expect("at least one spin is tried");
+    let rvs = frames::continuous_rotation_vectors(&kept_frames);
     let farthest = poses
         .iter()
         .map(|p| p.tcp.translation.length().max((p.tcp.translation - p.tcp.matrix3.z_axis * tcp).length()))
         .fold(0.0, f64::max);
-    let plate_in_base = opts.plate_in_base();
-    let solved = preflight::preflight(opts.robot, tcp, &plate_in_base, &poses, &opts.preflight);
     let report = &solved.report;
     let branch_line = if report.passed {
         format!(
@@ -570,12 +604,13 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         );
         let _ = writeln!(
             s,
-            "# robot {}; units m, rad, m/s; tool z = {}; TCP {} mm along the tool z axis",
+            "# robot {}; units m, rad, m/s; tool z = {}, spin {}; TCP {} mm along the tool z axis",
             opts.robot.name(),
             match opts.tool_axis {
                 ToolAxis::AgainstT => "-T",
                 ToolAxis::AlongT => "+T",
             },
+            spin.describe(),
             opts.tool_length_mm
         );
         let _ = writeln!(
@@ -598,17 +633,17 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
             s,
             "  # approach along T: a joint move to the solution of the approach pose nearest the checked joints"
         );
-        let approach = pose(lift(start), wps[start].rv);
+        let approach = pose(lift(start), rvs[start]);
         let target = match solved.joints[approach_pose[part]] {
             Some(q) => format!("get_inverse_kin({approach}, {})", joints(q)),
             None => approach,
         };
         let _ =
             writeln!(s, "  movej({target}, a={:.5}, v={:.5})", opts.joint_acceleration_rad_s2, opts.joint_speed_rad_s);
-        let _ = writeln!(s, "  movel({}, a={a:.5}, v={travel:.5}, r=0)", pose(wps[start].pos, wps[start].rv));
+        let _ = writeln!(s, "  movel({}, a={a:.5}, v={travel:.5}, r=0)", pose(wps[start].pos, rvs[start]));
         let mut sent = 0.0f64;
         let mut on = false;
-        for w in &wps[m0 + 1..=m1] {
+        for (w, &rv) in wps[m0 + 1..=m1].iter().zip(&rvs[m0 + 1..=m1]) {
             let f = analog_value(w.flow_fraction);
             max_f = max_f.max(w.flow_fraction);
             if w.extrudes != on || (f - sent).abs() > opts.flow_threshold {
@@ -616,17 +651,12 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
                 sent = f;
                 on = w.extrudes;
             }
-            let _ = writeln!(
-                s,
-                "  movep({}, a={a:.5}, v={:.5}, r={:.6})",
-                pose(w.pos, w.rv),
-                w.speed_m_s,
-                clean(w.blend_m)
-            );
+            let _ =
+                writeln!(s, "  movep({}, a={a:.5}, v={:.5}, r={:.6})", pose(w.pos, rv), w.speed_m_s, clean(w.blend_m));
         }
         let _ = writeln!(s, "  set_standard_analog_out({ao}, 0.00000)");
         let _ = writeln!(s, "  # retract along T");
-        let _ = writeln!(s, "  movel({}, a={a:.5}, v={travel:.5}, r=0)", pose(lift(m1), wps[m1].rv));
+        let _ = writeln!(s, "  movel({}, a={a:.5}, v={travel:.5}, r=0)", pose(lift(m1), rvs[m1]));
         let _ = writeln!(s, "end");
         let _ = writeln!(s, "{func}()");
         parts.push(ScriptPart { file_name: format!("{func}.script"), text: s, first_move: m0, moves: m1 - m0 });
@@ -643,6 +673,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         farthest_m: farthest,
         preflight: solved.report,
         tool_frames,
+        spin,
         waypoints: wps.iter().map(|w| w.point).collect(),
         splits,
         blend_mm,

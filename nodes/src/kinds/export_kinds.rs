@@ -12,7 +12,7 @@ use shellflow_engine::{
 use super::{get, value};
 use crate::export::motion::MotionOptions;
 use crate::export::{
-    self, Branch, ExportOptions, Format, Layout, PreflightOptions, RobotModel, RobotOptions, ToolAxis,
+    self, Branch, ExportOptions, Format, Layout, PreflightOptions, RobotModel, RobotOptions, ToolAxis, ToolSpin,
 };
 use crate::fab::FabricatedPieces;
 use crate::stats::{self, Stats};
@@ -57,6 +57,18 @@ fn branch(text: &str) -> Result<Option<Branch>, NodeError> {
     })
 }
 
+fn spin(text: &str) -> Result<ToolSpin, NodeError> {
+    match text.trim() {
+        "auto" => Ok(ToolSpin::Auto),
+        "transported" => Ok(ToolSpin::Transported),
+        other => other.parse::<f64>().ok().filter(|d| d.is_finite()).map(ToolSpin::Heading).ok_or_else(|| {
+            NodeError::new(format!(
+                "unknown tool spin `{other}`; expected `auto`, `transported` or a heading in degrees"
+            ))
+        }),
+    }
+}
+
 fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     let pieces = ctx.input::<FabricatedPieces>(0)?;
     let p = &ctx.params;
@@ -78,6 +90,7 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
             max_turn_rate_deg_s: p.f64("max_turn_rate_deg_s"),
             ..MotionOptions::default()
         },
+        spin: spin(p.text("spin"))?,
         ..RobotOptions::default()
     };
     let layout = Layout::from_name(p.text("layout")).unwrap_or_default();
@@ -145,6 +158,11 @@ pub fn register(registry: &mut Registry) {
                 "auto",
                 "the IK branch kept through each piece, e.g. `shoulder+ elbow- wrist+`; `auto` chooses per piece",
             ))
+            .param(ParamSpec::text(
+                "spin",
+                "auto",
+                "the tool's spin about its axis: `transported` (parallel transport), a heading in degrees (x towards it: no winding over closed paths), or `auto`: transported, else the first heading every 45° whose preflight passes",
+            ))
             .param(ParamSpec::float(
                 "max_joint_step_deg",
                 ParamType::POSITIVE,
@@ -180,6 +198,9 @@ pub fn register(registry: &mut Registry) {
             })
             .check("branch names one of the eight IK branches", |p| {
                 branch(p.text("branch")).map(drop).map_err(|e| super::refused("branch", e))
+            })
+            .check("spin is auto, transported or a heading", |p| {
+                spin(p.text("spin")).map(drop).map_err(|e| super::refused("spin", e))
             }),
             run_export,
         )
