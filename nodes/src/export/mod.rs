@@ -323,6 +323,13 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         .map(|(piece, name)| {
             let dir = PathBuf::from(name);
             let mut files = Vec::new();
+            // The points the motion rules need (split fast turns, lifted travels: motion module
+            // docs), then the program.
+            let planned = motion::plan_moves(piece, &opts.robot.motion);
+            let (piece, plan) = match &planned {
+                Some((p, plan)) => (p, *plan),
+                None => (piece, motion::MovePlan::default()),
+            };
             let mut robot = urscript::robot_program(piece, name, &opts.robot)?;
             // Moves that turn the tool too fast are slowed down (motion module docs), and the
             // program is made again from the slowed piece.
@@ -359,6 +366,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
             let mut motion =
                 motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &tool, &opts.robot.motion);
             motion.slowed_moves = slowed;
+            motion.planned = plan;
             let entry = manifest::piece_entry(piece, name, &robot, &files, &motion);
             Ok((files, entry, robot.preflight, motion))
         })

@@ -9,13 +9,28 @@
 //! the bead keeps its `h·w` per mm; the print time shows it. A turn beyond the angle bound
 //! between two poses cannot be slowed away and stays a failure.
 //!
+//! **Planning the moves.** Before the program is made, [`plan_moves`] adds points to a piece's
+//! sequence where the motion rules need them:
+//! - an extruding move whose print direction T turns by more than
+//!   [`MotionOptions::step_deg`] is split into equal moves (position, T, normal, layer height
+//!   and flow interpolated), so no pose-to-pose turn while extruding approaches the angle bound;
+//!   the rate bound is then met by slowing down;
+//! - a move without extrusion that is not a layer step ([`crate::fab::is_layer_step`]) and is
+//!   longer than [`MotionOptions::lift_above_mm`] or turns the tool by more than `step_deg`
+//!   becomes a **lifted travel** (the tool does not turn or sweep next to the print): up along T from
+//!   where the last path ended to [`MotionOptions::travel_clearance_mm`] above the highest
+//!   material printed so far, across at that height while the tool turns to the next path's T
+//!   (in steps of at most `step_deg`), and down along that T onto the next path's start. Nothing
+//!   printed lies above the last layer along T, so the tip clears the print; the tool body
+//!   stands above its tip within the tilt bound.
+//!
 //! It works in the print frame (mm, plate at z = 0) on the program's waypoints (the print
 //! points a move ends at, as `urscript` keeps them) and their tool frames. It does not check the
-//! tool against the printed material.
+//! tool body against the printed material.
 
 use glam::{DMat3, DQuat, DVec3};
 
-use crate::fab::PrintPoint;
+use crate::fab::{is_layer_step, Piece, PrintPoint, SegmentType};
 use crate::tool::ToolModel;
 
 /// The motion bounds.
@@ -32,9 +47,17 @@ pub struct MotionOptions {
     /// plate check (default 5 and 5).
     pub sample_mm: f64,
     pub sample_deg: f64,
-    /// The slowest a move may be slowed to, as a share of its own speed (default 0.25); 1 turns
-    /// slowing down off.
+    /// The slowest a move may be slowed to, as a share of its own speed (default 0.1: 1.5 mm/s
+    /// at the paper's 15 mm/s, the flow scaled with it); 1 turns slowing down off.
     pub min_speed_share: f64,
+    /// Largest turn of T between the points of a planned move (default 15°, a third of the
+    /// angle bound: the spin about the axis adds to it).
+    pub step_deg: f64,
+    /// Moves without extrusion longer than this (mm), or turning by more than `step_deg`, that
+    /// are not layer steps are lifted travels (default 5 mm, two bead widths).
+    pub lift_above_mm: f64,
+    /// How far above the highest printed material a lifted travel goes (default 5 mm).
+    pub travel_clearance_mm: f64,
 }
 
 impl Default for MotionOptions {
@@ -44,10 +67,150 @@ impl Default for MotionOptions {
             max_turn_rate_deg_s: 90.0,
             sample_mm: 5.0,
             sample_deg: 5.0,
-            min_speed_share: 0.25,
+            min_speed_share: 0.1,
+            step_deg: 15.0,
+            lift_above_mm: 5.0,
+            travel_clearance_mm: 5.0,
         }
     }
 }
+
+/// What [`plan_moves`] added to a piece.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct MovePlan {
+    /// Extruding moves split because T turns fast along them, and the points added.
+    pub split_moves: usize,
+    pub split_points: usize,
+    /// Travels lifted above the print, and the points added.
+    pub lifted_travels: usize,
+    pub lift_points: usize,
+}
+
+/// The unit vector a fraction `f` of the way from unit `a` to unit `b` (great circle).
+fn slerp_dir(a: DVec3, b: DVec3, f: f64) -> DVec3 {
+    let cos = a.dot(b).clamp(-1.0, 1.0);
+    let angle = cos.acos();
+    if angle < 1e-9 {
+        return a;
+    }
+    let sin = angle.sin();
+    if sin < 1e-9 {
+        // Opposite: no great circle is preferred; interpolate linearly.
+        return a.lerp(b, f).normalize_or(a);
+    }
+    (a * ((1.0 - f) * angle).sin() / sin + b * (f * angle).sin() / sin).normalize()
+}
+
+/// Adds the points the motion rules need to a piece's sequence (module docs): splits fast-turning
+/// extruding moves and lifts travels. Returns the planned piece, or `None` when nothing was added.
+pub fn plan_moves(piece: &Piece, opts: &MotionOptions) -> Option<(Piece, MovePlan)> {
+    let mut plan = MovePlan::default();
+    let mut out = piece.clone();
+    let mut prev: Option<PrintPoint> = None;
+    let mut printed = HeightGrid::default();
+    for path in out.paths.iter_mut() {
+        let mut pts: Vec<PrintPoint> = Vec::with_capacity(path.points.len());
+        for &p in &path.points {
+            if let Some(a) = prev {
+                let turn = a.t.angle_between(p.t).to_degrees();
+                let length = a.position.distance(p.position);
+                if p.segment.extrudes() && turn > opts.step_deg {
+                    let n = (turn / opts.step_deg).ceil() as usize;
+                    for s in 1..n {
+                        let f = s as f64 / n as f64;
+                        let h = a.h + (p.h - a.h) * f;
+                        let flow = if a.segment.extrudes() { a.flow + (p.flow - a.flow) * f } else { p.flow };
+                        pts.push(PrintPoint {
+                            position: a.position.lerp(p.position, f),
+                            t: slerp_dir(a.t, p.t, f),
+                            normal: a.normal.lerp(p.normal, f).normalize_or(p.normal),
+                            h,
+                            flow,
+                            rung: None,
+                            ..p
+                        });
+                    }
+                    plan.split_moves += 1;
+                    plan.split_points += n - 1;
+                } else if !p.segment.extrudes()
+                    && p.segment != SegmentType::Start
+                    && (length > opts.lift_above_mm || turn > opts.step_deg)
+                    && !is_layer_step(&a, &p)
+                {
+                    let safe_z = printed
+                        .highest_near(a.position, p.position, TRAVEL_CORRIDOR_MM)
+                        .max(a.position.z)
+                        .max(p.position.z)
+                        + opts.travel_clearance_mm;
+                    let up = |q: &PrintPoint| -> DVec3 {
+                        let s = ((safe_z - q.position.z) / q.t.z.max(MIN_LIFT_COS)).max(opts.travel_clearance_mm);
+                        q.position + q.t * s
+                    };
+                    let (l1, l2) = (up(&a), up(&p));
+                    let n = (turn / opts.step_deg).ceil().max(1.0) as usize;
+                    let travel = |position: DVec3, t: DVec3| PrintPoint { position, t, rung: None, ..p };
+                    pts.push(travel(l1, a.t));
+                    for s in 1..=n {
+                        let f = s as f64 / n as f64;
+                        pts.push(travel(l1.lerp(l2, f), slerp_dir(a.t, p.t, f)));
+                    }
+                    plan.lifted_travels += 1;
+                    plan.lift_points += n + 1;
+                }
+            }
+            if p.segment.extrudes() {
+                printed.insert(p.position);
+            }
+            pts.push(p);
+            prev = Some(p);
+        }
+        path.points = pts;
+    }
+    (plan != MovePlan::default()).then_some((out, plan))
+}
+
+/// How far from a travel's straight line (in plan) printed material counts for its height, mm:
+/// the nozzle cone's radius 25 mm up from its tip is about 17 mm.
+const TRAVEL_CORRIDOR_MM: f64 = 20.0;
+
+/// The highest printed point per square cell of the plate (in plan).
+#[derive(Default)]
+struct HeightGrid {
+    top: std::collections::HashMap<(i64, i64), f64>,
+}
+
+impl HeightGrid {
+    const CELL_MM: f64 = 10.0;
+
+    fn cell(x: f64, y: f64) -> (i64, i64) {
+        ((x / Self::CELL_MM).floor() as i64, (y / Self::CELL_MM).floor() as i64)
+    }
+
+    fn insert(&mut self, p: DVec3) {
+        let z = self.top.entry(Self::cell(p.x, p.y)).or_insert(f64::NEG_INFINITY);
+        *z = z.max(p.z);
+    }
+
+    /// The highest point in the cells of the box around the segment `a b` (in plan) grown by
+    /// `r`: at least everything within `r` of the segment.
+    fn highest_near(&self, a: DVec3, b: DVec3, r: f64) -> f64 {
+        let (lo, hi) = (a.min(b) - DVec3::splat(r), a.max(b) + DVec3::splat(r));
+        let ((x0, y0), (x1, y1)) = (Self::cell(lo.x, lo.y), Self::cell(hi.x, hi.y));
+        let mut top = f64::NEG_INFINITY;
+        for x in x0..=x1 {
+            for y in y0..=y1 {
+                if let Some(&z) = self.top.get(&(x, y)) {
+                    top = top.max(z);
+                }
+            }
+        }
+        top
+    }
+}
+
+/// The least vertical component of T used to find how far along T a lifted travel rises (T
+/// within 60° of vertical has at least 0.5; a steeper one rises by the clearance).
+const MIN_LIFT_COS: f64 = 0.5;
 
 /// The share of the rate bound a slowed move is slowed to.
 const RATE_MARGIN: f64 = 0.98;
@@ -99,6 +262,8 @@ pub struct MotionCheck {
     pub moves_over_rate: usize,
     /// Extruding moves slowed down to keep the rate bound ([`slow_down`]).
     pub slowed_moves: usize,
+    /// What [`plan_moves`] added.
+    pub planned: MovePlan,
     /// The bounds it was checked against.
     pub bounds: MotionOptions,
 }
@@ -263,12 +428,85 @@ mod tests {
         assert!((pts[1].speed - 8.82).abs() < 1e-9 && (pts[1].flow - 44.1).abs() < 1e-9, "{:?}", pts[1]);
         let c = check_motion(&pts, &frames, &[0, 1], &ToolModel::default(), &Default::default());
         assert_eq!(c.moves_over_rate, 0, "{c:?}");
-        // 40° over 0.5 mm would need 2.8 mm/s, below a quarter of 15: slowed to 3.75, still too fast.
-        let mut pts = vec![point(0.0, 50.0, SegmentType::Wall), point(0.5, 50.0, SegmentType::Wall)];
+        // 40° over 0.2 mm would need 0.44 mm/s, below a tenth of 15: slowed to 1.5, still too fast.
+        let mut pts = vec![point(0.0, 50.0, SegmentType::Wall), point(0.2, 50.0, SegmentType::Wall)];
         let frames = [frame(0.0), frame(40.0)];
         slow_down(&mut pts, &frames, &[0, 1], &Default::default());
-        assert!((pts[1].speed - 3.75).abs() < 1e-9);
+        assert!((pts[1].speed - 1.5).abs() < 1e-9);
         let c = check_motion(&pts, &frames, &[0, 1], &ToolModel::default(), &Default::default());
         assert_eq!(c.moves_over_rate, 1, "{c:?}");
+    }
+
+    fn piece_of(paths: Vec<Vec<PrintPoint>>) -> Piece {
+        use crate::fab::{PathKind, PrintPath, Transform};
+        Piece {
+            side: crate::mesh::Family::U,
+            patch: 0,
+            faces: Vec::new(),
+            removed_faces: Vec::new(),
+            strips: Vec::new(),
+            paths: paths
+                .into_iter()
+                .map(|points| PrintPath { kind: PathKind::Wall, strip: Some(0), layer: 1, closed: false, points })
+                .collect(),
+            wall: None,
+            transform: Transform::default(),
+            up: DVec3::Z,
+            ribs: Vec::new(),
+            screws: Vec::new(),
+            summary: Default::default(),
+            checks: Default::default(),
+        }
+    }
+
+    fn tilted(mut p: PrintPoint, deg: f64) -> PrintPoint {
+        p.t = DVec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos());
+        p
+    }
+
+    #[test]
+    fn an_extruding_move_whose_print_direction_turns_fast_is_split_into_turns_of_at_most_the_step() {
+        let a = tilted(point(0.0, 10.0, SegmentType::Wall), -20.0);
+        let b = tilted(point(3.0, 10.0, SegmentType::Wall), 40.0);
+        let (planned, plan) =
+            plan_moves(&piece_of(vec![vec![a, b]]), &Default::default()).expect("a 60° turn is split");
+        let pts = &planned.paths[0].points;
+        assert_eq!((plan.split_moves, plan.split_points, pts.len()), (1, 3, 5), "60° in four steps of 15°");
+        for w in pts.windows(2) {
+            assert!(w[0].t.angle_between(w[1].t).to_degrees() <= 15.0 + 1e-9);
+            assert!(w[1].segment.extrudes() && (w[1].position.x - w[0].position.x - 0.75).abs() < 1e-9);
+        }
+        assert_eq!(plan_moves(&piece_of(vec![vec![a, tilted(b, -10.0)]]), &Default::default()), None);
+    }
+
+    #[test]
+    fn a_travel_between_paths_rises_above_the_printed_material_turns_up_there_and_comes_down_along_t() {
+        // A path printed up to z 30, then a travel to a path starting 40 mm away at z 12.
+        let first: Vec<PrintPoint> =
+            (0..=10).map(|i| point(i as f64, 10.0 + 2.0 * i as f64, SegmentType::Wall)).collect();
+        let start = tilted(point(50.0, 12.0, SegmentType::Transition), 30.0);
+        let next = vec![start, tilted(point(55.0, 12.0, SegmentType::Wall), 30.0)];
+        let (planned, plan) =
+            plan_moves(&piece_of(vec![first, next]), &Default::default()).expect("the travel is lifted");
+        assert_eq!(plan.lifted_travels, 1);
+        let pts = &planned.paths[1].points;
+        let lifted = &pts[..pts.len() - 2];
+        assert_eq!(lifted.len(), plan.lift_points);
+        // Up along the last T (vertical) from (10, 30) to 5 mm above the highest bead (z 30) …
+        assert!((lifted[0].position - DVec3::new(10.0, 0.0, 35.0)).length() < 1e-9, "{:?}", lifted[0].position);
+        // … across at that height, turning to the next T in steps of at most 15° …
+        for w in lifted.windows(2) {
+            assert!((w[1].position.z - 35.0).abs() < 1e-9);
+            assert!(w[0].t.angle_between(w[1].t).to_degrees() <= 15.0 + 1e-9);
+        }
+        // … to the point above the next start along its T, then down onto it.
+        let above = *lifted.last().unwrap();
+        assert!((above.position - start.position).cross(start.t).length() < 1e-9);
+        assert!(lifted.iter().all(|p| !p.segment.extrudes()));
+        assert_eq!(pts[pts.len() - 2], start);
+        // A layer step (one layer up along T) is not lifted.
+        let step = vec![point(10.0, 32.0, SegmentType::Transition), point(11.0, 32.0, SegmentType::Wall)];
+        let first: Vec<PrintPoint> = (0..=10).map(|i| point(i as f64, 30.0, SegmentType::Wall)).collect();
+        assert_eq!(plan_moves(&piece_of(vec![first, step]), &Default::default()), None);
     }
 }

@@ -41,8 +41,12 @@
 //! speed of the point the move ends at (15 mm/s on the piece and 23 mm/s on support, from the
 //! pieces), `a` [`RobotOptions::acceleration_m_s2`]. The blend radius at a waypoint is
 //! `min(max_blend, 0.3·|move in|, 0.3·|move out|)` (so neighbouring blend zones never overlap:
-//! 0.3 + 0.3 < 1), rounded down to the µm, and 0 where the extrusion (on/off) changes, at the
-//! last move of a part, and before the first; a speed change is blended.
+//! 0.3 + 0.3 < 1; at a part's end the move out is the retract), rounded down to the µm. It is 0
+//! only where the robot must stand still with the flow off: where extrusion starts (the flow
+//! comes on at the path's start), at a part's last move when that move does not extrude, and
+//! before the first. The end of an extruding run blends into the move without flow after it
+//! (the flow goes off as the robot enters the blend: the bead ends by coasting at most one blend
+//! radius), so no move stops with the flow on; a speed change is blended.
 //!
 //! **Flow.** The extruder's rate is `set_standard_analog_out(n, f)` with `f = Q/Q_max ∈ [0, 1]`,
 //! `Q` the point's volume flow (`h·w·v`, mm³/s) and `Q_max` [`RobotOptions::flow_full_scale_mm3_s`]
@@ -295,8 +299,9 @@ impl RobotProgram {
 }
 
 /// Where a program is split: the print point the next part starts at, and whether it is
-/// `before_travel` (the flow already off), `at_layer_change` (the part ends with the flow set to 0
-/// at the end of a layer) or `inside_layer` (no such place within the move limit).
+/// `in_travel` (inside a travel: the flow off before and after), `at_layer_change` (where the
+/// step to the next path ends, the flow off, before the path starts) or `inside_layer` (no such
+/// place within the move limit: the part stops with the flow on).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PartSplit {
     pub at_point: usize,
@@ -403,7 +408,7 @@ fn split_parts(ends: &[PartEnd], max: usize) -> Vec<usize> {
         let limit = start + max;
         // The latest place of the best kind within the limit.
         let best = |kind: PartEnd| (start + 1..=limit).rev().find(|&e| e < n && ends[e] == kind);
-        let end = best(PartEnd::BeforeTravel).or_else(|| best(PartEnd::AtLayerChange)).unwrap_or(limit);
+        let end = best(PartEnd::InTravel).or_else(|| best(PartEnd::AtLayerChange)).unwrap_or(limit);
         bounds.push(end);
         start = end;
     }
@@ -411,13 +416,14 @@ fn split_parts(ends: &[PartEnd], max: usize) -> Vec<usize> {
     bounds
 }
 
-/// Where a program part may end, before a move: the move does not extrude (the flow is already
-/// off), it steps to the next path (a layer change: the part ends there with the flow set to 0),
-/// or it lies inside a path.
+/// Where a program part may end, at a waypoint: inside a travel (neither the move into it nor
+/// the one out of it extrudes), at a layer change (the move into it, the step to the next path,
+/// does not extrude; the one out of it starts the path), or inside a path (the part would stop
+/// with the flow on).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PartEnd {
-    BeforeTravel,
+    InTravel,
     AtLayerChange,
     InsideLayer,
 }
@@ -478,17 +484,13 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         });
     }
     // Moves are waypoints 1..; split them into parts.
-    let path_of: Vec<usize> =
-        piece.paths.iter().enumerate().flat_map(|(k, path)| std::iter::repeat_n(k, path.points.len())).collect();
-    let move_ends: Vec<PartEnd> = (1..wps.len())
-        .map(|k| {
-            if !wps[k].extrudes {
-                PartEnd::BeforeTravel
-            } else if path_of[wps[k - 1].point] != path_of[wps[k].point] {
-                PartEnd::AtLayerChange
-            } else {
-                PartEnd::InsideLayer
-            }
+    // At waypoint e: the move into it (e) and the one out of it (e + 1); e = 0 is never a split.
+    let move_ends: Vec<PartEnd> = (0..wps.len() - 1)
+        .map(|e| match (wps[e].extrudes, wps[e + 1].extrudes) {
+            _ if e == 0 => PartEnd::InsideLayer,
+            (false, false) => PartEnd::InTravel,
+            (false, true) => PartEnd::AtLayerChange,
+            (true, _) => PartEnd::InsideLayer,
         })
         .collect();
     let bounds = split_parts(&move_ends, opts.max_moves_per_part);
@@ -500,16 +502,20 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
     let max_r = opts.max_blend_mm / 1000.0;
     for k in 1..wps.len() {
         let is_part_end = part_last.contains(&k) || k + 1 == wps.len();
-        if is_part_end {
-            continue;
-        }
-        let (a, b) = (&wps[k], &wps[k + 1]);
+        // What follows: the next move, or at a part's end the retract along T (a `movel`).
+        let (next_extrudes, next_length_m) =
+            if is_part_end { (false, opts.approach_mm / 1000.0) } else { (wps[k + 1].extrudes, wps[k + 1].length_m) };
+        let a = &wps[k];
         // A speed change blends (the controller changes speed within the blend, so a slowed move
-        // does not stop the robot with the flow on); a change of extrusion stops.
-        if a.extrudes != b.extrudes {
+        // does not stop the robot with the flow on), and so does the end of an extruding run,
+        // into the next move or the retract (the flow goes off as the robot enters the blend, so
+        // the bead ends coasting at most one blend radius early and the robot never stops with
+        // the flow on); the start of a run stops, so the flow comes on at the path's start, and
+        // so does a part's last move without flow.
+        if !a.extrudes && (next_extrudes || is_part_end) {
             continue;
         }
-        let r = max_r.min(BLEND_FRACTION * a.length_m).min(BLEND_FRACTION * b.length_m);
+        let r = max_r.min(BLEND_FRACTION * a.length_m).min(BLEND_FRACTION * next_length_m);
         wps[k].blend_m = (r * 1e6).floor() / 1e6;
     }
 
@@ -689,9 +695,9 @@ mod tests {
     fn parts_end_before_the_latest_travel_else_at_the_latest_layer_change_else_at_the_limit() {
         use PartEnd::*;
         let mut e = vec![InsideLayer; 250];
-        e[40] = BeforeTravel;
+        e[40] = InTravel;
         e[90] = AtLayerChange;
-        e[150] = BeforeTravel;
+        e[150] = InTravel;
         e[160] = AtLayerChange;
         // A travel within the limit wins over a later layer change; then the layer change.
         assert_eq!(split_parts(&e, 100), vec![0, 40, 90, 150, 250]);
