@@ -1,7 +1,7 @@
 //! Printable by construction: the pieces the export accepts, measured from the exported files by
 //! an outside oracle (`tests/oracle`), meet the physical bounds; the ones that do not are
-//! refused by name. The tool against printed material is measured by the oracle but not yet
-//! enforced by the export, so it is not asserted here.
+//! refused by name. The tool body against printed material is measured by the oracle and
+//! printed, but not yet enforced by the export, so it is not asserted here.
 
 mod oracle;
 
@@ -89,15 +89,19 @@ fn accepted_pieces_are_printable(mesh_node: &str) -> Measured {
     let motion = oracle::motion(&e);
     assert!(motion.max_extruding_step_deg <= 45.0 + 1e-3, "{mesh_node}: {motion:?}");
     assert!(motion.max_rate_deg_s <= 90.0 * 1.001, "{mesh_node}: {motion:?}");
+    assert_eq!(motion.stops_with_flow, 0, "{mesh_node}: no move stops (r = 0) with the flow on: {motion:?}");
     let (overlap_mm, pair) = oracle::same_side_overlap(&e, 0.5);
     let (screws_outside, screws) = oracle::screws_outside(&e, 3.0, 10.0);
     let mut refused = failing;
     refused.sort();
     refused.dedup();
     eprintln!(
-        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}, {screws_outside} of {screws} screws without a 3 mm ring on both walls), {} refused",
+        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, {} of {} sampled poses with printed material inside the tool ({} of them extruding), turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}, {screws_outside} of {screws} screws without a 3 mm ring on both walls), {} refused",
         e.pieces.len(),
         tool.lowest_z_mm,
+        tool.poses_in_material,
+        tool.samples,
+        tool.extruding_in_material,
         motion.max_extruding_step_deg,
         motion.max_rate_deg_s,
         refused.len()
@@ -116,12 +120,14 @@ fn every_piece_of_the_default_enneper_is_accepted_and_measures_printable() {
 #[test]
 fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_printable() {
     let m = accepted_pieces_are_printable("EllipsoidUmbilic(resolution: 12)");
-    assert!(m.refused > 0, "the D2 ellipsoid's fastest turns cannot be slowed away: those pieces are refused");
+    // Known: at the umbilic a partial layer's T swings by about 96° within 1 mm, too fast for
+    // 90°/s even at a tenth of the speed, and one path's T reverses there: two pieces refused.
+    assert!((1..=2).contains(&m.refused), "the D2 ellipsoid: {} pieces refused", m.refused);
     assert_eq!(m.overlap_mm, 0.0);
     match shared("sdq/six_2xd6.off") {
         Some(path) => {
             let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
-            assert_eq!((m.overlap_mm, m.screws_outside), (0.0, 0));
+            assert_eq!((m.refused, m.overlap_mm, m.screws_outside), (0, 0.0, 0));
         }
         None => skipped("sdq/six_2xd6.off"),
     }
@@ -137,13 +143,15 @@ fn with_the_full_matrix_the_pieces_accepted_on_every_generator_and_costa_measure
         return;
     }
     for node in ["Torus()", "Catenoid()"] {
-        assert_eq!(accepted_pieces_are_printable(node).overlap_mm, 0.0, "{node}");
+        let m = accepted_pieces_are_printable(node);
+        assert_eq!((m.refused, m.overlap_mm), (0, 0.0), "{node}");
     }
     if let Some(path) = shared("sdq/costa_genus1.obj") {
         // Known: a few mm where U00 meets U13 (one rung's end on a cut), measured, not yet
         // prevented.
         let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
         assert!(m.overlap_mm < 10.0, "costa: {} mm", m.overlap_mm);
+        assert_eq!(m.refused, 0, "costa: every piece accepted");
     }
 }
 

@@ -19,6 +19,13 @@ use shellflow_nodes::export::{
 use shellflow_nodes::fab::{FabricatedPieces, PathKind, SegmentType};
 use shellflow_nodes::mesh::Family;
 
+/// A piece as the export prints it: with the points the motion rules add (split fast turns,
+/// lifted travels).
+fn as_exported(piece: &shellflow_nodes::fab::Piece) -> shellflow_nodes::fab::Piece {
+    shellflow_nodes::export::motion::plan_moves(piece, &Default::default())
+        .map_or_else(|| piece.clone(), |(planned, _)| planned)
+}
+
 fn all_files(stage: &FabricatedPieces) -> Vec<ExportFile> {
     export(stage, &ExportOptions::default()).expect("export").files
 }
@@ -83,6 +90,7 @@ fn print_points_json_is_compas_slicers_flat_layout_with_every_key() {
     let files = all_files(stage);
     for piece in &stage.pieces {
         let n = piece_name(piece);
+        let piece = &as_exported(piece);
         let doc: serde_json::Value =
             serde_json::from_slice(&file(&files, &format!("{n}/{n}_printpoints.json")).bytes).unwrap();
         let obj = doc.as_object().unwrap();
@@ -220,7 +228,8 @@ fn glb_files_validate_with_the_gltf_reader_with_a_wall_and_a_line_strip_per_path
         // One LINE_STRIP per path, in print order, with positions in metres, Y up, and the
         // layer height in metres.
         let strips: Vec<_> = meshes[1].primitives().collect();
-        let paths: Vec<_> = piece.paths.iter().filter(|p| p.points.len() >= 2).collect();
+        let exported = as_exported(piece);
+        let paths: Vec<_> = exported.paths.iter().filter(|p| p.points.len() >= 2).collect();
         assert_eq!(strips.len(), paths.len());
         for (prim, path) in strips.iter().zip(&paths) {
             assert_eq!(prim.mode(), gltf::mesh::Mode::LineStrip);

@@ -10,16 +10,20 @@ use std::f64::consts::PI;
 
 use export_util::{angle_between, enneper, parse_script, pos, rodrigues, rotvec, tcp_pose, tube, MoveKind, Stmt};
 use glam::{DMat3, DVec3};
+use shellflow_nodes::export::motion::plan_moves;
 use shellflow_nodes::export::{
     export, piece_name, ExportError, ExportFile, ExportOptions, Format, RobotOptions, ToolAxis,
 };
 use shellflow_nodes::fab::{FabricatedPieces, Piece};
 
-/// A piece's program parts, parsed, in order.
+/// A piece's program parts, parsed, in order, with the piece as the export prints it: its
+/// points with those the motion rules add (split fast turns, lifted travels:
+/// `export::motion::plan_moves`).
 struct Parsed {
     name: String,
     files: Vec<String>,
     parts: Vec<Vec<Stmt>>,
+    piece: Piece,
 }
 
 fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
@@ -42,7 +46,8 @@ fn scripts(stage: &FabricatedPieces, opts: &ExportOptions) -> Vec<Parsed> {
                 })
                 .collect();
             let files = mine.iter().map(|f| f.path.file_name().unwrap().to_string_lossy().into_owned()).collect();
-            Parsed { name, files, parts }
+            let piece = plan_moves(p, &opts.robot.motion).map_or_else(|| p.clone(), |(planned, _)| planned);
+            Parsed { name, files, parts, piece }
         })
         .collect()
 }
@@ -110,7 +115,8 @@ fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions) -> usize {
     };
     let mut checked = 0;
     let opts = urscript_only(robot.clone());
-    for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &opts)) {
+    for parsed in scripts(stage, &opts) {
+        let piece = &parsed.piece;
         let pts: Vec<_> = piece.points().collect();
         let matched = match_points(piece, robot, &parsed);
         for (part, idx) in parsed.parts.iter().zip(&matched) {
@@ -234,7 +240,8 @@ fn rotation_vectors_never_jump_by_two_pi_and_follow_the_real_rotation() {
 fn speeds_are_15_mm_s_on_the_piece_and_23_mm_s_on_support_or_slowed_for_fast_turns() {
     let robot = RobotOptions::default();
     let stage = enneper();
-    for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
+    for parsed in scripts(stage, &urscript_only(robot.clone())) {
+        let piece = &parsed.piece;
         let pts: Vec<_> = piece.points().collect();
         let matched = match_points(piece, &robot, &parsed);
         let (mut on_piece, mut on_support) = (0, 0);
@@ -263,7 +270,7 @@ fn speeds_are_15_mm_s_on_the_piece_and_23_mm_s_on_support_or_slowed_for_fast_tur
 }
 
 #[test]
-fn blend_radii_never_overlap_are_zero_where_extrusion_changes_and_span_speed_changes_while_extruding() {
+fn blend_radii_never_overlap_are_zero_where_extrusion_starts_and_span_speed_changes_and_the_ends_of_extruding_runs() {
     let robot = RobotOptions::default();
     let max_r = robot.max_blend_mm / 1000.0;
     for stage in [enneper(), tube()] {
@@ -290,15 +297,23 @@ fn blend_radii_never_overlap_are_zero_where_extrusion_changes_and_span_speed_cha
                     assert!(r <= max_r + 1e-12, "{}: r = {r} above the maximum", p.name);
                     assert!(r <= 0.3 * l_in + 1e-9, "{}: r = {r} for a move in of {l_in}", p.name);
                     if k + 1 == seq.len() {
-                        assert_eq!(r, 0.0, "{}: the last move of a part is not blended", p.name);
+                        // The last move of a part blends into the retract when it extrudes (the
+                        // flow goes off in the blend), and stops when it does not.
+                        if !e {
+                            assert_eq!(r, 0.0, "{}: the last move of a part without flow is not blended", p.name);
+                        }
                         continue;
                     }
                     let (pn, vn, rn, en) = seq[k + 1];
                     let l_out = pk.distance(pn);
                     assert!(r <= 0.3 * l_out + 1e-9, "{}: r = {r} for a move out of {l_out}", p.name);
                     assert!(r + rn <= l_out + 1e-12, "{}: blends {r} and {rn} overlap on {l_out}", p.name);
-                    if e != en {
-                        assert_eq!(r, 0.0, "{}: blend where extrusion {e}→{en} changes", p.name);
+                    if !e && en {
+                        assert_eq!(r, 0.0, "{}: blend where extrusion starts", p.name);
+                    } else if e && !en {
+                        // The end of an extruding run blends into the move without flow: the
+                        // robot does not stop with the flow on.
+                        assert!(r > 0.0 || l_in.min(l_out) < 1e-5, "{}: a stop with the flow on", p.name);
                     } else if v != vn && e {
                         // A speed change while extruding (a slowed move) blends: the robot does
                         // not stop with the flow on.
@@ -348,7 +363,8 @@ fn integrated_flow_mm3(parsed: &Parsed, q_max: f64) -> f64 {
 fn flow_on_the_analog_output_integrates_to_the_extruded_volume_within_one_percent() {
     let robot = RobotOptions::default();
     for stage in [enneper(), tube()] {
-        for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
+        for parsed in scripts(stage, &urscript_only(robot.clone())) {
+            let piece = &parsed.piece;
             let sent = integrated_flow_mm3(&parsed, robot.flow_full_scale_mm3_s);
             let extruded = piece.summary.total().volume_mm3;
             let err = (sent - extruded).abs() / extruded;
@@ -398,7 +414,8 @@ fn programs_split_within_the_move_limit_at_travels_or_layer_changes_into_self_co
         let robot = RobotOptions { max_moves_per_part: limit, ..Default::default() };
         let stage = tube();
         let mut split = 0;
-        for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
+        for parsed in scripts(stage, &urscript_only(robot.clone())) {
+            let piece = &parsed.piece;
             let total: usize =
                 parsed.parts.iter().map(|p| moves(p).iter().filter(|m| m.0 == MoveKind::P).count()).sum();
             let points = piece.points().count();
@@ -439,7 +456,8 @@ fn approach_and_retract_move_along_t() {
     let robot = RobotOptions { plate_rotation: [0.3, -0.2, 1.0], ..Default::default() };
     let plate = robot.plate_rotation_in_base();
     let stage = enneper();
-    for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
+    for parsed in scripts(stage, &urscript_only(robot.clone())) {
+        let piece = &parsed.piece;
         let pts: Vec<_> = piece.points().collect();
         let matched = match_points(piece, &robot, &parsed);
         for (k, part) in parsed.parts.iter().enumerate() {
@@ -510,7 +528,8 @@ fn a_build_plate_out_of_reach_fails_the_preflight_naming_piece_point_and_reason_
 fn the_first_tool_x_axis_follows_the_path_and_stays_perpendicular_to_the_tool_axis() {
     let robot = RobotOptions::default();
     let stage = enneper();
-    for (piece, parsed) in stage.pieces.iter().zip(scripts(stage, &urscript_only(robot.clone()))) {
+    for parsed in scripts(stage, &urscript_only(robot.clone())) {
+        let piece = &parsed.piece;
         let pts: Vec<_> = piece.points().collect();
         let ms = moves(&parsed.parts[0]);
         let r: DMat3 = rodrigues(rotvec(&ms[1].1));

@@ -299,9 +299,9 @@ impl RobotProgram {
 }
 
 /// Where a program is split: the print point the next part starts at, and whether it is
-/// `in_travel` (inside a travel: the flow off before and after), `at_layer_change` (where the
-/// step to the next path ends, the flow off, before the path starts) or `inside_layer` (no such
-/// place within the move limit: the part stops with the flow on).
+/// `in_travel` (inside a travel: the flow off before and after), `at_layer_change` (where one
+/// path ends and the next starts) or `inside_layer` (no such place within the move limit: the
+/// bead is interrupted there).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PartSplit {
     pub at_point: usize,
@@ -417,9 +417,10 @@ fn split_parts(ends: &[PartEnd], max: usize) -> Vec<usize> {
 }
 
 /// Where a program part may end, at a waypoint: inside a travel (neither the move into it nor
-/// the one out of it extrudes), at a layer change (the move into it, the step to the next path,
-/// does not extrude; the one out of it starts the path), or inside a path (the part would stop
-/// with the flow on).
+/// the one out of it extrudes), at a layer change (the move into it is the step to the next path
+/// and the move out of it starts that path; or the path changes there while extruding), or
+/// inside a path. A part's last move blends into its retract when it extrudes, so no part stops
+/// with the flow on; inside a path the bead is interrupted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PartEnd {
@@ -485,11 +486,14 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
     }
     // Moves are waypoints 1..; split them into parts.
     // At waypoint e: the move into it (e) and the one out of it (e + 1); e = 0 is never a split.
+    let path_of: Vec<usize> =
+        piece.paths.iter().enumerate().flat_map(|(k, path)| std::iter::repeat_n(k, path.points.len())).collect();
     let move_ends: Vec<PartEnd> = (0..wps.len() - 1)
         .map(|e| match (wps[e].extrudes, wps[e + 1].extrudes) {
             _ if e == 0 => PartEnd::InsideLayer,
             (false, false) => PartEnd::InTravel,
             (false, true) => PartEnd::AtLayerChange,
+            (true, true) if path_of[wps[e].point] != path_of[wps[e + 1].point] => PartEnd::AtLayerChange,
             (true, _) => PartEnd::InsideLayer,
         })
         .collect();
