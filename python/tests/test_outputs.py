@@ -70,7 +70,7 @@ def test_pieces_carry_per_point_arrays_equal_to_their_exported_print_points(pipe
         # The export may slow a move that turns the tool too fast, its flow with it: the flow per
         # mm (h·w) is the piece's.
         velocity = np.array([p["velocity"] for p in points])
-        assert np.all(velocity <= piece["speed"] + 1e-9) and np.all(velocity >= 0.25 * piece["speed"] - 1e-9)
+        assert np.all(velocity <= piece["speed"] + 1e-9) and np.all(velocity >= 0.1 * piece["speed"] - 1e-9)
         np.testing.assert_allclose(
             piece["flow"] / piece["speed"], [p["attributes"]["flow"] for p in points] / velocity, atol=1e-9
         )

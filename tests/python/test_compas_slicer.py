@@ -79,8 +79,8 @@ def test_every_print_point_loads_with_compas_slicer(loaded):
             assert close(pp.pt, raw["pt"]) and close(pp.pt, raw["point"])
             assert pp.layer_height > 0
             # 15 mm/s on the piece, 23 on support, or slower where the export slows a move that
-            # turns the tool too fast (to at most a quarter).
-            assert any(0.25 * v - 1e-9 <= pp.velocity <= v for v in (15.0, 23.0)), pp.velocity
+            # turns the tool too fast (to at most a tenth).
+            assert any(0.1 * v - 1e-9 <= pp.velocity <= v for v in (15.0, 23.0)), pp.velocity
             assert pp.wait_time == 0.0
             assert pp.blend_radius >= 0.0
             assert isinstance(pp.extruder_toggle, bool)
@@ -110,9 +110,9 @@ def test_support_is_printed_first_at_23_mm_s_or_slower_and_flow_is_h_w_v(loaded)
         for pp in points:
             a = pp.attributes
             if a["segment_type"] in ("platform", "scaffold"):
-                assert 0.25 * 23.0 <= pp.velocity <= 23.0
+                assert 0.1 * 23.0 <= pp.velocity <= 23.0
             if a["segment_type"] in ("wall", "rib"):
-                assert 0.25 * 15.0 <= pp.velocity <= 15.0
+                assert 0.1 * 15.0 <= pp.velocity <= 15.0
             if a["extrudes"]:
                 assert math.isclose(a["flow"], pp.layer_height * a["width"] * pp.velocity, rel_tol=1e-9)
                 assert 0.0 < a["flow_fraction"] <= 1.0

@@ -119,7 +119,8 @@ pub fn plan_moves(piece: &Piece, opts: &MotionOptions) -> Option<(Piece, MovePla
                     for s in 1..n {
                         let f = s as f64 / n as f64;
                         let h = a.h + (p.h - a.h) * f;
-                        let flow = if a.segment.extrudes() { a.flow + (p.flow - a.flow) * f } else { p.flow };
+                        // The bead's cross-section follows h: the flow per layer height of `p`.
+                        let flow = p.flow * h / p.h;
                         pts.push(PrintPoint {
                             position: a.position.lerp(p.position, f),
                             t: slerp_dir(a.t, p.t, f),
