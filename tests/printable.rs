@@ -133,18 +133,39 @@ fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_pri
     }
 }
 
-/// The rest of the meshes (a minute more): `SHELLFLOW_FULL_MATRIX=1`.
+/// The rest of the meshes (a few minutes more): `SHELLFLOW_FULL_MATRIX=1`.
 #[test]
 fn with_the_full_matrix_the_pieces_accepted_on_every_generator_and_costa_measure_printable() {
     use std::io::Write;
     if std::env::var_os("SHELLFLOW_FULL_MATRIX").is_none_or(|v| v != "1") {
-        let _ =
-            writeln!(std::io::stderr(), "printable: Torus, Catenoid and costa_genus1 run with SHELLFLOW_FULL_MATRIX=1");
+        let _ = writeln!(
+            std::io::stderr(),
+            "printable: Torus, Catenoid and every other shared mesh run with SHELLFLOW_FULL_MATRIX=1"
+        );
         return;
     }
     for node in ["Torus()", "Catenoid()"] {
         let m = accepted_pieces_are_printable(node);
         assert_eq!((m.refused, m.overlap_mm), (0, 0.0), "{node}");
+    }
+    // Every other shared SDQ mesh at fit 300 mm: every piece accepted.
+    for name in [
+        "enneper_d6.obj",
+        "conical1.obj",
+        "evolute_tube.obj",
+        "gnet1_annulus.obj",
+        "complete01_8xd6.obj",
+        "inspired_conjugate.off",
+        "wave_cablenet.obj",
+        "bar2d_flat.off",
+    ] {
+        match shared(&format!("sdq/{name}")) {
+            Some(path) => {
+                let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
+                assert_eq!(m.refused, 0, "{name}: every piece accepted");
+            }
+            None => skipped(name),
+        }
     }
     if let Some(path) = shared("sdq/costa_genus1.obj") {
         // Known: a few mm where U00 meets U13 (one rung's end on a cut), measured, not yet
