@@ -63,8 +63,17 @@ def test_pieces_carry_per_point_arrays_equal_to_their_exported_print_points(pipe
         np.testing.assert_allclose(np.linalg.norm(piece["t"], axis=1), 1.0, atol=1e-9)
         # compas_slicer's layout (RobotExport(layout: "CompasSlicer")): <piece>/output/out_printpoints.json.
         written = json.loads((export / piece["name"] / "output" / "out_printpoints.json").read_text())
-        points = [written[str(i)] for i in range(len(written))]
-        assert len(points) == n, piece["name"]
+        written = [written[str(i)] for i in range(len(written))]
+        # The export prints the piece's points in order, with the points its motion rules add
+        # between them (moves split where T turns fast, lifted travels): match them in order.
+        points, k = [], 0
+        for i in range(n):
+            while k < len(written) and np.linalg.norm(np.subtract(written[k]["point"], piece["position"][i])) > 1e-9:
+                k += 1
+            assert k < len(written), (piece["name"], i)
+            points.append(written[k])
+            k += 1
+        assert len(written) - n <= n // 2, piece["name"]
         np.testing.assert_allclose(piece["position"], [p["point"] for p in points], atol=1e-9)
         np.testing.assert_allclose(piece["layer_height"], [p["layer_height"] for p in points], atol=1e-9)
         # The export may slow a move that turns the tool too fast, its flow with it: the flow per
