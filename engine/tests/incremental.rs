@@ -279,15 +279,10 @@ fn the_disk_cache_evicts_least_recently_used_entries_past_its_bound() {
     let counter = Counter::default();
     let registry = registry(&counter);
     let ws = Workspace::new();
-    let folder = DiskCache::folder_for(&ws.graph_path());
     // Each entry is ~200 bytes; a 1000-byte bound keeps only a few.
-    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
-    for v in 0..20 {
-        ws.write_graph(&format!("\"a\": Source(value: {v}.0),"));
-        run(&engine(), &ws.load(&registry));
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let disk = DiskCache::open(folder.clone(), 1000).unwrap();
+    let engine = || ws.disk_engine_bounded(1000);
+    run_values_in_turn(&ws, &registry, &engine);
+    let disk = DiskCache::open(DiskCache::folder_for(&ws.graph_path()), 1000).unwrap();
     assert!(disk.size() <= 1000, "cache folder holds {} bytes", disk.size());
     // The most recent value survived; the oldest did not.
     counter.reset();
@@ -297,6 +292,16 @@ fn the_disk_cache_evicts_least_recently_used_entries_past_its_bound() {
     ws.write_graph("\"a\": Source(value: 0.0),");
     run(&engine(), &ws.load(&registry));
     assert_eq!(counter.total(), 1);
+}
+
+/// Runs the graph with one source of value 0, 1, … 19 in turn (twenty entries of a couple of
+/// hundred bytes, the oldest least recently used).
+fn run_values_in_turn(ws: &Workspace, registry: &shellflow_engine::Registry, engine: &dyn Fn() -> Engine) {
+    for v in 0..20 {
+        ws.write_graph(&format!("\"a\": Source(value: {v}.0),"));
+        run(&engine(), &ws.load(registry));
+        std::thread::sleep(Duration::from_millis(5));
+    }
 }
 
 /// Twenty sources: twenty entries of a couple of hundred bytes each, several kilobytes in all.
@@ -309,8 +314,7 @@ fn the_latest_run_is_never_evicted_so_the_bound_is_soft_and_the_report_says_so()
     let counter = Counter::default();
     let registry = registry(&counter);
     let ws = Workspace::new();
-    let folder = DiskCache::folder_for(&ws.graph_path());
-    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
+    let engine = || ws.disk_engine_bounded(1000);
     ws.write_graph(&twenty_sources(0));
     let first = run(&engine(), &ws.load(&registry));
     let disk = first.cache.disk.clone().unwrap();
@@ -330,8 +334,7 @@ fn another_graphs_latest_run_is_kept_while_its_file_exists() {
     let counter = Counter::default();
     let registry = registry(&counter);
     let ws = Workspace::new();
-    let folder = DiskCache::folder_for(&ws.graph_path());
-    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
+    let engine = || ws.disk_engine_bounded(1000);
     let other = ws.path("other.ron");
     std::fs::write(&other, graph_text(&twenty_sources(100))).unwrap();
     let load_other = || shellflow_engine::load_file(&other, &registry, &[]).unwrap();
@@ -354,13 +357,8 @@ fn a_node_that_runs_again_because_its_entry_was_evicted_says_so() {
     let counter = Counter::default();
     let registry = registry(&counter);
     let ws = Workspace::new();
-    let folder = DiskCache::folder_for(&ws.graph_path());
-    let engine = || Engine::new(Cache::with_disk(1 << 20, DiskCache::open(folder.clone(), 1000).unwrap()));
-    for v in 0..20 {
-        ws.write_graph(&format!("\"a\": Source(value: {v}.0),"));
-        run(&engine(), &ws.load(&registry));
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    let engine = || ws.disk_engine_bounded(1000);
+    run_values_in_turn(&ws, &registry, &engine);
     ws.write_graph("\"a\": Source(value: 0.0),");
     let report = run(&engine(), &ws.load(&registry));
     let a = report.node("a").unwrap();

@@ -173,7 +173,11 @@ impl Workspace {
         shellflow_engine::load_file(&self.graph_path(), registry, &[]).unwrap_or_else(|d| panic!("{d}"))
     }
     pub fn disk_engine(&self) -> Engine {
-        let disk = DiskCache::open(DiskCache::folder_for(&self.graph_path()), 1 << 30).unwrap();
+        self.disk_engine_bounded(1 << 30)
+    }
+    /// An engine whose disk cache (the graph's folder) is bounded to `bytes`.
+    pub fn disk_engine_bounded(&self, bytes: u64) -> Engine {
+        let disk = DiskCache::open(DiskCache::folder_for(&self.graph_path()), bytes).unwrap();
         Engine::new(Cache::with_disk(1 << 30, disk))
     }
 }
