@@ -414,7 +414,7 @@ fn node_table(report: &RunReport) -> String {
     let kind_width = report.nodes.iter().map(|n| n.kind.len()).max().unwrap_or(4).max(4);
     let mut out = format!("{:width$}  {:kind_width$}  {:8}  {:>9}\n", "node", "kind", "status", "ms");
     for n in &report.nodes {
-        let status = if n.status == Status::Failed && n.from_cache { "failed*" } else { status_name(n.status) };
+        let status = if n.status == Status::Failed && n.from_cache { "failed*" } else { n.status.name() };
         out.push_str(&format!("{:width$}  {:kind_width$}  {:8}  {:>9.1}\n", n.id, n.kind, status, n.ms));
         for path in &n.wrote {
             out.push_str(&format!("{:width$}  wrote {}\n", "", path.display()));
@@ -431,16 +431,6 @@ fn node_table(report: &RunReport) -> String {
         out.push_str("(* the error was cached: it is shown again until an input or parameter changes)\n");
     }
     out
-}
-
-fn status_name(status: Status) -> &'static str {
-    match status {
-        Status::Ran => "ran",
-        Status::Cached => "cached",
-        Status::Failed => "failed",
-        Status::Blocked => "blocked",
-        Status::Skipped => "skipped",
-    }
 }
 
 fn check(registry: &Registry, args: CheckArgs) -> ExitCode {
@@ -630,7 +620,7 @@ fn export_entries(graph: &shellflow_engine::Graph, report: &RunReport) -> Vec<se
     };
     export_nodes(graph)
         .map(|(id, dir)| {
-            let status = report.nodes.iter().find(|n| n.id == id).map(|n| status_name(n.status)).unwrap_or("skipped");
+            let status = report.nodes.iter().find(|n| n.id == id).map(|n| n.status.name()).unwrap_or("skipped");
             serde_json::json!({"node": id, "dir": relative(&dir), "status": status})
         })
         .collect()
@@ -651,7 +641,7 @@ fn state_json(
         "nodes": report.nodes.iter().map(|n| {
             let output = graph.index_of(&n.id).map(|i| graph.nodes[i].kind.spec().output.name).unwrap_or("");
             serde_json::json!({
-                "id": n.id, "kind": n.kind, "status": status_name(n.status), "error": n.error,
+                "id": n.id, "kind": n.kind, "status": n.status.name(), "error": n.error,
                 "from_cache": n.from_cache, "ms": n.ms,
                 "output": output, "viewable": shellflow_nodes::viewdata::is_viewable(output),
             })

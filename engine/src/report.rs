@@ -35,6 +35,20 @@ pub enum Status {
     Skipped,
 }
 
+impl Status {
+    /// Its name in reports and files (as serialized): `ran`, `cached`, `failed`, `blocked`,
+    /// `skipped`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ran => "ran",
+            Status::Cached => "cached",
+            Status::Failed => "failed",
+            Status::Blocked => "blocked",
+            Status::Skipped => "skipped",
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct NodeReport {
     pub id: String,

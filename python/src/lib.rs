@@ -106,16 +106,6 @@ fn run_options(threads: Option<usize>, targets: Option<Vec<String>>) -> RunOptio
     options
 }
 
-fn status_name(status: Status) -> &'static str {
-    match status {
-        Status::Ran => "ran",
-        Status::Cached => "cached",
-        Status::Failed => "failed",
-        Status::Blocked => "blocked",
-        Status::Skipped => "skipped",
-    }
-}
-
 fn table_text(rows: &[(String, Stats)]) -> String {
     if rows.is_empty() {
         return String::new();
@@ -167,7 +157,7 @@ impl Run {
     /// `ran`, `cached`, `failed`, `blocked` or `skipped`.
     fn status(&self, node: &str) -> PyResult<&'static str> {
         let report = self.report.node(node).ok_or_else(|| unknown_node(node))?;
-        Ok(status_name(report.status))
+        Ok(report.status.name())
     }
 
     /// The node's error message, or None.
