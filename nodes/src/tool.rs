@@ -6,10 +6,17 @@
 //! runs from the tip along +T (away from the layers it lays), so a tilted tool reaches below its
 //! tip by the amount [`ToolModel::reach_below_tip`] gives. `Support` lifts each piece far enough
 //! that no wall pose brings the tool below the plate; the robot export checks poses sampled
-//! along every move it writes against the plate with the same model (`export::motion`). This
-//! module only describes the shape.
+//! along every move it writes against the plate with the same model (`export::motion`); both,
+//! and the robot preflight, sample a move by [`samples_along`]. This module only describes the
+//! shape and how finely its moves are looked at.
 
 use glam::DVec3;
+
+/// How many equal steps a move of `distance_mm` that turns the tool by `turn_deg` is looked at
+/// in, so that samples are at most `max_mm` and `max_deg` apart (at least 1, at most 10,000).
+pub fn samples_along(distance_mm: f64, turn_deg: f64, max_mm: f64, max_deg: f64) -> usize {
+    (distance_mm / max_mm).max(turn_deg / max_deg).ceil().clamp(1.0, 1e4) as usize
+}
 
 /// A tool dimension out of its range.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

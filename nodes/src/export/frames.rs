@@ -92,8 +92,8 @@ impl ToolSpin {
 }
 
 /// Frames whose x axis is the print-frame direction at `heading_deg` about +z projected onto the
-/// plane ⟂ each tool axis (falling back to the direction 90° further where the axis is parallel
-/// to it, which a tool within 90° of vertical never is).
+/// plane ⟂ each tool axis (the direction 90° further where the axis is parallel to it, which a
+/// tool within 90° of vertical never is).
 pub fn heading_frames(z: &[DVec3], heading_deg: f64) -> Vec<DMat3> {
     let (s, c) = heading_deg.to_radians().sin_cos();
     let d = DVec3::new(c, s, 0.0);
@@ -101,9 +101,9 @@ pub fn heading_frames(z: &[DVec3], heading_deg: f64) -> Vec<DMat3> {
     z.iter()
         .map(|&zi| {
             let zi = zi.normalize();
-            let x = project(d, zi).or_else(|| project(d_perp, zi)).unwrap_or_else(|| {
-                project(DVec3::Z, zi).expect("z and a horizontal direction cannot both be parallel to a unit axis")
-            });
+            let x = project(d, zi)
+                .or_else(|| project(d_perp, zi))
+                .expect("an axis parallel to the heading is perpendicular to the direction 90° from it");
             DMat3::from_cols(x, zi.cross(x), zi)
         })
         .collect()

@@ -26,20 +26,22 @@
 //! failing piece, its poses (print point and position) and the reasons. With
 //! [`ExportOptions::strict`] off, everything is written and the failures are only listed.
 //!
-//! **Motion.** Every piece's program is also checked with the tool model of the chain (the one
-//! `Support` placed the plate with) at poses sampled along every move: nothing of the tool below
-//! the plate, and while extruding no turn of the tool frame over [`motion::MotionOptions`]'s
-//! bounds (45° between consecutive poses, 90°/s; moves that turn too fast are first slowed
-//! down, their flow with them). The result goes into the manifest entry; a piece that fails is
-//! refused like a failed check.
+//! **Motion.** Before its program is made, a piece gets the points the motion rules need
+//! ([`motion::plan_moves`]: fast turns split, travels lifted above the print). Its program is
+//! then checked with the tool model of the chain (the one `Support` placed the plate with) at
+//! poses sampled along every move: nothing of the tool below the plate, and while extruding no
+//! turn of the tool frame over [`motion::MotionOptions`]'s bounds (45° between consecutive
+//! poses, 90°/s; moves that turn too fast are first slowed down, their flow with them). The
+//! result goes into the manifest entry; a piece that fails is refused like a failed check.
 //!
 //! Units follow `robot-export-conventions.md`: URScript in m, rad, m/s; print points and OBJ in
 //! millimetres like the pieces (print frame: build plate at z = 0); glTF in metres, Y up.
 //!
 //! This module produces bytes only: writing them (atomically) is the engine's job, and so is the
 //! node wrapper and `stats.json`. It does not change the pieces: every number comes from the
-//! fabrication stages (positions, T, h, w, speed, flow, segment types), except the speed and
-//! flow of moves the motion check slows down.
+//! fabrication stages (positions, T, h, w, speed, flow, segment types), except the points the
+//! motion rules add (moves split where T turns fast, lifted travels) and the speed and flow of
+//! moves slowed down to the turn-rate bound.
 
 use std::path::PathBuf;
 
@@ -323,31 +325,8 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         .map(|(piece, name)| {
             let dir = PathBuf::from(name);
             let mut files = Vec::new();
-            // The points the motion rules need (split fast turns, lifted travels: motion module
-            // docs), then the program.
-            let planned = motion::plan_moves(piece, &opts.robot.motion);
-            let (piece, plan) = match &planned {
-                Some((p, plan)) => (p, *plan),
-                None => (piece, motion::MovePlan::default()),
-            };
-            let mut robot = urscript::robot_program(piece, name, &opts.robot)?;
-            // Moves that turn the tool too fast are slowed down (motion module docs), and the
-            // program is made again from the slowed piece.
-            let mut points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
-            let slowed = motion::slow_down(&mut points, &robot.tool_frames, &robot.waypoints, &opts.robot.motion);
-            let slowed_piece;
-            let piece = if slowed > 0 {
-                let mut p = piece.clone();
-                let mut it = points.iter();
-                for q in p.paths.iter_mut().flat_map(|path| path.points.iter_mut()) {
-                    *q = *it.next().expect("as many points as the piece has");
-                }
-                robot = urscript::robot_program(&p, name, &opts.robot)?;
-                slowed_piece = p;
-                &slowed_piece
-            } else {
-                piece
-            };
+            let Programmed { piece, robot, plan, slowed } = programmed(piece, name, &opts.robot)?;
+            let piece = piece.as_ref();
             if opts.wants(Format::UrScript) {
                 for part in &robot.parts {
                     files.push(ExportFile { path: dir.join(&part.file_name), bytes: part.text.clone().into_bytes() });
@@ -363,6 +342,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
             if opts.wants(Format::Gltf) {
                 files.push(ExportFile { path: dir.join(format!("{name}.glb")), bytes: glb::piece_glb(piece, name) });
             }
+            let points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
             let mut motion =
                 motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &tool, &opts.robot.motion);
             motion.slowed_moves = slowed;
@@ -409,6 +389,39 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
     let manifest = manifest::manifest_json(pieces, opts, &entries, &files, &failures);
     files.push(ExportFile { path: "manifest.json".into(), bytes: manifest });
     Ok(Export { files, preflight, check_failures: failures })
+}
+
+/// A piece as its program prints it, and the program.
+struct Programmed<'a> {
+    /// The piece with the points the motion rules add and its slowed moves (borrowed when
+    /// neither changed anything).
+    piece: std::borrow::Cow<'a, Piece>,
+    robot: urscript::RobotProgram,
+    plan: motion::MovePlan,
+    slowed: usize,
+}
+
+/// The program of a piece: the points the motion rules need added (split fast turns, lifted
+/// travels: [`motion::plan_moves`]), the program made, moves that turn the tool too fast slowed
+/// down ([`motion::slow_down`]) and, if any was, the program made again from the slowed piece with
+/// the spin already chosen (speeds change nothing of the poses).
+fn programmed<'a>(piece: &'a Piece, name: &str, opts: &RobotOptions) -> Result<Programmed<'a>, ExportError> {
+    use std::borrow::Cow;
+    let (mut piece, plan) = match motion::plan_moves(piece, &opts.motion) {
+        Some((planned, plan)) => (Cow::Owned(planned), plan),
+        None => (Cow::Borrowed(piece), motion::MovePlan::default()),
+    };
+    let mut robot = urscript::robot_program(&piece, name, opts)?;
+    let mut points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
+    let slowed = motion::slow_down(&mut points, &robot.tool_frames, &robot.waypoints, &opts.motion);
+    if slowed > 0 {
+        let mut it = points.into_iter();
+        for q in piece.to_mut().paths.iter_mut().flat_map(|path| path.points.iter_mut()) {
+            *q = it.next().expect("as many points as the piece has");
+        }
+        robot = urscript::robot_program(&piece, name, &RobotOptions { spin: robot.spin, ..opts.clone() })?;
+    }
+    Ok(Programmed { piece, robot, plan, slowed })
 }
 
 mod manifest {

@@ -86,19 +86,9 @@ pub struct MovePlan {
     pub lift_points: usize,
 }
 
-/// The unit vector a fraction `f` of the way from unit `a` to unit `b` (great circle).
+/// The unit vector a fraction `f` of the way from unit `a` to unit `b` along the great circle.
 fn slerp_dir(a: DVec3, b: DVec3, f: f64) -> DVec3 {
-    let cos = a.dot(b).clamp(-1.0, 1.0);
-    let angle = cos.acos();
-    if angle < 1e-9 {
-        return a;
-    }
-    let sin = angle.sin();
-    if sin < 1e-9 {
-        // Opposite: no great circle is preferred; interpolate linearly.
-        return a.lerp(b, f).normalize_or(a);
-    }
-    (a * ((1.0 - f) * angle).sin() / sin + b * (f * angle).sin() / sin).normalize()
+    DQuat::IDENTITY.slerp(DQuat::from_rotation_arc(a, b), f) * a
 }
 
 /// Adds the points the motion rules need to a piece's sequence (module docs): splits fast-turning
@@ -332,7 +322,7 @@ pub fn check_motion(
         let (a, b) = (&points[i], &points[j]);
         let turn = turn_deg(&frames[i], &frames[j]);
         let length = a.position.distance(b.position);
-        let n = (length / opts.sample_mm).max(turn / opts.sample_deg).ceil().clamp(1.0, 1e4) as usize;
+        let n = crate::tool::samples_along(length, turn, opts.sample_mm, opts.sample_deg);
         let (qa, qb) = (DQuat::from_mat3(&frames[i]), DQuat::from_mat3(&frames[j]));
         for s in 1..=n {
             let f = s as f64 / n as f64;

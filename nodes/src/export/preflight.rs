@@ -237,7 +237,7 @@ fn samples(poses: &[ProgramPose], tool_length_m: f64, opts: &PreflightOptions) -
             let (qa, qb) = (DQuat::from_mat3(&prev.matrix3), DQuat::from_mat3(&p.tcp.matrix3));
             let turn_deg = qa.angle_between(qb).to_degrees();
             let dist_mm = prev.translation.distance(p.tcp.translation) * 1e3;
-            let steps = (dist_mm / opts.sample_mm).max(turn_deg / opts.sample_deg).ceil().min(1e4) as usize;
+            let steps = crate::tool::samples_along(dist_mm, turn_deg, opts.sample_mm, opts.sample_deg);
             for k in 1..steps {
                 let t = k as f64 / steps as f64;
                 let tcp = DAffine3::from_mat3_translation(

@@ -22,8 +22,8 @@
 //! the sequence (parallel transport), and where the piece's preflight fails with that (wrist 3
 //! winding over a torus's closed layers, a flip), the first fixed heading of
 //! [`frames::HEADINGS`] with which it passes (else the one with the fewest failed checks); the
-//! kept spin is named in the header and the manifest. Positions are written with 7 decimals (0.1 µm), rotation
-//! vectors with 8. Points closer than 1e-4 mm to the previous one are skipped (a move of zero
+//! kept spin is named in the header and the manifest. Positions are written with 7 decimals
+//! (0.1 µm), rotation vectors with 8. Points closer than 1e-4 mm to the previous one are skipped (a move of zero
 //! length carries no material and only asks for a stop).
 //!
 //! **Program.** Each part is `def <piece>_partNN(): … end` followed by a call of it (the layout
@@ -57,11 +57,10 @@
 //! radius early (not checked on a controller; unverified).
 //!
 //! **Parts.** A piece of more than [`RobotOptions::max_moves_per_part`] moves is split; a part
-//! ends at the latest place within the limit before a move that does not extrude (the flow is
-//! already off), else at the latest layer change (the step to the next path: the part ends there
-//! with the flow set to 0, and the next starts at the same pose), else at the limit. Each split
-//! is listed ([`RobotProgram::splits`], the manifest's `splits`). Parts are
-//! `<piece>_part01.script`, … .
+//! ends at the latest place within the limit inside a travel (no flow on the moves before and
+//! after), else at the latest layer change (where one path ends and the next starts), else at
+//! the limit ([`PartEnd`]); the next part starts at the same pose. Each split is listed
+//! ([`RobotProgram::splits`], the manifest's `splits`). Parts are `<piece>_part01.script`, … .
 //!
 //! **Reach.** Every pose of every part, in order, goes through [`super::preflight`] (inverse
 //! kinematics of [`RobotOptions::robot`] on one branch, joint steps, singularities, joint
@@ -417,10 +416,10 @@ fn split_parts(ends: &[PartEnd], max: usize) -> Vec<usize> {
 }
 
 /// Where a program part may end, at a waypoint: inside a travel (neither the move into it nor
-/// the one out of it extrudes), at a layer change (the move into it is the step to the next path
-/// and the move out of it starts that path; or the path changes there while extruding), or
-/// inside a path. A part's last move blends into its retract when it extrudes, so no part stops
-/// with the flow on; inside a path the bead is interrupted.
+/// the one out of it extrudes), at a layer change (a path ends or starts there: the flow goes
+/// off or on, or the path changes while extruding), or inside a path (the bead is interrupted).
+/// A part's last move blends into its retract when it extrudes, so no part stops with the flow
+/// on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PartEnd {
@@ -492,9 +491,8 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
         .map(|e| match (wps[e].extrudes, wps[e + 1].extrudes) {
             _ if e == 0 => PartEnd::InsideLayer,
             (false, false) => PartEnd::InTravel,
-            (false, true) => PartEnd::AtLayerChange,
-            (true, true) if path_of[wps[e].point] != path_of[wps[e + 1].point] => PartEnd::AtLayerChange,
-            (true, _) => PartEnd::InsideLayer,
+            (true, true) if path_of[wps[e].point] == path_of[wps[e + 1].point] => PartEnd::InsideLayer,
+            _ => PartEnd::AtLayerChange,
         })
         .collect();
     let bounds = split_parts(&move_ends, opts.max_moves_per_part);

@@ -382,7 +382,7 @@ fn tool_dip(points: impl Iterator<Item = super::PrintPoint>, tool: &crate::tool:
     for p in points {
         if let Some(q) = prev {
             let turn = q.t.angle_between(p.t).to_degrees();
-            let n = (q.position.distance(p.position) / 2.0).max(turn / 2.0).ceil().clamp(1.0, 1e4) as usize;
+            let n = crate::tool::samples_along(q.position.distance(p.position), turn, 2.0, 2.0);
             for k in 0..=n {
                 let f = k as f64 / n as f64;
                 let axis = q.t.lerp(p.t, f).normalize_or_zero();
