@@ -1,6 +1,6 @@
-//! Sacrificial support (the paper's Section 4.3, Fig. 7b): a platform of layered offsets of the
-//! first path, standing on a scaffolding of linear hatch on the build plate — built so that it
-//! stands, and so that every bead of it rests on the one below.
+//! Sacrificial support (the paper's Section 4.3, Fig. 7b): a platform wall under the first path,
+//! braced by a scaffolding of linear hatch on the build plate — built so that it stands, and so
+//! that every bead of it rests on the one below.
 //!
 //! **Base curve.** The first wall path rests on its strip's base side: the points `B_i = p − h·T`
 //! of the first path, with the wall normals there. The platform's top is printed exactly there.
@@ -30,8 +30,7 @@
 //! corner or point, the number of layers that keeps the support's layer height
 //! (`layer_height_mm`, within its bounds) from the wall's bottom to its top; where the height
 //! changes, layers start and end on the way. Each layer's beads stand on the same wall's layer
-//! below (the same plan, lower by `h` along `+z`), the scaffold's first on the plate, the
-//! platform's first on the scaffold's top. Support is printed at its own speed (default 23
+//! below (the same plan, lower by `h` along `+z`), the first layers of both on the plate. Support is printed at its own speed (default 23
 //! mm/s, the paper's) with flow `h·w·v`, lowest layers first (walls side by side are printed
 //! layer by layer, so the nozzle never reaches below a neighbour's top); the moves between
 //! support paths are [`SegmentType::SupportTransition`], the move to the first wall path a
@@ -204,9 +203,9 @@ fn support_ribbons(
     inward: f64,
     opts: &SupportOptions,
 ) -> Vec<(PathKind, Ribbon)> {
-    let platform = opts.platform_mm();
     // Plan directions of the base curve: tangent and the inward side.
     let pts: Vec<DVec3> = base.iter().map(|b| b.0).collect();
+    let platform = opts.platform_mm();
     let inward_at = |i: usize| -> DVec3 { base[i].1 * inward };
     let mut out = Vec::new();
     // The platform: a wall from the plate up to the base curve.
@@ -214,8 +213,7 @@ fn support_ribbons(
     let normals = (0..pts.len()).map(|i| (inward_at(i), inward_at(i))).collect();
     out.push((PathKind::Platform, Ribbon { ends, normals, closed }));
     // The scaffold: a zig-zag under the platform.
-    let mid: Vec<DVec3> = pts.clone();
-    let plan: Vec<DVec2> = mid.iter().map(|p| p.truncate()).collect();
+    let plan: Vec<DVec2> = pts.iter().map(|p| p.truncate()).collect();
     let mut cum = vec![0.0];
     for w2 in plan.windows(2) {
         cum.push(cum.last().unwrap() + w2[0].distance(w2[1]));
@@ -224,13 +222,12 @@ fn support_ribbons(
         cum.push(cum.last().unwrap() + plan[plan.len() - 1].distance(plan[0]));
     }
     let total = *cum.last().unwrap_or(&0.0);
-    let _ = platform;
     let plan_closed: Vec<DVec2> =
         if closed { plan.iter().copied().chain(plan.first().copied()).collect() } else { plan.clone() };
     let z_closed: Vec<f64> = if closed {
-        mid.iter().map(|p| p.z).chain(mid.first().map(|p| p.z)).collect()
+        pts.iter().map(|p| p.z).chain(pts.first().map(|p| p.z)).collect()
     } else {
-        mid.iter().map(|p| p.z).collect()
+        pts.iter().map(|p| p.z).collect()
     };
     let at = |s: f64| -> (DVec2, f64) {
         let s = if closed && total > 0.0 { s.rem_euclid(total) } else { s.clamp(0.0, total) };
@@ -239,7 +236,7 @@ fn support_ribbons(
         let f = if seg > 0.0 { (s - cum[i - 1]) / seg } else { 0.0 };
         (plan_closed[i - 1].lerp(plan_closed[i], f), z_closed[i - 1] + (z_closed[i] - z_closed[i - 1]) * f)
     };
-    let height = mid.iter().map(|p| p.z - z_plate).fold(0.0, f64::max);
+    let height = pts.iter().map(|p| p.z - z_plate).fold(0.0, f64::max);
     if height <= MAX_HEIGHT_TO_WIDTH * w {
         return out;
     }
@@ -340,9 +337,9 @@ pub(crate) fn support_piece(
     // The plate as the wall points ask, then lower where a move between them (or the hand-off
     // from the support's last point to the first wall point) brings the tool below it.
     let mut z_plate = plate_height(piece, &pts, opts);
-    let mut paths = Vec::new();
-    for _ in 0..PLATE_PASSES {
-        paths = support_paths(piece, index, &base, closed, z_plate, w, inward, opts)?;
+    let mut passes = 0;
+    let mut paths = loop {
+        let paths = support_paths(piece, index, &base, closed, z_plate, w, inward, opts)?;
         let last_support = paths.last().and_then(|p: &PrintPath| p.points.last()).copied();
         // Every wall point, and out and back along its inward normal to where a rib excursion
         // (added later, by `Ribs`) may take the tool.
@@ -351,11 +348,13 @@ pub(crate) fn support_piece(
             [p, out, p]
         });
         let dip = tool_dip(last_support.into_iter().chain(walls), &opts.tool, z_plate);
-        if dip <= 0.0 {
-            break;
+        // What still dips after the last pass is the export's motion check to refuse.
+        if dip <= 0.0 || passes == PLATE_PASSES {
+            break paths;
         }
         z_plate -= dip + DIP_MARGIN_MM;
-    }
+        passes += 1;
+    };
     paths.append(&mut piece.paths);
     piece.paths = paths;
     link(&mut piece.paths, piece_speed, opts.speed_mm_s);
@@ -366,7 +365,8 @@ pub(crate) fn support_piece(
     Ok(())
 }
 
-/// How many times the plate is lowered for the moves between wall points at most.
+/// How many times the plate is lowered for the moves between wall points at most (the support
+/// is laid again after each).
 const PLATE_PASSES: usize = 4;
 
 /// What the plate is lowered by beyond a measured dip, mm.
