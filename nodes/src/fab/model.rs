@@ -396,7 +396,12 @@ impl Piece {
 
     /// The faces this piece prints: `faces` minus `removed_faces`.
     pub fn printed_faces(&self) -> Vec<u32> {
-        self.faces.iter().copied().filter(|f| self.removed_faces.binary_search(f).is_err()).collect()
+        self.faces.iter().copied().filter(|&f| self.prints_face(f)).collect()
+    }
+
+    /// Whether it prints face `f` (one of its `faces`, not removed).
+    pub fn prints_face(&self, f: u32) -> bool {
+        self.faces.binary_search(&f).is_ok() && self.removed_faces.binary_search(&f).is_err()
     }
 
     /// All points in print order.

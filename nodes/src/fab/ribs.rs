@@ -312,8 +312,7 @@ fn crossings(pieces: &[Piece], coords: &[Vec<i64>], opts: &RibOptions, n_v: usiz
 /// Whether `piece` prints every face around the mesh vertex `v` (so a screw's ring there lies
 /// inside its walls: the nearest edge of the piece is a face away).
 fn printed_around(mesh: &SdqMesh, piece: &Piece, v: u32) -> bool {
-    let printed = |f: u32| piece.faces.binary_search(&f).is_ok() && piece.removed_faces.binary_search(&f).is_err();
-    !mesh.is_boundary_vertex(v) && mesh.outgoing(v).all(|he| printed(mesh.face(he)))
+    !mesh.is_boundary_vertex(v) && mesh.outgoing(v).all(|he| piece.prints_face(mesh.face(he)))
 }
 
 /// Where the screw of a crossing at `v` goes (module docs): `v` itself when both pieces print

@@ -822,6 +822,8 @@ fn orientations(
             .iter()
             .map(|patch| {
                 let first = patch.strips.first().and_then(|s| s.faces.first()).copied().unwrap_or(patch.faces[0]);
+                // The support is estimated with the default tool and clearances: the graph's own
+                // `Support` comes later in the chain (it places the plate with its own).
                 let cap = tilt::patch_orientation(
                     w,
                     side,
