@@ -135,16 +135,18 @@ fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_pri
 
 /// The rest of the meshes (a few minutes more): `SHELLFLOW_FULL_MATRIX=1`.
 #[test]
-fn with_the_full_matrix_the_pieces_accepted_on_every_generator_and_costa_measure_printable() {
+fn with_the_full_matrix_every_piece_of_every_other_generator_and_shared_mesh_is_accepted_and_measures_printable() {
     use std::io::Write;
     if std::env::var_os("SHELLFLOW_FULL_MATRIX").is_none_or(|v| v != "1") {
         let _ = writeln!(
             std::io::stderr(),
-            "printable: Torus, Catenoid and every other shared mesh run with SHELLFLOW_FULL_MATRIX=1"
+            "printable: the other generators and shared meshes run with SHELLFLOW_FULL_MATRIX=1"
         );
         return;
     }
-    for node in ["Torus()", "Catenoid()"] {
+    for node in
+        ["Torus()", "Catenoid()", "EllipsoidUmbilic(resolution: 8)", "Enneper(order: 3, size_mm: 300.0, resolution: 8)"]
+    {
         let m = accepted_pieces_are_printable(node);
         assert_eq!((m.refused, m.overlap_mm), (0, 0.0), "{node}");
     }
