@@ -302,14 +302,14 @@ pub(crate) struct Laid {
 
 /// Lays a ribbon's layers (module docs): per-rung layer counts from `opts`, partial layers that
 /// taper along the far side where the count drops, and every run printed from its end nearest
-/// `cursor` (moved along). `retract(i)` shifts the points on an end rung `i` of an open ribbon
-/// (a strip's end on a cut) and takes them off their rung. Returns the layers in print order and
-/// the layer counts.
+/// `cursor` (moved along). Points on a rung `i` with `off_rung(i)` (a strip's end on a cut, its
+/// rung moved half a bead inward) are taken off their rung. Returns the layers in print order
+/// and the layer counts.
 pub(crate) fn lay_ribbon(
     ribbon: &Ribbon,
     opts: &PathOptions,
     cursor: &mut Option<DVec3>,
-    retract: &dyn Fn(usize) -> Option<DVec3>,
+    off_rung: &dyn Fn(usize) -> bool,
 ) -> Result<(Vec<Laid>, Vec<u32>, u32), usize> {
     let mut lengths = Vec::with_capacity(ribbon.ends.len());
     for (i, (pa, pb)) in ribbon.ends.iter().enumerate() {
@@ -377,8 +377,7 @@ pub(crate) fn lay_ribbon(
                             );
                         }
                         for end in [0, pts.len() - 1] {
-                            if let Some(shift) = pts[end].rung.and_then(|r| retract(r as usize)) {
-                                pts[end].position += shift;
+                            if pts[end].rung.is_some_and(|r| off_rung(r as usize)) {
                                 pts[end].rung = None;
                             }
                         }
@@ -584,7 +583,7 @@ pub(crate) fn trace_walls(
     let mut paths: Vec<PrintPath> = Vec::new();
     let mut cursor: Option<DVec3> = None;
     for (k, strip) in strips.iter_mut().enumerate() {
-        let ribbon = Ribbon {
+        let mut ribbon = Ribbon {
             ends: strip.rungs.iter().map(|r| (surface.pos(r.a), surface.pos(r.b))).collect(),
             normals: strip
                 .rungs
@@ -594,23 +593,33 @@ pub(crate) fn trace_walls(
             closed: strip.closed,
         };
         let m = ribbon.ends.len();
-        // A strip end on a rung the mesh continues across (a cut): paths stop half a bead short,
-        // every layer by the same shift (towards the next rung, across T), so they still stack.
+        // A strip end on a rung the mesh continues across (a cut): paths stop half a bead short.
+        // The end rung itself moves by that shift (towards the next rung, across T), so every
+        // layer there, partial layers' tapers included, is laid and measured on the moved rung
+        // and they still stack.
         let cut_end =
             |i: usize| !strip.closed && m >= 2 && (i == 0 || i + 1 == m) && !mesh.is_boundary_edge(strip.rungs[i].edge);
-        let retract = |i: usize| -> Option<DVec3> {
-            if !cut_end(i) {
-                return None;
+        let shifts: Vec<Option<DVec3>> = (0..m)
+            .map(|i| {
+                cut_end(i).then(|| {
+                    let inner = if i == 0 { 1 } else { m - 2 };
+                    let mid = |r: usize| 0.5 * (ribbon.ends[r].0 + ribbon.ends[r].1);
+                    let (pa, pb) = ribbon.ends[i];
+                    let t = (pb - pa).normalize_or_zero();
+                    let d = mid(inner) - mid(i);
+                    let across = d - t * d.dot(t);
+                    across.normalize_or_zero() * (0.5 * w).min(0.5 * across.length())
+                })
+            })
+            .collect();
+        for (end, shift) in ribbon.ends.iter_mut().zip(&shifts) {
+            if let Some(shift) = shift {
+                end.0 += *shift;
+                end.1 += *shift;
             }
-            let inner = if i == 0 { 1 } else { m - 2 };
-            let mid = |r: usize| 0.5 * (ribbon.ends[r].0 + ribbon.ends[r].1);
-            let (pa, pb) = ribbon.ends[i];
-            let t = (pb - pa).normalize_or_zero();
-            let d = mid(inner) - mid(i);
-            let across = d - t * d.dot(t);
-            Some(across.normalize_or_zero() * (0.5 * w).min(0.5 * across.length()))
-        };
-        let (laid, layers, out) = lay_ribbon(&ribbon, opts, &mut cursor, &retract).map_err(|i| {
+        }
+        let moved = |i: usize| shifts[i].is_some();
+        let (laid, layers, out) = lay_ribbon(&ribbon, opts, &mut cursor, &moved).map_err(|i| {
             let r = &strip.rungs[i];
             FabError::DegenerateRung { edge: r.edge, length: ribbon.ends[i].0.distance(ribbon.ends[i].1) }
         })?;

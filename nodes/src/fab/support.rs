@@ -415,7 +415,7 @@ fn support_paths(
     for (kind, ribbon) in support_ribbons(base, closed, z_plate, w, inward, opts) {
         let ribbon = densified(ribbon, opts.layer_height_mm);
         let mut cursor = None;
-        let (layers, _, _) = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| None)
+        let (layers, _, _) = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| false)
             .map_err(|_| FabError::piece("support", index, piece, "has a support wall of zero height"))?;
         for l in layers {
             count += l.points.len();
