@@ -21,10 +21,53 @@
 //! that makes `f64` usable, and says nothing about caps; this module is the one place the
 //! orientation rule lives. It knows nothing of meshes, pieces or cuts.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
 /// Default largest tilt of a print direction from the vertical after orientation, degrees.
 pub const DEFAULT_MAX_TILT_DEG: f64 = 60.0;
+
+/// The turn about `+z` laying the principal axis of the points' `xy` spread along `x` (the turn
+/// `Orient` gives a piece after tilting its axis up: it changes no print angle).
+pub fn principal_spin(points: impl Iterator<Item = DVec3>) -> DMat3 {
+    let (mut n, mut mean) = (0.0, glam::DVec2::ZERO);
+    let pts: Vec<glam::DVec2> = points.map(|p| p.truncate()).collect();
+    for p in &pts {
+        mean += *p;
+        n += 1.0;
+    }
+    if n < 2.0 {
+        return DMat3::IDENTITY;
+    }
+    mean /= n;
+    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+    for p in &pts {
+        let d = *p - mean;
+        sxx += d.x * d.x;
+        sxy += d.x * d.y;
+        syy += d.y * d.y;
+    }
+    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    DMat3::from_rotation_z(-theta)
+}
+
+/// The box (x, y, z extents) of `points` printed with `axis` up: turned by the shortest rotation
+/// taking `axis` to `+z`, then by [`principal_spin`], as `Orient` places a piece.
+pub fn oriented_extent(points: &[DVec3], axis: DVec3) -> [f64; 3] {
+    let tilt = glam::DQuat::from_rotation_arc(axis.normalize(), DVec3::Z);
+    let up: Vec<DVec3> = points.iter().map(|&p| tilt * p).collect();
+    let spin = principal_spin(up.iter().copied());
+    let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+    for p in &up {
+        let q = spin * *p;
+        lo = lo.min(q);
+        hi = hi.max(q);
+    }
+    if lo.is_finite() {
+        (hi - lo).to_array()
+    } else {
+        [0.0; 3]
+    }
+}
 
 /// A spherical cap: every direction within `radius_deg` of `axis`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -121,29 +121,6 @@ pub(crate) fn transform_piece(piece: &mut Piece, t: &Transform) {
     piece.transform = piece.transform.then(t);
 }
 
-/// The turn about `+z` laying the principal axis of the points' `xy` spread along `x`.
-fn principal_spin(points: impl Iterator<Item = DVec3>) -> DMat3 {
-    let (mut n, mut mean) = (0.0, glam::DVec2::ZERO);
-    let pts: Vec<glam::DVec2> = points.map(|p| p.truncate()).collect();
-    for p in &pts {
-        mean += *p;
-        n += 1.0;
-    }
-    if n < 2.0 {
-        return DMat3::IDENTITY;
-    }
-    mean /= n;
-    let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for p in &pts {
-        let d = *p - mean;
-        sxx += d.x * d.x;
-        sxy += d.x * d.y;
-        syy += d.y * d.y;
-    }
-    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
-    DMat3::from_rotation_z(-theta)
-}
-
 /// Box extent of the piece's points, with the support as planned: from the plate `z = 0` (in
 /// the placed frame) and the footprint widened by half the hatch width.
 fn planned_extent(piece: &Piece, opts: &OrientOptions) -> [f64; 3] {
@@ -207,7 +184,7 @@ pub(crate) fn orient_piece(
     let q = DQuat::from_rotation_arc(up, DVec3::Z);
     let mut rotation = DMat3::from_quat(q);
     if opts.spin_to_principal_axis {
-        let spin = principal_spin(layer_points(piece).map(|p| rotation * p.position));
+        let spin = crate::cap::principal_spin(layer_points(piece).map(|p| rotation * p.position));
         rotation = spin * rotation;
     }
     transform_piece(piece, &Transform { rotation, translation: DVec3::ZERO });

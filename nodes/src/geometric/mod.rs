@@ -756,8 +756,15 @@ pub fn angle_cut(p: &Partition, opts: &AngleOptions) -> Result<(Partition, Angle
         if let Some(b) = opts.box_mm {
             let bounds = pca::sorted_box(b);
             w.reserve_crease_deg = gamma;
+            // Each patch fits the box along its principal axes, then (with the tilt bound, where
+            // its orientation is known) printed along its axis with its support.
             rounds += run_rounds(&mut w, STAGE, p, rounds_opts, &mut refinements, |w, side, faces| {
-                size::size_patch(w, side, faces, &bounds, strategy)
+                match (size::size_patch(w, side, faces, &bounds, strategy), opts.max_tilt_deg) {
+                    (Outcome::Fits, Some(bound)) => {
+                        tilt::fit_oriented(w, side, faces, b, bound, offset, opts.orient_for, strategy)
+                    }
+                    (outcome, _) => outcome,
+                }
             })?;
             w.reserve_crease_deg = f64::INFINITY;
         }

@@ -363,3 +363,45 @@ pub(crate) fn patch_orientation(
     let radius_deg = all.iter().map(|&d| crate::cap::angle_deg(axis, d)).fold(0.0, f64::max);
     Cap { axis, radius_deg }
 }
+
+/// Slack on the reachable box before a patch is cut for its oriented extent, mm: the estimate
+/// from the mesh's vertices is close to what `Orient` measures on the print points, not equal.
+const FIT_SLACK_MM: f64 = 1.0;
+
+/// Whether the patch, printed as [`patch_orientation`] orients it, fits `box_mm` with its
+/// support (estimated from its walls' vertices at `±offset`: the extent printed along its axis,
+/// the height plus `base_clearance_mm`, the footprint widened by `hatch_width_mm`); if not, the
+/// patch is size-cut against the box shrunk by the share it is over (its principal axes then
+/// fit a smaller box, so the oriented one does too, or the next round cuts again). A patch no
+/// such cut changes is left as it is, for `Orient` to report.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fit_oriented(
+    w: &mut Work,
+    side: Family,
+    faces: &[u32],
+    box_mm: [f64; 3],
+    bound_deg: f64,
+    offset: f64,
+    rule: OrientRule,
+    strategy: super::Strategy,
+) -> Outcome {
+    let tool = crate::tool::ToolModel::default();
+    let support = crate::fab::SupportOptions::default();
+    let cap = patch_orientation(w, side, faces, faces[0], offset, bound_deg, rule, &tool, support.base_clearance_mm());
+    let mut vertices: Vec<u32> = faces.iter().flat_map(|&f| w.mesh.faces[f as usize]).collect();
+    vertices.sort_unstable();
+    vertices.dedup();
+    let wall = |v: u32, d: f64| w.normals.offset_position(&w.mesh, v, d);
+    let points: Vec<DVec3> = vertices.iter().flat_map(|&v| [wall(v, offset), wall(v, -offset)]).collect();
+    let e = crate::cap::oriented_extent(&points, cap.axis);
+    let need = [e[0] + support.hatch_width_mm, e[1] + support.hatch_width_mm, e[2] + support.base_clearance_mm()];
+    let over = (0..3).map(|k| need[k] / box_mm[k]).fold(0.0, f64::max);
+    if need.iter().zip(&box_mm).all(|(n, b)| *n <= b + FIT_SLACK_MM) {
+        return Outcome::Fits;
+    }
+    let shrunk = super::pca::sorted_box(box_mm.map(|b| b / over));
+    match super::size::size_patch(w, side, faces, &shrunk, strategy) {
+        Outcome::Cut => Outcome::Cut,
+        Outcome::Fits | Outcome::Blocked(_) => Outcome::Fits,
+    }
+}
