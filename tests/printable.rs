@@ -78,10 +78,14 @@ struct Measured {
 /// faster than 90°/s. Returns the counts and the same-side bead overlap (the length of beads
 /// within 0.5 mm of another same-side piece's bead on the assembled model).
 fn accepted_pieces_are_printable(mesh_node: &str) -> Measured {
-    let dir = tempfile::tempdir().unwrap();
-    let out = run_graph(dir.path(), &chain(mesh_node));
+    accepted_pieces_in(tempfile::tempdir().unwrap().path(), mesh_node)
+}
+
+/// [`accepted_pieces_are_printable`] with the graph in `dir`.
+fn accepted_pieces_in(dir: &Path, mesh_node: &str) -> Measured {
+    let out = run_graph(dir, &chain(mesh_node));
     assert!(out.status.success(), "{mesh_node}: {}", String::from_utf8_lossy(&out.stderr));
-    let (e, failing) = accepted(oracle::load(&dir.path().join("out")));
+    let (e, failing) = accepted(oracle::load(&dir.join("out")));
     let (tilt, worst) = oracle::max_tilt(&e);
     assert!(tilt <= 60.0 + 1e-3, "{mesh_node}: piece {worst} tilts {tilt:.2}° from vertical");
     let tool = oracle::tool_check(&e);
@@ -151,16 +155,7 @@ fn with_the_full_matrix_every_piece_of_every_other_generator_and_shared_mesh_is_
         assert_eq!((m.refused, m.overlap_mm), (0, 0.0), "{node}");
     }
     // Every other shared SDQ mesh at fit 300 mm: every piece accepted.
-    for name in [
-        "enneper_d6.obj",
-        "conical1.obj",
-        "evolute_tube.obj",
-        "gnet1_annulus.obj",
-        "complete01_8xd6.obj",
-        "inspired_conjugate.off",
-        "wave_cablenet.obj",
-        "bar2d_flat.off",
-    ] {
+    for name in SHARED_MESHES.iter().filter(|n| !["six_2xd6.off", "costa_genus1.obj"].contains(n)) {
         match shared(&format!("sdq/{name}")) {
             Some(path) => {
                 let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
@@ -175,6 +170,59 @@ fn with_the_full_matrix_every_piece_of_every_other_generator_and_shared_mesh_is_
         let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
         assert!(m.overlap_mm < 10.0, "costa: {} mm", m.overlap_mm);
         assert_eq!(m.refused, 0, "costa: every piece accepted");
+    }
+}
+
+/// The shared SDQ meshes (`sdq/` of the shared data).
+const SHARED_MESHES: [&str; 10] = [
+    "enneper_d6.obj",
+    "six_2xd6.off",
+    "costa_genus1.obj",
+    "conical1.obj",
+    "evolute_tube.obj",
+    "gnet1_annulus.obj",
+    "complete01_8xd6.obj",
+    "inspired_conjugate.off",
+    "wave_cablenet.obj",
+    "bar2d_flat.off",
+];
+
+/// At fit 1,000 mm, every shared mesh and every generator (saved, then imported with `fit_mm`):
+/// every piece accepted and measured printable, but for one known piece of costa. Several
+/// minutes in a release build: `cargo test --release --test printable -- --ignored at_fit_1000`.
+#[test]
+#[ignore]
+fn at_fit_1000_mm_every_piece_of_every_generator_and_shared_mesh_is_accepted_and_measures_printable() {
+    for generator in [
+        "Torus",
+        "Catenoid",
+        "EllipsoidUmbilic(resolution: 8",
+        "EllipsoidUmbilic(resolution: 12",
+        "Enneper(order: 2, size_mm: 300.0, resolution: 8",
+        "Enneper(order: 3, size_mm: 300.0, resolution: 8",
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let node = if generator.contains('(') {
+            format!("{generator}, save: \"m.obj\")")
+        } else {
+            format!("{generator}(save: \"m.obj\")")
+        };
+        let out = run_graph(dir.path(), &format!("Graph(version: 1, nodes: {{ \"m\": {node} }})"));
+        assert!(out.status.success(), "{generator}: {}", String::from_utf8_lossy(&out.stderr));
+        let m = accepted_pieces_in(dir.path(), "Import(path: \"m.obj\", fit_mm: 1000.0)");
+        assert_eq!((m.refused, m.overlap_mm), (0, 0.0), "{generator} at 1000 mm");
+    }
+    for name in SHARED_MESHES {
+        match shared(&format!("sdq/{name}")) {
+            Some(path) => {
+                let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 1000.0)"));
+                // Known: costa's U13 takes the wrist 39 mm from the shoulder singularity (at most
+                // 50 mm): a piece of nearly the box's size reaching towards the base's axis.
+                let allowed = if name == "costa_genus1.obj" { 1 } else { 0 };
+                assert!(m.refused <= allowed, "{name} at 1000 mm: {} pieces refused", m.refused);
+            }
+            None => skipped(name),
+        }
     }
 }
 
