@@ -829,19 +829,7 @@ fn orientations(
             .iter()
             .map(|patch| {
                 let first = patch.strips.first().and_then(|s| s.faces.first()).copied().unwrap_or(patch.faces[0]);
-                // The support is estimated with the default tool and clearances: the graph's own
-                // `Support` comes later in the chain (it places the plate with its own).
-                let cap = tilt::patch_orientation(
-                    w,
-                    side,
-                    &patch.faces,
-                    first,
-                    offset,
-                    bound,
-                    rule,
-                    &crate::tool::ToolModel::default(),
-                    crate::fab::SupportOptions::default().base_clearance_mm(),
-                );
+                let cap = tilt::recorded_orientation(w, side, &patch.faces, first, offset, bound, rule);
                 crate::partition::PatchOrientation {
                     first_face: patch.faces[0],
                     faces: patch.faces.len() as u32,

@@ -364,6 +364,22 @@ pub(crate) fn patch_orientation(
     Cap { axis, radius_deg }
 }
 
+/// [`patch_orientation`] as the cut records it: the support estimated with the default tool and
+/// clearances (the graph's own `Support` comes later in the chain and places the plate with its
+/// own).
+pub(crate) fn recorded_orientation(
+    w: &mut Work,
+    side: Family,
+    faces: &[u32],
+    first: u32,
+    offset: f64,
+    bound_deg: f64,
+    rule: OrientRule,
+) -> Cap {
+    let clearance = crate::fab::SupportOptions::default().base_clearance_mm();
+    patch_orientation(w, side, faces, first, offset, bound_deg, rule, &crate::tool::ToolModel::default(), clearance)
+}
+
 /// Slack on the reachable box before a patch is cut for its oriented extent, mm: the estimate
 /// from the mesh's vertices is close to what `Orient` measures on the print points, not equal.
 const FIT_SLACK_MM: f64 = 1.0;
@@ -385,14 +401,21 @@ pub(crate) fn fit_oriented(
     rule: OrientRule,
     strategy: super::Strategy,
 ) -> Outcome {
-    let tool = crate::tool::ToolModel::default();
     let support = crate::fab::SupportOptions::default();
-    let cap = patch_orientation(w, side, faces, faces[0], offset, bound_deg, rule, &tool, support.base_clearance_mm());
+    let allowance = support.hatch_width_mm.max(support.base_clearance_mm());
     let mut vertices: Vec<u32> = faces.iter().flat_map(|&f| w.mesh.faces[f as usize]).collect();
     vertices.sort_unstable();
     vertices.dedup();
     let wall = |v: u32, d: f64| w.normals.offset_position(&w.mesh, v, d);
     let points: Vec<DVec3> = vertices.iter().flat_map(|&v| [wall(v, offset), wall(v, -offset)]).collect();
+    // No orientation makes an extent longer than the points' diameter (at most their box's
+    // diagonal): a patch that fits that way needs no orientation.
+    let (lo, hi) = points.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    let smallest_box = box_mm.iter().copied().fold(f64::INFINITY, f64::min);
+    if (hi - lo).length() + allowance <= smallest_box {
+        return Outcome::Fits;
+    }
+    let cap = recorded_orientation(w, side, faces, faces[0], offset, bound_deg, rule);
     let e = crate::cap::oriented_extent(&points, cap.axis);
     let need = [e[0] + support.hatch_width_mm, e[1] + support.hatch_width_mm, e[2] + support.base_clearance_mm()];
     let over = (0..3).map(|k| need[k] / box_mm[k]).fold(0.0, f64::max);
