@@ -829,7 +829,7 @@ fn orientations(
             .iter()
             .map(|patch| {
                 let first = patch.strips.first().and_then(|s| s.faces.first()).copied().unwrap_or(patch.faces[0]);
-                let cap = tilt::recorded_orientation(w, side, &patch.faces, first, offset, bound, rule);
+                let cap = tilt::patch_orientation(w, side, &patch.faces, first, offset, bound, rule);
                 crate::partition::PatchOrientation {
                     first_face: patch.faces[0],
                     faces: patch.faces.len() as u32,

@@ -309,11 +309,12 @@ fn across(
 /// axis (the plate itself is placed later, by `Support`, from every point).
 const REACH_SAMPLES: usize = 1000;
 
-/// The orientation a patch is printed with (see [`crate::cap::print_axis`]): within the tilt
-/// bound, the axis that needs the least support under its first strip (`rule`), oriented along
-/// its print order (`first` is a face of its first strip), and the largest tilt from that axis.
-/// The support is estimated with `tool` and the base's least height above the plate.
-#[allow(clippy::too_many_arguments)]
+/// The orientation a patch is printed with, as the cut records it (see
+/// [`crate::cap::print_axis`]): within the tilt bound, the axis that needs the least support
+/// under its first strip (`rule`), oriented along its print order (`first` is a face of its
+/// first strip), and the largest tilt from that axis. The support is estimated with the default
+/// tool and clearances: the graph's own `Support` comes later in the chain (it places the plate
+/// with its own).
 pub(crate) fn patch_orientation(
     w: &mut Work,
     side: Family,
@@ -322,9 +323,9 @@ pub(crate) fn patch_orientation(
     offset: f64,
     bound_deg: f64,
     rule: OrientRule,
-    tool: &crate::tool::ToolModel,
-    base_clearance_mm: f64,
 ) -> Cap {
+    let tool = &crate::tool::ToolModel::default();
+    let base_clearance_mm = crate::fab::SupportOptions::default().base_clearance_mm();
     let view = w.view(side, faces);
     let dirs = strip_directions(w, side, &view, offset);
     let orientations = strip_orientations(w, side, &view);
@@ -364,22 +365,6 @@ pub(crate) fn patch_orientation(
     Cap { axis, radius_deg }
 }
 
-/// [`patch_orientation`] as the cut records it: the support estimated with the default tool and
-/// clearances (the graph's own `Support` comes later in the chain and places the plate with its
-/// own).
-pub(crate) fn recorded_orientation(
-    w: &mut Work,
-    side: Family,
-    faces: &[u32],
-    first: u32,
-    offset: f64,
-    bound_deg: f64,
-    rule: OrientRule,
-) -> Cap {
-    let clearance = crate::fab::SupportOptions::default().base_clearance_mm();
-    patch_orientation(w, side, faces, first, offset, bound_deg, rule, &crate::tool::ToolModel::default(), clearance)
-}
-
 /// Slack on the reachable box before a patch is cut for its oriented extent, mm: the estimate
 /// from the mesh's vertices is close to what `Orient` measures on the print points, not equal.
 const FIT_SLACK_MM: f64 = 1.0;
@@ -415,7 +400,7 @@ pub(crate) fn fit_oriented(
     if (hi - lo).length() + allowance <= smallest_box {
         return Outcome::Fits;
     }
-    let cap = recorded_orientation(w, side, faces, faces[0], offset, bound_deg, rule);
+    let cap = patch_orientation(w, side, faces, faces[0], offset, bound_deg, rule);
     let e = crate::cap::oriented_extent(&points, cap.axis);
     let need = [e[0] + support.hatch_width_mm, e[1] + support.hatch_width_mm, e[2] + support.base_clearance_mm()];
     let over = (0..3).map(|k| need[k] / box_mm[k]).fold(0.0, f64::max);
