@@ -1,7 +1,7 @@
 //! Printable by construction: the pieces the export accepts, measured from the exported files by
-//! an outside oracle (`tests/oracle`), meet the physical bounds; the ones that do not are
-//! refused by name. The tool body against printed material is measured by the oracle and
-//! printed, but not yet enforced by the export, so it is not asserted here.
+//! an outside oracle (`tests/oracle`), meet the physical bounds (tilt, plate, tool body clear of
+//! the printed material, turns); the ones that do not are refused by name, and no mesh refuses
+//! more pieces than its known count below.
 
 mod oracle;
 
@@ -73,8 +73,8 @@ struct Measured {
 }
 
 /// Runs the chain on `mesh_node` and measures, with the oracle, the pieces the export accepted:
-/// the print direction within 60° of vertical, no part of the tool below the plate at poses
-/// sampled along every move, and while extruding no turn of the tool over 45° between poses nor
+/// the print direction within 60° of vertical, no part of the tool below the plate nor any
+/// printed bead inside it at poses sampled along every move, and while extruding no turn of the tool over 45° between poses nor
 /// faster than 90°/s. Returns the counts and the same-side bead overlap (the length of beads
 /// within 0.5 mm of another same-side piece's bead on the assembled model).
 fn accepted_pieces_are_printable(mesh_node: &str) -> Measured {
@@ -90,6 +90,7 @@ fn accepted_pieces_in(dir: &Path, mesh_node: &str) -> Measured {
     assert!(tilt <= 60.0 + 1e-3, "{mesh_node}: piece {worst} tilts {tilt:.2}° from vertical");
     let tool = oracle::tool_check(&e);
     assert!(tool.lowest_z_mm >= -1e-6, "{mesh_node}: the tool reaches {:.2} mm below the plate", -tool.lowest_z_mm);
+    assert_eq!(tool.poses_in_material, 0, "{mesh_node}: the tool body inside printed material: {tool:?}");
     let motion = oracle::motion(&e);
     assert!(motion.max_extruding_step_deg <= 45.0 + 1e-3, "{mesh_node}: {motion:?}");
     assert!(motion.max_rate_deg_s <= 90.0 * 1.001, "{mesh_node}: {motion:?}");
@@ -123,18 +124,43 @@ fn every_piece_of_the_default_enneper_is_accepted_and_measures_printable() {
 
 #[test]
 fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_printable() {
-    let m = accepted_pieces_are_printable("EllipsoidUmbilic(resolution: 12)");
-    // Known: at the umbilic a partial layer's T swings by about 96° within 1 mm, too fast for
-    // 90°/s even at a tenth of the speed, and one path's T reverses there: two pieces refused.
-    assert!((1..=2).contains(&m.refused), "the D2 ellipsoid: {} pieces refused", m.refused);
+    let node = "EllipsoidUmbilic(resolution: 12)";
+    let m = accepted_pieces_are_printable(node);
+    assert!(m.refused <= known_refusals(node), "the D2 ellipsoid: {} pieces refused", m.refused);
     assert_eq!(m.overlap_mm, 0.0);
     match shared("sdq/six_2xd6.off") {
         Some(path) => {
             let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
-            assert_eq!((m.refused, m.overlap_mm, m.screws_outside), (0, 0.0, 0));
+            assert!(m.refused <= known_refusals("six_2xd6.off"), "six: {} pieces refused", m.refused);
+            assert_eq!((m.overlap_mm, m.screws_outside), (0.0, 0));
         }
         None => skipped("sdq/six_2xd6.off"),
     }
+}
+
+/// The pieces the default chain refuses at fit 300 mm, at most, per generator or shared mesh
+/// (measured; none listed is none). Almost all are the tool body touching the print where
+/// leaning the tool by up to 45° does not clear it: on a layer that curls back under the body
+/// (a converging ring, the Torus' and Enneper 3's inner strips), where a rib leaves a wall on a
+/// strongly skewed net (gnet1: the rung, which is T, up to 67° off the paths' perpendicular), and
+/// where a scaffold layer meets a platform layer printed before it and already higher. Also on
+/// `EllipsoidUmbilic(12)`: at the umbilic a partial layer's T swings by about 96° within 1 mm
+/// (too fast even at a tenth of the speed) and one path's T reverses.
+fn known_refusals(mesh: &str) -> usize {
+    const KNOWN: [(&str, usize); 11] = [
+        ("EllipsoidUmbilic(resolution: 12)", 4),
+        ("Torus()", 3),
+        ("Catenoid()", 1),
+        ("EllipsoidUmbilic(resolution: 8)", 1),
+        ("Enneper(order: 3, size_mm: 300.0, resolution: 8)", 5),
+        ("six_2xd6.off", 1),
+        ("costa_genus1.obj", 5),
+        ("complete01_8xd6.obj", 6),
+        ("enneper_d6.obj", 2),
+        ("evolute_tube.obj", 1),
+        ("gnet1_annulus.obj", 3),
+    ];
+    KNOWN.iter().find(|(name, _)| *name == mesh).map_or(0, |&(_, n)| n)
 }
 
 /// The rest of the meshes (a few minutes more): `SHELLFLOW_FULL_MATRIX=1`.
@@ -152,14 +178,15 @@ fn with_the_full_matrix_every_piece_of_every_other_generator_and_shared_mesh_is_
         ["Torus()", "Catenoid()", "EllipsoidUmbilic(resolution: 8)", "Enneper(order: 3, size_mm: 300.0, resolution: 8)"]
     {
         let m = accepted_pieces_are_printable(node);
-        assert_eq!((m.refused, m.overlap_mm), (0, 0.0), "{node}");
+        assert!(m.refused <= known_refusals(node), "{node}: {} pieces refused", m.refused);
+        assert_eq!(m.overlap_mm, 0.0, "{node}");
     }
-    // Every other shared SDQ mesh at fit 300 mm: every piece accepted.
+    // Every other shared SDQ mesh at fit 300 mm.
     for name in SHARED_MESHES.iter().filter(|n| !["six_2xd6.off", "costa_genus1.obj"].contains(n)) {
         match shared(&format!("sdq/{name}")) {
             Some(path) => {
                 let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
-                assert_eq!(m.refused, 0, "{name}: every piece accepted");
+                assert!(m.refused <= known_refusals(name), "{name}: {} pieces refused", m.refused);
             }
             None => skipped(name),
         }
@@ -169,7 +196,7 @@ fn with_the_full_matrix_every_piece_of_every_other_generator_and_shared_mesh_is_
         // prevented.
         let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
         assert!(m.overlap_mm < 10.0, "costa: {} mm", m.overlap_mm);
-        assert_eq!(m.refused, 0, "costa: every piece accepted");
+        assert!(m.refused <= known_refusals("costa_genus1.obj"), "costa: {} pieces refused", m.refused);
     }
 }
 

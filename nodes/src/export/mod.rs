@@ -49,6 +49,7 @@ use crate::fab::checks::{named_failures, CheckFailure};
 use crate::fab::{FabricatedPieces, Piece};
 
 pub mod assembly;
+pub mod clearance;
 pub mod frames;
 pub mod glb;
 pub mod kinematics;
@@ -325,7 +326,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         .map(|(piece, name)| {
             let dir = PathBuf::from(name);
             let mut files = Vec::new();
-            let Programmed { piece, robot, plan, slowed } = programmed(piece, name, &opts.robot)?;
+            let Programmed { piece, robot, plan, slowed, printed, lean } = programmed(piece, name, &opts.robot, &tool)?;
             let piece = piece.as_ref();
             if opts.wants(Format::UrScript) {
                 for part in &robot.parts {
@@ -344,8 +345,9 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
             }
             let points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
             let mut motion =
-                motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &tool, &opts.robot.motion);
+                motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &printed, &tool, &opts.robot.motion);
             motion.slowed_moves = slowed;
+            motion.lean = lean;
             motion.planned = plan;
             let entry = manifest::piece_entry(piece, name, &robot, &files, &motion);
             Ok((files, entry, robot.preflight, motion))
@@ -399,30 +401,61 @@ struct Programmed<'a> {
     robot: urscript::RobotProgram,
     plan: motion::MovePlan,
     slowed: usize,
+    /// The beads of the piece's sequence, and how the tool leans away from them.
+    printed: clearance::Printed,
+    lean: clearance::LeanReport,
 }
 
 /// The program of a piece: the points the motion rules need added (split fast turns, lifted
-/// travels: [`motion::plan_moves`]), the program made, moves that turn the tool too fast slowed
-/// down ([`motion::slow_down`]) and, if any was, the program made again from the slowed piece with
-/// the spin already chosen (speeds change nothing of the poses).
-fn programmed<'a>(piece: &'a Piece, name: &str, opts: &RobotOptions) -> Result<Programmed<'a>, ExportError> {
+/// travels: [`motion::plan_moves`]), the tool's axis leaned where its body would touch the print
+/// ([`clearance::Leaning`], with `tool`; again where the program's own poses still touch), the program made, moves that turn the tool too fast
+/// slowed down ([`motion::slow_down`]) and, if any was, the program made again from the slowed
+/// piece with the spin already chosen (speeds change nothing of the poses).
+fn programmed<'a>(
+    piece: &'a Piece,
+    name: &str,
+    opts: &RobotOptions,
+    tool: &crate::tool::ToolModel,
+) -> Result<Programmed<'a>, ExportError> {
     use std::borrow::Cow;
     let (mut piece, plan) = match motion::plan_moves(piece, &opts.motion) {
         Some((planned, plan)) => (Cow::Owned(planned), plan),
         None => (Cow::Borrowed(piece), motion::MovePlan::default()),
     };
-    let mut robot = urscript::robot_program(&piece, name, opts)?;
     let mut points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
+    let printed = clearance::Printed::of(&points);
+    let mut leaning = clearance::Leaning::new(&points, &printed, tool, opts.motion.lean());
+    let mut axes = leaning.axes();
+    let mut robot = urscript::robot_program_along(&piece, name, opts, &axes)?;
+    // The program's own poses (its waypoints, frames turning with their spin) may still touch
+    // between the points the leaning looked at: lean further there and make it again.
+    for _ in 0..PROGRAM_LEAN_ROUNDS {
+        let check = motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &printed, tool, &opts.motion);
+        let mut changed = false;
+        for &(i, j, f) in &check.touching {
+            changed |= leaning.lean_between(i, j, f);
+        }
+        if !changed {
+            break;
+        }
+        axes = leaning.axes();
+        robot = urscript::robot_program_along(&piece, name, &RobotOptions { spin: robot.spin, ..opts.clone() }, &axes)?;
+    }
+    let lean = leaning.report(&axes);
+    drop(leaning);
     let slowed = motion::slow_down(&mut points, &robot.tool_frames, &robot.waypoints, &opts.motion);
     if slowed > 0 {
         let mut it = points.into_iter();
         for q in piece.to_mut().paths.iter_mut().flat_map(|path| path.points.iter_mut()) {
             *q = it.next().expect("as many points as the piece has");
         }
-        robot = urscript::robot_program(&piece, name, &RobotOptions { spin: robot.spin, ..opts.clone() })?;
+        robot = urscript::robot_program_along(&piece, name, &RobotOptions { spin: robot.spin, ..opts.clone() }, &axes)?;
     }
-    Ok(Programmed { piece, robot, plan, slowed })
+    Ok(Programmed { piece, robot, plan, slowed, printed, lean })
 }
+
+/// How many times a program is made again with more lean where its poses touch the print.
+const PROGRAM_LEAN_ROUNDS: usize = 3;
 
 mod manifest {
     //! `manifest.json`: what the export contains (format `shellflow.export/1`).

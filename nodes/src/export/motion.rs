@@ -25,11 +25,13 @@
 //!   stands above its tip within the tilt bound.
 //!
 //! It works in the print frame (mm, plate at z = 0) on the program's waypoints (the print
-//! points a move ends at, as `urscript` keeps them) and their tool frames. It does not check the
-//! tool body against the printed material.
+//! points a move ends at, as `urscript` keeps them) and their tool frames. The tool body against
+//! the printed material is [`super::clearance`]'s rule; the check here samples it on the final
+//! program like the plate.
 
 use glam::{DMat3, DQuat, DVec3};
 
+use super::clearance::{body_axis, LeanOptions, Printed};
 use crate::fab::{is_layer_step, Piece, PrintPoint, SegmentType};
 use crate::tool::ToolModel;
 
@@ -58,6 +60,11 @@ pub struct MotionOptions {
     pub lift_above_mm: f64,
     /// How far above the highest printed material a lifted travel goes (default 5 mm).
     pub travel_clearance_mm: f64,
+    /// The most the tool's axis may lean from T to keep its body off the print, degrees
+    /// (default 45: the nozzle still lays its bead at the tip), and how fast a lean ramps in
+    /// and out along the motion, degrees per mm (default 2). See [`super::clearance`].
+    pub max_lean_deg: f64,
+    pub lean_ramp_deg_per_mm: f64,
 }
 
 impl Default for MotionOptions {
@@ -71,6 +78,20 @@ impl Default for MotionOptions {
             step_deg: 15.0,
             lift_above_mm: 5.0,
             travel_clearance_mm: 5.0,
+            max_lean_deg: 45.0,
+            lean_ramp_deg_per_mm: 2.0,
+        }
+    }
+}
+
+impl MotionOptions {
+    /// The bounds of leaning the tool off the print ([`super::clearance::Leaning`]).
+    pub fn lean(&self) -> LeanOptions {
+        LeanOptions {
+            max_deg: self.max_lean_deg,
+            ramp_deg_per_mm: self.lean_ramp_deg_per_mm,
+            sample_mm: self.sample_mm,
+            sample_deg: self.sample_deg,
         }
     }
 }
@@ -253,6 +274,16 @@ pub struct MotionCheck {
     pub moves_over_rate: usize,
     /// Extruding moves slowed down to keep the rate bound ([`slow_down`]).
     pub slowed_moves: usize,
+    /// Sampled poses where the tool body touches printed material ([`super::clearance`]), and
+    /// the first: the print point of its move, the point that laid the bead, how far up the tool.
+    pub poses_touching_print: usize,
+    pub first_touch: Option<FirstTouch>,
+    /// Each touching pose as (the print point its move starts from, the one it ends at, how far
+    /// along): where [`super::clearance::Leaning::lean_between`] leans further.
+    #[serde(skip)]
+    pub touching: Vec<(usize, usize, f64)>,
+    /// How the tool leaned away from the print ([`super::clearance::Leaning`]).
+    pub lean: super::clearance::LeanReport,
     /// What [`plan_moves`] added.
     pub planned: MovePlan,
     /// The bounds it was checked against.
@@ -267,6 +298,13 @@ impl MotionCheck {
             out.push(format!(
                 "the tool reaches {:.1} mm below the build plate on the move to point {}",
                 -self.lowest_tool_z_mm, self.lowest_at_point
+            ));
+        }
+        if let Some(t) = &self.first_touch {
+            out.push(format!(
+                "the tool body touches printed material at {} sampled poses (leaning up to {:.0}° did not clear it), \
+                 first on the move to point {}: the bead laid by point {}, {:.1} mm up the tool",
+                self.poses_touching_print, self.bounds.max_lean_deg, t.at_point, t.bead_of_point, t.up_mm
             ));
         }
         if self.moves_over_turn > 0 {
@@ -285,6 +323,14 @@ impl MotionCheck {
     }
 }
 
+/// Where the tool body first touches the print (see [`MotionCheck::first_touch`]).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FirstTouch {
+    pub at_point: usize,
+    pub bead_of_point: usize,
+    pub up_mm: f64,
+}
+
 /// The angle of the rotation from `a` to `b`, degrees.
 fn turn_deg(a: &DMat3, b: &DMat3) -> f64 {
     DQuat::from_mat3(a).angle_between(DQuat::from_mat3(b)).to_degrees()
@@ -293,29 +339,36 @@ fn turn_deg(a: &DMat3, b: &DMat3) -> f64 {
 /// The lowest point of the tool with its tip at `tip` and its frame `frame` (the body runs from
 /// the tip back towards the flange, along −z of the tool frame), mm above the plate.
 fn lowest_tool_z(tool: &ToolModel, tip: DVec3, frame: &DMat3) -> f64 {
-    let body = -frame.z_axis.normalize();
-    tip.z - tool.reach_below_tip(body)
+    tip.z - tool.reach_below_tip(body_axis(frame))
 }
 
 /// Checks a program's motion: `points` in print order, `frames` their tool frames (print
-/// frame), `waypoints` the indices of the points the program moves to, in order.
+/// frame), `waypoints` the indices of the points the program moves to, in order, `printed` the
+/// beads of `points` ([`Printed::of`]).
 pub fn check_motion(
     points: &[PrintPoint],
     frames: &[DMat3],
     waypoints: &[usize],
+    printed: &Printed,
     tool: &ToolModel,
     opts: &MotionOptions,
 ) -> MotionCheck {
     let mut c = MotionCheck { lowest_tool_z_mm: f64::INFINITY, bounds: *opts, ..Default::default() };
-    let note_low = |c: &mut MotionCheck, z: f64, point: usize| {
+    let note = |c: &mut MotionCheck, (from, point, f): (usize, usize, f64), tip: DVec3, frame: &DMat3| {
         c.samples += 1;
+        let z = lowest_tool_z(tool, tip, frame);
         if z < c.lowest_tool_z_mm {
             c.lowest_tool_z_mm = z;
             c.lowest_at_point = point;
         }
+        if let Some(touch) = printed.touch(tool, tip, body_axis(frame), point) {
+            c.poses_touching_print += 1;
+            c.touching.push((from, point, f));
+            c.first_touch.get_or_insert(FirstTouch { at_point: point, bead_of_point: touch.owner, up_mm: touch.up_mm });
+        }
     };
     if let Some(&first) = waypoints.first() {
-        note_low(&mut c, lowest_tool_z(tool, points[first].position, &frames[first]), first);
+        note(&mut c, (first, first, 1.0), points[first].position, &frames[first]);
     }
     for pair in waypoints.windows(2) {
         let (i, j) = (pair[0], pair[1]);
@@ -327,7 +380,7 @@ pub fn check_motion(
         for s in 1..=n {
             let f = s as f64 / n as f64;
             let frame = DMat3::from_quat(qa.slerp(qb, f));
-            note_low(&mut c, lowest_tool_z(tool, a.position.lerp(b.position, f), &frame), j);
+            note(&mut c, (i, j, f), a.position.lerp(b.position, f), &frame);
         }
         if !b.segment.extrudes() {
             continue;
@@ -382,7 +435,7 @@ mod tests {
     fn a_vertical_tool_above_the_plate_turning_slowly_passes() {
         let pts: Vec<PrintPoint> = (0..10).map(|i| point(i as f64 * 10.0, 5.0, SegmentType::Wall)).collect();
         let frames: Vec<DMat3> = (0..10).map(|i| frame(i as f64)).collect();
-        let c = check_motion(&pts, &frames, &(0..10).collect::<Vec<_>>(), &ToolModel::default(), &Default::default());
+        let c = check_motion(&pts, &frames, &(0..10).collect::<Vec<_>>(), &Printed::default(), &ToolModel::default(), &Default::default());
         assert!(c.problems().is_empty(), "{:?}", c.problems());
         assert!((c.max_turn_deg - 1.0).abs() < 1e-6);
         assert!((c.max_turn_rate_deg_s - 1.5).abs() < 1e-6, "1° over 10 mm at 15 mm/s");
@@ -391,12 +444,12 @@ mod tests {
     #[test]
     fn a_turn_of_fifty_degrees_while_extruding_fails_and_names_its_point() {
         let pts = vec![point(0.0, 50.0, SegmentType::Wall), point(10.0, 50.0, SegmentType::Wall)];
-        let c = check_motion(&pts, &[frame(0.0), frame(50.0)], &[0, 1], &ToolModel::default(), &Default::default());
+        let c = check_motion(&pts, &[frame(0.0), frame(50.0)], &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
         assert_eq!((c.moves_over_turn, c.max_turn_at_point), (1, 1));
         assert!(c.problems()[0].contains("turns 50°"), "{:?}", c.problems());
         // Not extruding, the same turn is a travel: no orientation failure.
         let travel = vec![point(0.0, 50.0, SegmentType::Wall), point(10.0, 50.0, SegmentType::Transition)];
-        let c = check_motion(&travel, &[frame(0.0), frame(50.0)], &[0, 1], &ToolModel::default(), &Default::default());
+        let c = check_motion(&travel, &[frame(0.0), frame(50.0)], &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
         assert_eq!(c.moves_over_turn + c.moves_over_rate, 0);
     }
 
@@ -404,7 +457,7 @@ mod tests {
     fn a_tilted_tool_near_the_plate_reaches_below_it() {
         // Tilted 60° at 5 mm: the body's cylinder comes down far below the tip.
         let pts = vec![point(0.0, 5.0, SegmentType::Wall), point(1.0, 5.0, SegmentType::Wall)];
-        let c = check_motion(&pts, &[frame(60.0), frame(60.0)], &[0, 1], &ToolModel::default(), &Default::default());
+        let c = check_motion(&pts, &[frame(60.0), frame(60.0)], &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
         assert!(c.lowest_tool_z_mm < 0.0, "{c:?}");
         assert!(c.problems()[0].contains("below the build plate"), "{:?}", c.problems());
     }
@@ -417,14 +470,14 @@ mod tests {
         let frames = [frame(0.0), frame(20.0)];
         assert_eq!(slow_down(&mut pts, &frames, &[0, 1], &Default::default()), 1);
         assert!((pts[1].speed - 8.82).abs() < 1e-9 && (pts[1].flow - 44.1).abs() < 1e-9, "{:?}", pts[1]);
-        let c = check_motion(&pts, &frames, &[0, 1], &ToolModel::default(), &Default::default());
+        let c = check_motion(&pts, &frames, &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
         assert_eq!(c.moves_over_rate, 0, "{c:?}");
         // 40° over 0.2 mm would need 0.44 mm/s, below a tenth of 15: slowed to 1.5, still too fast.
         let mut pts = vec![point(0.0, 50.0, SegmentType::Wall), point(0.2, 50.0, SegmentType::Wall)];
         let frames = [frame(0.0), frame(40.0)];
         slow_down(&mut pts, &frames, &[0, 1], &Default::default());
         assert!((pts[1].speed - 1.5).abs() < 1e-9);
-        let c = check_motion(&pts, &frames, &[0, 1], &ToolModel::default(), &Default::default());
+        let c = check_motion(&pts, &frames, &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
         assert_eq!(c.moves_over_rate, 1, "{c:?}");
     }
 

@@ -428,12 +428,25 @@ pub enum PartEnd {
     InsideLayer,
 }
 
-/// The program of one piece (module docs).
+/// The program of one piece (module docs) with the tool's body along T at every point.
 pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<RobotProgram, ExportError> {
+    let axes: Vec<DVec3> = piece.points().map(|p| p.t.normalize()).collect();
+    robot_program_along(piece, name, opts, &axes)
+}
+
+/// The program of one piece with the tool's body along `axes` (one unit vector per point, in
+/// print order: T, or T leaned away from the print by [`super::clearance::Leaning`]).
+pub fn robot_program_along(
+    piece: &Piece,
+    name: &str,
+    opts: &RobotOptions,
+    axes: &[DVec3],
+) -> Result<RobotProgram, ExportError> {
     let points: Vec<&PrintPoint> = piece.points().collect();
     if points.is_empty() {
         return Err(ExportError::EmptyPiece { piece: name.to_string() });
     }
+    assert_eq!(axes.len(), points.len(), "one tool axis per point");
     for (i, p) in points.iter().enumerate() {
         check_point(name, i, p)?;
         if p.segment.extrudes() && p.flow > opts.flow_full_scale_mm3_s * (1.0 + 1e-9) {
@@ -456,7 +469,7 @@ pub fn robot_program(piece: &Piece, name: &str, opts: &RobotOptions) -> Result<R
                 .unwrap_or(DVec3::ZERO)
         })
         .collect();
-    let z: Vec<DVec3> = points.iter().map(|p| opts.tool_axis.z(p.t.normalize())).collect();
+    let z: Vec<DVec3> = axes.iter().map(|&a| opts.tool_axis.z(a)).collect();
     let plate = opts.plate_rotation_in_base();
 
     // Waypoints: the points that move.

@@ -241,6 +241,7 @@ pub(crate) fn strip_geoms(
             n_paths: 0,
             layers: Vec::new(),
             out_of_bounds_rungs: 0,
+            faces_not_crossed: 0,
             orientation_guessed: guessed,
             rung_coord: Vec::new(),
         });

@@ -242,6 +242,8 @@ struct Frame<'a> {
     ribbon: &'a Ribbon,
     lengths: Vec<f64>,
     layers: Vec<u32>,
+    /// Whether tapers stop before a move along T (wall ribbons; see [`taper`]).
+    across_t: bool,
 }
 
 impl Frame<'_> {
@@ -300,17 +302,43 @@ pub(crate) struct Laid {
     pub points: Vec<PrintPoint>,
 }
 
+/// The rule that a wall's beads run across T, not along it (`MIN_ACROSS_T_DEG`): from layer
+/// `first_layer` on, a layer does not cross a face where one of the layers would run along T
+/// there, and every partial layer's taper stops before such a move. The layers below
+/// `first_layer` cross every face (a piece's first layer is the one base its support carries).
+/// Support ribbons do without it: their T is vertical and their top layers follow the sloping
+/// base, rising and falling with it by design.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct AcrossT {
+    pub first_layer: u32,
+}
+
+/// A ribbon's layers as [`lay_ribbon`] laid them.
+pub(crate) struct LaidRibbon {
+    /// The layers in print order.
+    pub layers: Vec<Laid>,
+    /// Per rung, its layer count, and the rungs on which no count kept `h` within the bounds.
+    pub counts: Vec<u32>,
+    pub out_of_bounds_rungs: u32,
+    /// (face, layer) pairs a layer does not cross because it would run along T there
+    /// (`MIN_ACROSS_T_DEG`).
+    pub faces_not_crossed: u32,
+}
+
 /// Lays a ribbon's layers (module docs): per-rung layer counts from `opts`, partial layers that
 /// taper along the far side where the count drops, and every run printed from its end nearest
 /// `cursor` (moved along). Points on a rung `i` with `off_rung(i)` (a strip's end on a cut, its
-/// rung moved half a bead inward) are taken off their rung. Returns the layers in print order
-/// and the layer counts.
+/// rung moved half a bead inward) are taken off their rung. With `across`, beads are laid across
+/// T ([`AcrossT`]). `counts` gives every rung's layer count instead of choosing them from `opts`
+/// (one per rung, each at least 1). Fails with the index of a rung of zero length.
 pub(crate) fn lay_ribbon(
     ribbon: &Ribbon,
     opts: &PathOptions,
     cursor: &mut Option<DVec3>,
     off_rung: &dyn Fn(usize) -> bool,
-) -> Result<(Vec<Laid>, Vec<u32>, u32), usize> {
+    across: Option<AcrossT>,
+    counts: Option<Vec<u32>>,
+) -> Result<LaidRibbon, usize> {
     let mut lengths = Vec::with_capacity(ribbon.ends.len());
     for (i, (pa, pb)) in ribbon.ends.iter().enumerate() {
         let l = pa.distance(*pb);
@@ -319,8 +347,15 @@ pub(crate) fn lay_ribbon(
         }
         lengths.push(l);
     }
-    let (layers, out) = layer_counts(&lengths, opts);
-    let frame = Frame { ribbon, lengths, layers };
+    let (layers, out) = match counts {
+        Some(n) if n.len() == lengths.len() && n.iter().all(|&k| k > 0) => {
+            let out = lengths.iter().zip(&n).filter(|(&l, &k)| !in_bounds(l / k as f64, opts)).count() as u32;
+            (n, out)
+        }
+        _ => layer_counts(&lengths, opts),
+    };
+    let frame = Frame { ribbon, lengths, layers, across_t: across.is_some() };
+    let first_skipping_layer = across.map_or(u32::MAX, |a| a.first_layer);
     let (w, v) = (opts.width_mm, opts.speed_mm_s);
     let m = frame.rungs();
     let point = |position: DVec3, t: DVec3, h: f64, normal: DVec3, rung: Option<u32>| PrintPoint {
@@ -341,10 +376,37 @@ pub(crate) fn lay_ribbon(
         let n = ribbon.normals[i].0.lerp(ribbon.normals[i].1, u).normalize_or_zero();
         point(pa.lerp(pb, u), (pb - pa) / l, l / frame.layers[i] as f64, n, Some(i as u32))
     };
+    // The faces no layer crosses (see `MIN_ACROSS_T_DEG`), by the rung before them: one rule for
+    // every layer, so a layer never rests where the one below stopped.
+    let across_t = MIN_ACROSS_T_DEG.to_radians().cos();
+    let crossable = |i: usize, k: usize, j: u32| -> bool {
+        let (a, b) = (rung_point(i, j), rung_point(k, j));
+        let d = b.position - a.position;
+        let l = d.length();
+        l <= 1e-9 || (d.dot(a.t).abs() <= across_t * l && d.dot(b.t).abs() <= across_t * l)
+    };
+    let faces = if ribbon.closed { m } else { m.saturating_sub(1) };
+    let blocked: Vec<bool> = (0..faces)
+        .map(|i| {
+            let k = (i + 1) % m;
+            (first_skipping_layer..=frame.layers[i].min(frame.layers[k])).any(|j| !crossable(i, k, j))
+        })
+        .collect();
+    let faces_not_crossed = blocked.iter().filter(|&&b| b).count() as u32;
+    // The face between two neighbouring rungs, by the one before it.
+    let face = |i: usize, k: usize| -> usize {
+        if (i + 1) % m == k {
+            i
+        } else {
+            k
+        }
+    };
+    let open_face = |i: usize, k: usize, j: u32| j < first_skipping_layer || !blocked[face(i, k)];
     let mut laid = Vec::new();
     let most = frame.layers.iter().copied().max().unwrap_or(0);
     for j in 1..=most {
-        match runs(&frame, j) {
+        let joined = |i: usize, k: usize| -> bool { open_face(i, k, j) };
+        match runs(&frame, j, &joined) {
             None => {
                 // A closed layer all round: a loop from the rung nearest the cursor.
                 let seam = cursor
@@ -364,12 +426,12 @@ pub(crate) fn lay_ribbon(
                     .map(|run| {
                         let (s, e) = (run[0], *run.last().expect("a run has rungs"));
                         let mut pts: Vec<PrintPoint> = Vec::with_capacity(run.len() + 8);
-                        if let Some(before) = frame.prev(s).filter(|&b| frame.layers[b] < j) {
+                        if let Some(before) = frame.prev(s).filter(|&b| frame.layers[b] < j && open_face(b, s, j)) {
                             let t = taper(&frame, s, before, j, opts);
                             pts.extend(t.into_iter().rev().map(|(p, t, h, n)| point(p, t, h, n, None)));
                         }
                         pts.extend(run.iter().map(|&i| rung_point(i, j)));
-                        if let Some(after) = frame.next(e).filter(|&a| frame.layers[a] < j) {
+                        if let Some(after) = frame.next(e).filter(|&a| frame.layers[a] < j && open_face(e, a, j)) {
                             pts.extend(
                                 taper(&frame, e, after, j, opts)
                                     .into_iter()
@@ -383,6 +445,8 @@ pub(crate) fn lay_ribbon(
                         }
                         pts
                     })
+                    // A lone rung between faces the layer does not cross is no bead.
+                    .filter(|pts| pts.len() > 1)
                     .collect();
                 // Print the runs nearest first, each from its end nearest the cursor.
                 while !pending.is_empty() {
@@ -403,7 +467,7 @@ pub(crate) fn lay_ribbon(
             }
         }
     }
-    Ok((laid, frame.layers, out))
+    Ok(LaidRibbon { layers: laid, counts: frame.layers, out_of_bounds_rungs: out, faces_not_crossed })
 }
 
 /// Where the line `p − t·dir` (t ≥ 0) comes closest to the polyline: that `t` (the distance
@@ -523,9 +587,22 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         }
     }
     let end = a;
+    // A bead is laid across T, never along it: the taper stops before a move that would run
+    // within `MIN_ACROSS_T_DEG` of its T (a skewed face next to a singularity, whose far
+    // side runs nearly along the rungs), so the nozzle never plunges through the bead it has
+    // just laid. The layer above rests on the taper as laid (it is computed the same way).
+    let across_t = |from: DVec3, to: DVec3, t: DVec3| -> bool {
+        let d = to - from;
+        !f.across_t || d.length() <= 1e-9 || d.normalize().dot(t).abs() <= MIN_ACROSS_T_DEG.to_radians().cos()
+    };
+    let mut last = f.at(e, e, 0.0, ue).0;
     if cross > 0.0 {
         let (p, t, _, n) = f.at(e, k, cross, 1.0);
+        if !across_t(last, p, t) {
+            return out;
+        }
         out.push((p, t, h_at(cross), n));
+        last = p;
     }
     // Along the far side, at most 2 mm apart, so the flow follows h.
     let (p0, _, _, _) = f.at(e, k, cross, 1.0);
@@ -535,10 +612,11 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         let sigma = cross + (end - cross) * s as f64 / steps as f64;
         let (p, t, _, n) = f.at(e, k, sigma, 1.0);
         let h = h_at(sigma);
-        if !h.is_finite() {
+        if !h.is_finite() || !across_t(last, p, t) {
             break;
         }
         out.push((p, t, h, n));
+        last = p;
     }
     out
 }
@@ -546,22 +624,30 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
 /// Largest distance between the points of a partial path's taper, mm.
 const TAPER_STEP_MM: f64 = 2.0;
 
-/// A layer's runs: maximal ranges of consecutive rungs that have the layer, as rung indices
-/// in strip order (a closed strip's run may wrap; `None` when the layer goes all round).
-fn runs(f: &Frame<'_>, j: u32) -> Option<Vec<Vec<usize>>> {
+/// A layer's runs: maximal ranges of consecutive rungs that have the layer and whose faces
+/// between them `joined` lets the layer cross, as rung indices in strip order (a closed strip's
+/// run may wrap; `None` when the layer goes all round).
+fn runs(f: &Frame<'_>, j: u32, joined: &dyn Fn(usize, usize) -> bool) -> Option<Vec<Vec<usize>>> {
     let m = f.rungs();
+    let closed = f.ribbon.closed;
     let has = |i: usize| f.layers[i] >= j;
-    if f.ribbon.closed && (0..m).all(has) {
+    // Whether the layer continues from rung `i` to the next one.
+    let continues = |i: usize| -> bool {
+        let k = (i + 1) % m;
+        (closed || i + 1 < m) && has(i) && has(k) && joined(i, k)
+    };
+    if closed && (0..m).all(continues) {
         return None;
     }
-    let start = if f.ribbon.closed { (0..m).position(|i| !has(i)).map(|i| (i + 1) % m).unwrap_or(0) } else { 0 };
+    let start = if closed { (0..m).position(|i| !continues(i)).map(|i| (i + 1) % m).unwrap_or(0) } else { 0 };
     let mut out = Vec::new();
     let mut cur = Vec::new();
     for s in 0..m {
         let i = (start + s) % m;
         if has(i) {
             cur.push(i);
-        } else if !cur.is_empty() {
+        }
+        if !continues(i) && !cur.is_empty() {
             out.push(std::mem::take(&mut cur));
         }
     }
@@ -570,6 +656,12 @@ fn runs(f: &Frame<'_>, j: u32) -> Option<Vec<Vec<usize>>> {
     }
     Some(out)
 }
+
+/// The least angle between a layer's move from rung to rung and T at either end, degrees: a
+/// face whose layer would run closer to T than this (a sheared quad next to a singularity or a
+/// cut, its rungs offset along themselves) is not crossed — the nozzle would plunge through the
+/// bead it has just laid. The run ends at the face's rungs; the layer above bridges it.
+const MIN_ACROSS_T_DEG: f64 = 45.0;
 
 /// Traces the wall paths of a piece's strips on `surface` (module docs), setting each strip's
 /// layer counts.
@@ -619,12 +711,15 @@ pub(crate) fn trace_walls(
             }
         }
         let moved = |i: usize| shifts[i].is_some();
-        let (laid, layers, out) = lay_ribbon(&ribbon, opts, &mut cursor, &moved).map_err(|i| {
+        let LaidRibbon { layers: laid, counts: layers, out_of_bounds_rungs: out, faces_not_crossed } =
+            lay_ribbon(&ribbon, opts, &mut cursor, &moved, Some(AcrossT { first_layer: if k == 0 { 2 } else { 1 } }), None)
+                .map_err(|i| {
             let r = &strip.rungs[i];
             FabError::DegenerateRung { edge: r.edge, length: ribbon.ends[i].0.distance(ribbon.ends[i].1) }
         })?;
         strip.n_paths = layers.iter().copied().max().unwrap_or(0);
         strip.out_of_bounds_rungs = out;
+        strip.faces_not_crossed = faces_not_crossed;
         strip.layers = layers;
         paths.extend(laid.into_iter().map(|l| PrintPath {
             kind: PathKind::Wall,

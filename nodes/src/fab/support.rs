@@ -409,31 +409,39 @@ fn support_paths(
     opts: &SupportOptions,
 ) -> Result<Vec<PrintPath>, FabError> {
     let layer_opts = opts.layers(w);
-    // Lay every support wall, then print all their layers lowest first.
-    let mut laid: Vec<(PathKind, super::paths::Laid)> = Vec::new();
+    // Lay every support wall; print each wall's layers in their order, the walls interleaved by
+    // the highest bead of their next layer (lowest first). The walls cross and each is laid with
+    // its own layer heights, so their layers drift apart with height; ordering by the lowest
+    // bottom let one wall's layer run far ahead of the other's, and the nozzle brush its top.
+    let mut walls: Vec<std::collections::VecDeque<(PathKind, super::paths::Laid)>> = Vec::new();
     let mut count = 0usize;
     for (kind, ribbon) in support_ribbons(base, closed, z_plate, w, inward, opts) {
         let ribbon = densified(ribbon, opts.layer_height_mm);
         let mut cursor = None;
-        let (layers, _, _) = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| false)
-            .map_err(|_| FabError::piece("support", index, piece, "has a support wall of zero height"))?;
-        for l in layers {
-            count += l.points.len();
-            if count > MAX_SUPPORT_POINTS {
-                return Err(FabError::piece(
-                    "support",
-                    index,
-                    piece,
-                    format!(
-                        "would need more than {MAX_SUPPORT_POINTS} support points (raise `hatch_spacing_mm` or `layer_height_mm`)"
-                    ),
-                ));
-            }
-            laid.push((kind, l));
+        let layers = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| false, None, None)
+            .map_err(|_| FabError::piece("support", index, piece, "has a support wall of zero height"))?
+            .layers;
+        count += layers.iter().map(|l| l.points.len()).sum::<usize>();
+        if count > MAX_SUPPORT_POINTS {
+            return Err(FabError::piece(
+                "support",
+                index,
+                piece,
+                format!(
+                    "would need more than {MAX_SUPPORT_POINTS} support points (raise `hatch_spacing_mm` or `layer_height_mm`)"
+                ),
+            ));
         }
+        walls.push(layers.into_iter().map(|l| (kind, l)).collect());
     }
-    let bottom = |l: &super::paths::Laid| l.points.iter().map(|p| p.position.z - p.h).fold(f64::INFINITY, f64::min);
-    laid.sort_by(|a, b| bottom(&a.1).total_cmp(&bottom(&b.1)));
+    let top = |l: &super::paths::Laid| l.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
+    let mut laid: Vec<(PathKind, super::paths::Laid)> = Vec::with_capacity(walls.iter().map(|w| w.len()).sum());
+    while let Some(next) = (0..walls.len())
+        .filter(|&k| !walls[k].is_empty())
+        .min_by(|&a, &b| top(&walls[a][0].1).total_cmp(&top(&walls[b][0].1)))
+    {
+        laid.push(walls[next].pop_front().expect("a wall with layers left"));
+    }
     let mut layer_no = [0u32; 2];
     Ok(laid
         .into_iter()

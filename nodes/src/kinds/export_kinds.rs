@@ -88,6 +88,7 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         motion: MotionOptions {
             max_turn_deg: p.f64("max_turn_deg"),
             max_turn_rate_deg_s: p.f64("max_turn_rate_deg_s"),
+            max_lean_deg: p.f64("max_lean_deg"),
             ..MotionOptions::default()
         },
         spin: spin(p.text("spin"))?,
@@ -186,6 +187,12 @@ pub fn register(registry: &mut Registry) {
                 ParamType::POSITIVE,
                 robot.motion.max_turn_rate_deg_s,
                 "largest turn rate of the tool while extruding, at the print speed (faster refuses the piece)",
+            ))
+            .param(ParamSpec::float(
+                "max_lean_deg",
+                ParamType::Float { min: 0.0, max: 80.0 },
+                robot.motion.max_lean_deg,
+                "most the tool's axis leans from the print direction T to keep its body off the printed material (0: never; a body that still touches refuses the piece)",
             ))
             .param(ParamSpec::int(
                 "max_moves_per_part",
