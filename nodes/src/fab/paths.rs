@@ -244,6 +244,60 @@ struct Frame<'a> {
     layers: Vec<u32>,
     /// Whether tapers stop before a move along T (wall ribbons; see [`taper`]).
     across_t: bool,
+    /// Planar layers of this height (support ribbons; see [`planar_counts`]), else every rung
+    /// divided evenly.
+    planar: Option<PlanarLayers>,
+}
+
+/// Layers at fixed heights from a ribbon's start side (support walls stand on the plate: every
+/// wall's layer `j` at the same height `j·h` wherever it is, so walls that cross lie level),
+/// the last ones adapted to end on the far side: a remainder `r` of at least `min` is a layer
+/// of its own; a smaller one is shared by the last two layers (each `h + r/2`, or, where that
+/// is above `max`, one layer more and each `(h + r)/2`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PlanarLayers {
+    pub h: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl PlanarLayers {
+    /// For a rung of length `l`: the full layers of height `h`, and the height of each of the
+    /// (0, 1 or 2) adapted layers above them and how many there are.
+    fn split(&self, l: f64) -> (u32, f64, u32) {
+        let q = (l / self.h + 1e-9).floor().min(u32::MAX as f64 / 2.0);
+        let r = (l - q * self.h).max(0.0);
+        if r <= 1e-9 * self.h.max(1.0) {
+            (q as u32, 0.0, 0)
+        } else if r >= self.min || q < 1.0 {
+            (q as u32, r, 1)
+        } else if q >= 2.0 && self.h + 0.5 * r <= self.max {
+            // The last two of `q` share the last 2h + r.
+            (q as u32 - 2, self.h + 0.5 * r, 2)
+        } else {
+            // The last two of `q + 1` share the last h + r.
+            (q as u32 - 1, 0.5 * (self.h + r), 2)
+        }
+    }
+
+    /// The layer count of a rung of length `l`.
+    fn count(&self, l: f64) -> u32 {
+        let (full, _, adapted) = self.split(l);
+        (full + adapted).max(1)
+    }
+
+    /// Height of layer `j`'s top above the start side on a rung of length `l` (beyond `l` for
+    /// `j` past its count, a layer height apart).
+    fn top(&self, l: f64, j: u32) -> f64 {
+        let (full, last, adapted) = self.split(l);
+        if j <= full {
+            j as f64 * self.h
+        } else if j <= full + adapted {
+            full as f64 * self.h + (j - full) as f64 * last
+        } else {
+            l + (j - full - adapted) as f64 * self.h
+        }
+    }
 }
 
 impl Frame<'_> {
@@ -275,7 +329,15 @@ impl Frame<'_> {
     /// The fraction of rung `i`'s length at which layer `j` lies (0 is the side the layers
     /// start from, 1 the far side); beyond 1 where the rung has fewer layers.
     fn fraction(&self, i: usize, j: u32) -> f64 {
-        j as f64 / self.layers[i] as f64
+        match self.planar {
+            Some(p) => p.top(self.lengths[i], j) / self.lengths[i],
+            None => j as f64 / self.layers[i] as f64,
+        }
+    }
+
+    /// Layer `j`'s height on rung `i` (`1 ≤ j ≤ layers[i]`).
+    fn layer_height(&self, i: usize, j: u32) -> f64 {
+        (self.fraction(i, j) - self.fraction(i, j - 1)) * self.lengths[i]
     }
 
     /// The point between rungs `i` (σ = 0) and `k` (σ = 1) at fraction `u` across, with the
@@ -329,15 +391,16 @@ pub(crate) struct LaidRibbon {
 /// taper along the far side where the count drops, and every run printed from its end nearest
 /// `cursor` (moved along). Points on a rung `i` with `off_rung(i)` (a strip's end on a cut, its
 /// rung moved half a bead inward) are taken off their rung. With `across`, beads are laid across
-/// T ([`AcrossT`]). `counts` gives every rung's layer count instead of choosing them from `opts`
-/// (one per rung, each at least 1). Fails with the index of a rung of zero length.
+/// T ([`AcrossT`]). With `planar`, layers lie at fixed heights from the start side
+/// ([`PlanarLayers`]) instead of dividing every rung evenly. Fails with the index of a rung of
+/// zero length.
 pub(crate) fn lay_ribbon(
     ribbon: &Ribbon,
     opts: &PathOptions,
     cursor: &mut Option<DVec3>,
     off_rung: &dyn Fn(usize) -> bool,
     across: Option<AcrossT>,
-    counts: Option<Vec<u32>>,
+    planar: Option<PlanarLayers>,
 ) -> Result<LaidRibbon, usize> {
     let mut lengths = Vec::with_capacity(ribbon.ends.len());
     for (i, (pa, pb)) in ribbon.ends.iter().enumerate() {
@@ -347,14 +410,15 @@ pub(crate) fn lay_ribbon(
         }
         lengths.push(l);
     }
-    let (layers, out) = match counts {
-        Some(n) if n.len() == lengths.len() && n.iter().all(|&k| k > 0) => {
-            let out = lengths.iter().zip(&n).filter(|(&l, &k)| !in_bounds(l / k as f64, opts)).count() as u32;
+    let (layers, out) = match planar {
+        Some(p) => {
+            let n: Vec<u32> = lengths.iter().map(|&l| p.count(l)).collect();
+            let out = lengths.iter().zip(&n).filter(|(&l, &k)| k == 1 && !in_bounds(l, opts)).count() as u32;
             (n, out)
         }
-        _ => layer_counts(&lengths, opts),
+        None => layer_counts(&lengths, opts),
     };
-    let frame = Frame { ribbon, lengths, layers, across_t: across.is_some() };
+    let frame = Frame { ribbon, lengths, layers, across_t: across.is_some(), planar };
     let first_skipping_layer = across.map_or(u32::MAX, |a| a.first_layer);
     let (w, v) = (opts.width_mm, opts.speed_mm_s);
     let m = frame.rungs();
@@ -374,7 +438,7 @@ pub(crate) fn lay_ribbon(
         let l = frame.lengths[i];
         let u = frame.fraction(i, j);
         let n = ribbon.normals[i].0.lerp(ribbon.normals[i].1, u).normalize_or_zero();
-        point(pa.lerp(pb, u), (pb - pa) / l, l / frame.layers[i] as f64, n, Some(i as u32))
+        point(pa.lerp(pb, u), (pb - pa) / l, frame.layer_height(i, j), n, Some(i as u32))
     };
     // The faces no layer crosses (see `MIN_ACROSS_T_DEG`), by the rung before them: one rule for
     // every layer, so a layer never rests where the one below stopped.

@@ -43,7 +43,7 @@ use rayon::prelude::*;
 use super::checks::check_support;
 use super::model::{PathKind, Piece, PrintPath, SegmentType, Transform};
 use super::orient::{base_curve, check_orient, tilt_bound, transform_piece, OrientOptions};
-use super::paths::{lay_ribbon, link, PathMode, PathOptions, Ribbon};
+use super::paths::{lay_ribbon, link, PathMode, PathOptions, PlanarLayers, Ribbon};
 use super::{summary, FabError, OrientedPieces, SupportedPieces};
 use crate::tool::ToolModel;
 
@@ -409,6 +409,8 @@ fn support_paths(
     opts: &SupportOptions,
 ) -> Result<Vec<PrintPath>, FabError> {
     let layer_opts = opts.layers(w);
+    let planar =
+        PlanarLayers { h: opts.layer_height_mm, min: opts.min_layer_height_mm, max: opts.max_layer_height_mm };
     // Lay every support wall; print each wall's layers in their order, the walls interleaved by
     // the highest bead of their next layer (lowest first). The walls cross and each is laid with
     // its own layer heights, so their layers drift apart with height; ordering by the lowest
@@ -418,7 +420,7 @@ fn support_paths(
     for (kind, ribbon) in support_ribbons(base, closed, z_plate, w, inward, opts) {
         let ribbon = densified(ribbon, opts.layer_height_mm);
         let mut cursor = None;
-        let layers = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| false, None, None)
+        let layers = lay_ribbon(&ribbon, &layer_opts, &mut cursor, &|_| false, None, Some(planar))
             .map_err(|_| FabError::piece("support", index, piece, "has a support wall of zero height"))?
             .layers;
         count += layers.iter().map(|l| l.points.len()).sum::<usize>();
