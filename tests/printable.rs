@@ -139,26 +139,21 @@ fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_pri
 }
 
 /// The pieces the default chain refuses at fit 300 mm, at most, per generator or shared mesh
-/// (measured; none listed is none). Almost all are the tool body touching the print where
-/// leaning the tool by up to 45° does not clear it: on a layer that curls back under the body
-/// (a converging ring, the Torus' and Enneper 3's inner strips), where a rib leaves a wall on a
-/// strongly skewed net (gnet1: the rung, which is T, up to 67° off the paths' perpendicular), and
-/// where a scaffold layer meets a platform layer printed before it and already higher. Also on
-/// `EllipsoidUmbilic(12)`: at the umbilic a partial layer's T swings by about 96° within 1 mm
-/// (too fast even at a tenth of the speed) and one path's T reverses.
+/// (measured; none listed is none):
+/// - `Enneper(order: 3)`: its patches' strips are concentric arcs printed towards the singular
+///   centre, so a layer curls back up the tool axis and its far end meets the tool body (40 mm
+///   radius, 25 mm up) where leaning by up to 45° does not clear it; printing those patches'
+///   strips the other way round (outwards) would.
+/// - `EllipsoidUmbilic(12)`: at the umbilic a partial layer's T swings by about 96° within 1 mm
+///   (too fast even at a tenth of the speed), and one path's T reverses.
+/// - costa: one piece whose layer curls into the body as above; wave_cablenet: one rib leaving
+///   a wall where the wall's bead lies just above the nozzle cone.
 fn known_refusals(mesh: &str) -> usize {
-    const KNOWN: [(&str, usize); 11] = [
-        ("EllipsoidUmbilic(resolution: 12)", 4),
-        ("Torus()", 3),
-        ("Catenoid()", 1),
-        ("EllipsoidUmbilic(resolution: 8)", 1),
+    const KNOWN: [(&str, usize); 4] = [
+        ("EllipsoidUmbilic(resolution: 12)", 2),
         ("Enneper(order: 3, size_mm: 300.0, resolution: 8)", 5),
-        ("six_2xd6.off", 1),
-        ("costa_genus1.obj", 5),
-        ("complete01_8xd6.obj", 6),
-        ("enneper_d6.obj", 2),
-        ("evolute_tube.obj", 1),
-        ("gnet1_annulus.obj", 3),
+        ("costa_genus1.obj", 1),
+        ("wave_cablenet.obj", 1),
     ];
     KNOWN.iter().find(|(name, _)| *name == mesh).map_or(0, |&(_, n)| n)
 }

@@ -134,7 +134,13 @@ fn print_points_json_is_compas_slicers_flat_layout_with_every_key() {
                 assert_eq!(p.speed, if p.segment.is_support() { 23.0 } else { 15.0 });
             }
             let (x, y) = (v3(&v["frame"]["xaxis"]), v3(&v["frame"]["yaxis"]));
-            assert!((x.cross(y) + p.t.normalize()).length() < 1e-9, "{n} point {i}: frame z = −up");
+            // Frame z = −up, or the tool leaned from it where its body would touch the print.
+            let z = x.cross(y);
+            let lean = z.angle_between(-p.t.normalize()).to_degrees();
+            assert!(
+                (z + p.t.normalize()).length() < 1e-9 || lean <= 45.0 + 1e-9,
+                "{n} point {i}: frame z = −up (or leaned at most 45°), {lean}° off"
+            );
             assert!((v3(&v["closest_support_pt"]) - (p.position - p.t.normalize() * p.h)).length() < 1e-9);
             let toggle = pts.get(i + 1).is_some_and(|q| q.segment.extrudes());
             assert_eq!(v["extruder_toggle"].as_bool().unwrap(), toggle, "{n} point {i}: the move leaving it");

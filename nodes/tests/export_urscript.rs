@@ -114,6 +114,7 @@ fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions) -> usize {
         ToolAxis::AlongT => 1.0,
     };
     let mut checked = 0;
+    let mut leaned = 0;
     let opts = urscript_only(robot.clone());
     for parsed in scripts(stage, &opts) {
         let piece = &parsed.piece;
@@ -124,16 +125,20 @@ fn check_tool_axes(stage: &FabricatedPieces, robot: &RobotOptions) -> usize {
             for (m, &j) in ps.iter().zip(idx) {
                 let axis = rodrigues(rotvec(&m.1)) * DVec3::Z;
                 let want = plate * (pts[j].t.normalize() * sign);
+                // T itself, or leaned from it where the body would touch the print.
+                let lean = axis.angle_between(want).to_degrees();
                 assert!(
-                    (axis - want).length() < 1e-6,
+                    (axis - want).length() < 1e-6 || lean <= robot.motion.max_lean_deg + 1e-6,
                     "{} point {j}: tool axis {axis} but {}T = {want}",
                     parsed.name,
                     if sign < 0.0 { "−" } else { "+" }
                 );
+                leaned += ((axis - want).length() >= 1e-6) as usize;
                 checked += 1;
             }
         }
     }
+    assert!(leaned * 20 <= checked, "leaning is the exception: {leaned} of {checked} poses");
     checked
 }
 

@@ -445,8 +445,11 @@ pub struct ToolReport {
     pub first_hit: Option<String>,
 }
 
-/// The print point each program move ends at (moves in print order: the approach `movej` and
-/// `movel` end at the first point of their part).
+/// The print point each program move ends at (moves in print order). A `movep` ends at the
+/// first print point at or after the last one reached; the approach `movel` ends on its part's
+/// first point, which is the last one reached or the next; a retract and the `movej` between
+/// parts end above the print (a lifted point later in the sequence may lie just there), so they
+/// count as the last point reached.
 fn move_points(piece: &Piece) -> Vec<usize> {
     let mut grid = Grid::new(5.0);
     for (i, p) in piece.points.iter().enumerate() {
@@ -461,7 +464,8 @@ fn move_points(piece: &Piece) -> Vec<usize> {
             let mut best: Option<(f64, usize)> = None;
             grid.near(mv.pos, 1e-3, |_, t| {
                 let t = t as usize;
-                if t >= done && best.is_none_or(|b| t < b.1) {
+                let reachable = mv.kind == MoveKind::MoveP || t <= done + 1;
+                if t >= done && reachable && best.is_none_or(|b| t < b.1) {
                     best = Some((0.0, t));
                 }
             });

@@ -103,9 +103,8 @@ impl Printed {
         if samples.is_empty() {
             return Printed { layer_mm, ..Default::default() };
         }
-        let (lo, hi) = samples
-            .iter()
-            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &(q, _)| (lo.min(q), hi.max(q)));
+        let (lo, hi) =
+            samples.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &(q, _)| (lo.min(q), hi.max(q)));
         let extent = hi - lo;
         let mut cell = CELL_MM;
         while ((extent / cell).floor() + 1.0).element_product() > MAX_CELLS {
@@ -151,7 +150,14 @@ impl Printed {
 
     /// Calls `f(centre, owner, up)` for every bead laid before point `before` inside the tool
     /// (module docs) with its tip at `tip` and its body along the unit `axis`, until `f` says stop.
-    fn visit(&self, tool: &ToolModel, tip: DVec3, axis: DVec3, before: usize, mut f: impl FnMut(DVec3, u32, f64) -> bool) {
+    fn visit(
+        &self,
+        tool: &ToolModel,
+        tip: DVec3,
+        axis: DVec3,
+        before: usize,
+        mut f: impl FnMut(DVec3, u32, f64) -> bool,
+    ) {
         if self.centres.is_empty() {
             return;
         }
@@ -204,7 +210,9 @@ impl Printed {
                         if up <= self.layer_mm || up > tool.tcp_mm {
                             continue;
                         }
-                        if (d - axis * up).length() < tool.radius_at(up) + tool.clearance_mm && !f(self.centres[k], owner, up) {
+                        if (d - axis * up).length() < tool.radius_at(up) + tool.clearance_mm
+                            && !f(self.centres[k], owner, up)
+                        {
                             return;
                         }
                     }
@@ -415,7 +423,8 @@ impl<'a> Leaning<'a> {
 
     /// What the leaning did, with the axes it gave.
     pub fn report(&self, axes: &[DVec3]) -> LeanReport {
-        let mut report = LeanReport { unresolved: self.unresolved.iter().filter(|&&u| u).count(), ..Default::default() };
+        let mut report =
+            LeanReport { unresolved: self.unresolved.iter().filter(|&&u| u).count(), ..Default::default() };
         for (a, t) in axes.iter().zip(&self.t) {
             let deg = a.angle_between(*t).to_degrees();
             if deg > 1e-6 {

@@ -344,8 +344,16 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
                 files.push(ExportFile { path: dir.join(format!("{name}.glb")), bytes: glb::piece_glb(piece, name) });
             }
             let points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
-            let mut motion =
-                motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &printed, &tool, &opts.robot.motion);
+            let lifts = motion::Lifts { part_ends: &robot.part_ends, approach_mm: robot.approach_mm };
+            let mut motion = motion::check_motion(
+                &points,
+                &robot.tool_frames,
+                &robot.waypoints,
+                &lifts,
+                &printed,
+                &tool,
+                &opts.robot.motion,
+            );
             motion.slowed_moves = slowed;
             motion.lean = lean;
             motion.planned = plan;
@@ -430,7 +438,9 @@ fn programmed<'a>(
     // The program's own poses (its waypoints, frames turning with their spin) may still touch
     // between the points the leaning looked at: lean further there and make it again.
     for _ in 0..PROGRAM_LEAN_ROUNDS {
-        let check = motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &printed, tool, &opts.motion);
+        let lifts = motion::Lifts { part_ends: &robot.part_ends, approach_mm: robot.approach_mm };
+        let check =
+            motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &lifts, &printed, tool, &opts.motion);
         let mut changed = false;
         for &(i, j, f) in &check.touching {
             changed |= leaning.lean_between(i, j, f);

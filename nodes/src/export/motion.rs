@@ -342,13 +342,22 @@ fn lowest_tool_z(tool: &ToolModel, tip: DVec3, frame: &DMat3) -> f64 {
     tip.z - tool.reach_below_tip(body_axis(frame))
 }
 
+/// The moves of a program's parts on and off the print: per part the print points of its first
+/// and last move, and how far along T above them its approach starts and its retract ends (mm).
+/// Between parts the tool goes from one retract to the next approach.
+pub struct Lifts<'a> {
+    pub part_ends: &'a [(usize, usize)],
+    pub approach_mm: f64,
+}
+
 /// Checks a program's motion: `points` in print order, `frames` their tool frames (print
-/// frame), `waypoints` the indices of the points the program moves to, in order, `printed` the
-/// beads of `points` ([`Printed::of`]).
+/// frame), `waypoints` the indices of the points the program moves to, in order, `lifts` its
+/// approaches and retracts, `printed` the beads of `points` ([`Printed::of`]).
 pub fn check_motion(
     points: &[PrintPoint],
     frames: &[DMat3],
     waypoints: &[usize],
+    lifts: &Lifts<'_>,
     printed: &Printed,
     tool: &ToolModel,
     opts: &MotionOptions,
@@ -401,6 +410,45 @@ pub fn check_motion(
             c.moves_over_rate += 1;
         }
     }
+    // On and off the print: the approach down onto each part's first point, the retract up
+    // from its last, the move from one part's retract to the next one's approach. The beads
+    // laid before are those before the part's first point (approach) or up to its last.
+    let above = |i: usize| points[i].position + points[i].t.normalize() * lifts.approach_mm;
+    let lift_move =
+        |c: &mut MotionCheck, (a, fa): (DVec3, usize), (b, fb): (DVec3, usize), before: usize, from_start: bool| {
+            let (qa, qb) = (DQuat::from_mat3(&frames[fa]), DQuat::from_mat3(&frames[fb]));
+            let n = crate::tool::samples_along(
+                a.distance(b),
+                turn_deg(&frames[fa], &frames[fb]),
+                opts.sample_mm,
+                opts.sample_deg,
+            );
+            for s in (if from_start { 0 } else { 1 })..=n {
+                let f = s as f64 / n as f64;
+                let (tip, frame) = (a.lerp(b, f), DMat3::from_quat(qa.slerp(qb, f)));
+                c.samples += 1;
+                let z = lowest_tool_z(tool, tip, &frame);
+                if z < c.lowest_tool_z_mm {
+                    c.lowest_tool_z_mm = z;
+                    c.lowest_at_point = before;
+                }
+                if let Some(touch) = printed.touch(tool, tip, body_axis(&frame), before) {
+                    c.poses_touching_print += 1;
+                    c.first_touch.get_or_insert(FirstTouch {
+                        at_point: before,
+                        bead_of_point: touch.owner,
+                        up_mm: touch.up_mm,
+                    });
+                }
+            }
+        };
+    for (k, &(first, last)) in lifts.part_ends.iter().enumerate() {
+        if let Some(&(_, prev_last)) = k.checked_sub(1).and_then(|p| lifts.part_ends.get(p)) {
+            lift_move(&mut c, (above(prev_last), prev_last), (above(first), first), prev_last, false);
+        }
+        lift_move(&mut c, (above(first), first), (points[first].position, first), first, k == 0);
+        lift_move(&mut c, (points[last].position, last), (above(last), last), last, false);
+    }
     if c.lowest_tool_z_mm == f64::INFINITY {
         c.lowest_tool_z_mm = 0.0;
     }
@@ -435,7 +483,15 @@ mod tests {
     fn a_vertical_tool_above_the_plate_turning_slowly_passes() {
         let pts: Vec<PrintPoint> = (0..10).map(|i| point(i as f64 * 10.0, 5.0, SegmentType::Wall)).collect();
         let frames: Vec<DMat3> = (0..10).map(|i| frame(i as f64)).collect();
-        let c = check_motion(&pts, &frames, &(0..10).collect::<Vec<_>>(), &Printed::default(), &ToolModel::default(), &Default::default());
+        let c = check_motion(
+            &pts,
+            &frames,
+            &(0..10).collect::<Vec<_>>(),
+            &Lifts { part_ends: &[], approach_mm: 20.0 },
+            &Printed::default(),
+            &ToolModel::default(),
+            &Default::default(),
+        );
         assert!(c.problems().is_empty(), "{:?}", c.problems());
         assert!((c.max_turn_deg - 1.0).abs() < 1e-6);
         assert!((c.max_turn_rate_deg_s - 1.5).abs() < 1e-6, "1° over 10 mm at 15 mm/s");
@@ -444,12 +500,28 @@ mod tests {
     #[test]
     fn a_turn_of_fifty_degrees_while_extruding_fails_and_names_its_point() {
         let pts = vec![point(0.0, 50.0, SegmentType::Wall), point(10.0, 50.0, SegmentType::Wall)];
-        let c = check_motion(&pts, &[frame(0.0), frame(50.0)], &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
+        let c = check_motion(
+            &pts,
+            &[frame(0.0), frame(50.0)],
+            &[0, 1],
+            &Lifts { part_ends: &[], approach_mm: 20.0 },
+            &Printed::default(),
+            &ToolModel::default(),
+            &Default::default(),
+        );
         assert_eq!((c.moves_over_turn, c.max_turn_at_point), (1, 1));
         assert!(c.problems()[0].contains("turns 50°"), "{:?}", c.problems());
         // Not extruding, the same turn is a travel: no orientation failure.
         let travel = vec![point(0.0, 50.0, SegmentType::Wall), point(10.0, 50.0, SegmentType::Transition)];
-        let c = check_motion(&travel, &[frame(0.0), frame(50.0)], &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
+        let c = check_motion(
+            &travel,
+            &[frame(0.0), frame(50.0)],
+            &[0, 1],
+            &Lifts { part_ends: &[], approach_mm: 20.0 },
+            &Printed::default(),
+            &ToolModel::default(),
+            &Default::default(),
+        );
         assert_eq!(c.moves_over_turn + c.moves_over_rate, 0);
     }
 
@@ -457,7 +529,15 @@ mod tests {
     fn a_tilted_tool_near_the_plate_reaches_below_it() {
         // Tilted 60° at 5 mm: the body's cylinder comes down far below the tip.
         let pts = vec![point(0.0, 5.0, SegmentType::Wall), point(1.0, 5.0, SegmentType::Wall)];
-        let c = check_motion(&pts, &[frame(60.0), frame(60.0)], &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
+        let c = check_motion(
+            &pts,
+            &[frame(60.0), frame(60.0)],
+            &[0, 1],
+            &Lifts { part_ends: &[], approach_mm: 20.0 },
+            &Printed::default(),
+            &ToolModel::default(),
+            &Default::default(),
+        );
         assert!(c.lowest_tool_z_mm < 0.0, "{c:?}");
         assert!(c.problems()[0].contains("below the build plate"), "{:?}", c.problems());
     }
@@ -470,14 +550,30 @@ mod tests {
         let frames = [frame(0.0), frame(20.0)];
         assert_eq!(slow_down(&mut pts, &frames, &[0, 1], &Default::default()), 1);
         assert!((pts[1].speed - 8.82).abs() < 1e-9 && (pts[1].flow - 44.1).abs() < 1e-9, "{:?}", pts[1]);
-        let c = check_motion(&pts, &frames, &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
+        let c = check_motion(
+            &pts,
+            &frames,
+            &[0, 1],
+            &Lifts { part_ends: &[], approach_mm: 20.0 },
+            &Printed::default(),
+            &ToolModel::default(),
+            &Default::default(),
+        );
         assert_eq!(c.moves_over_rate, 0, "{c:?}");
         // 40° over 0.2 mm would need 0.44 mm/s, below a tenth of 15: slowed to 1.5, still too fast.
         let mut pts = vec![point(0.0, 50.0, SegmentType::Wall), point(0.2, 50.0, SegmentType::Wall)];
         let frames = [frame(0.0), frame(40.0)];
         slow_down(&mut pts, &frames, &[0, 1], &Default::default());
         assert!((pts[1].speed - 1.5).abs() < 1e-9);
-        let c = check_motion(&pts, &frames, &[0, 1], &Printed::default(), &ToolModel::default(), &Default::default());
+        let c = check_motion(
+            &pts,
+            &frames,
+            &[0, 1],
+            &Lifts { part_ends: &[], approach_mm: 20.0 },
+            &Printed::default(),
+            &ToolModel::default(),
+            &Default::default(),
+        );
         assert_eq!(c.moves_over_rate, 1, "{c:?}");
     }
 

@@ -279,6 +279,10 @@ pub struct RobotProgram {
     pub waypoints: Vec<usize>,
     /// Where each part after the first starts, and what kind of place it is.
     pub splits: Vec<PartSplit>,
+    /// Per part, the print points of its first and last move: the approach comes down onto the
+    /// first from `approach_mm` above it along its T, the retract goes up as far from the last.
+    pub part_ends: Vec<(usize, usize)>,
+    pub approach_mm: f64,
     /// Per print point: the blend radius at it in mm (0 for skipped points).
     pub blend_mm: Vec<f64>,
     /// [`RobotOptions::flow_full_scale_mm3_s`].
@@ -697,6 +701,8 @@ pub fn robot_program_along(
         spin,
         waypoints: wps.iter().map(|w| w.point).collect(),
         splits,
+        part_ends: (0..n_parts).map(|part| (wps[bounds[part]].point, wps[bounds[part + 1]].point)).collect(),
+        approach_mm: opts.approach_mm,
         blend_mm,
         flow_full_scale_mm3_s: opts.flow_full_scale_mm3_s,
     })

@@ -54,6 +54,10 @@ pub struct LayerCheck {
     pub out_of_bounds_length_mm: f64,
     /// Rungs (over all strips) narrower than the smallest layer (see `paths`).
     pub out_of_bounds_rungs: u64,
+    /// Faces (over all strips) the layers do not cross because they would run along T there
+    /// (see `paths`).
+    #[serde(default)]
+    pub faces_not_crossed: u64,
     /// Points whose rung is not supported by the previous strip (printed on air).
     pub unsupported: u64,
     /// Largest distance between `p − h·T` and the layer below it (the point of the layer below
@@ -323,6 +327,7 @@ pub fn check_layers(piece: &Piece, opts: &PathOptions) -> LayerCheck {
         }
     }
     c.out_of_bounds_rungs = piece.strips.iter().map(|s| s.out_of_bounds_rungs as u64).sum();
+    c.faces_not_crossed = piece.strips.iter().map(|s| s.faces_not_crossed as u64).sum();
     if c.min_h == f64::INFINITY {
         c.min_h = 0.0;
     }

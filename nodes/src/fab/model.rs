@@ -172,8 +172,8 @@ pub struct StripGeom {
     pub layers: Vec<u32>,
     /// Rungs on which no N kept `h` within the layer-height bounds (see `paths`).
     pub out_of_bounds_rungs: u32,
-    /// (face, layer) pairs whose layer is not laid because it would run along T there (a
-    /// sheared face: see `paths`); the layer above bridges them.
+    /// Faces its layers (from the second on in a piece's first strip) do not cross because one
+    /// would run along T there (a sheared face: see `paths`).
     #[serde(default)]
     pub faces_not_crossed: u32,
     /// Whether no side edge of this strip touches the previous strip (or, for the first strip,

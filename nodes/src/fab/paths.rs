@@ -24,6 +24,15 @@
 //! in [`StripGeom::out_of_bounds_rungs`] and in the layer check. `h` is never zero: a rung of
 //! zero length is an error.
 //!
+//! **Beads across T.** A bead is laid across its T, never along it: where a layer would run
+//! within 45° of T between two rungs (a sheared face next to a singularity or a cut, its rungs
+//! offset along themselves), no layer of the strip from its second on crosses that face (the
+//! piece's first layer, the base its support carries, does): the runs end at the face's rungs,
+//! the layers above bridge it, and the strip counts it in [`StripGeom::faces_not_crossed`]. A
+//! partial layer's taper stops before such a move. Otherwise the nozzle would plunge through
+//! the bead it has just laid. Support ribbons, vertical with their layers following a sloping
+//! top, are laid without this rule.
+//!
 //! **One uninterrupted sequence.** The paths of a piece are printed strip by strip, first to
 //! last. Open strips are printed back and forth (path `j + 1` starts where path `j` ended), and
 //! a strip's first path starts at the end of the strip nearest to where the previous path ended.
@@ -382,8 +391,8 @@ pub(crate) struct LaidRibbon {
     /// Per rung, its layer count, and the rungs on which no count kept `h` within the bounds.
     pub counts: Vec<u32>,
     pub out_of_bounds_rungs: u32,
-    /// (face, layer) pairs a layer does not cross because it would run along T there
-    /// (`MIN_ACROSS_T_DEG`).
+    /// Faces no layer (from [`AcrossT::first_layer`] on) crosses because one would run along T
+    /// there (`MIN_ACROSS_T_DEG`).
     pub faces_not_crossed: u32,
 }
 
@@ -775,9 +784,15 @@ pub(crate) fn trace_walls(
             }
         }
         let moved = |i: usize| shifts[i].is_some();
-        let LaidRibbon { layers: laid, counts: layers, out_of_bounds_rungs: out, faces_not_crossed } =
-            lay_ribbon(&ribbon, opts, &mut cursor, &moved, Some(AcrossT { first_layer: if k == 0 { 2 } else { 1 } }), None)
-                .map_err(|i| {
+        let LaidRibbon { layers: laid, counts: layers, out_of_bounds_rungs: out, faces_not_crossed } = lay_ribbon(
+            &ribbon,
+            opts,
+            &mut cursor,
+            &moved,
+            Some(AcrossT { first_layer: if k == 0 { 2 } else { 1 } }),
+            None,
+        )
+        .map_err(|i| {
             let r = &strip.rungs[i];
             FabError::DegenerateRung { edge: r.edge, length: ribbon.ends[i].0.distance(ribbon.ends[i].1) }
         })?;

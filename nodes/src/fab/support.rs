@@ -26,16 +26,18 @@
 //! quarter of its height, so no support is more than four times as tall as its narrowest
 //! footprint. The platform's walls cross its top at least every half spacing.
 //!
-//! **Layers.** Every support wall is a vertical ribbon laid like a strip (see `paths`): per
-//! corner or point, the number of layers that keeps the support's layer height
-//! (`layer_height_mm`, within its bounds) from the wall's bottom to its top; where the height
-//! changes, layers start and end on the way. Each layer's beads stand on the same wall's layer
-//! below (the same plan, lower by `h` along `+z`), the first layers of both on the plate. Support is printed at its own speed (default 23
-//! mm/s, the paper's) with flow `h·w·v`, lowest layers first (walls side by side are printed
-//! layer by layer, so the nozzle never reaches below a neighbour's top); the moves between
-//! support paths are [`SegmentType::SupportTransition`], the move to the first wall path a
-//! [`SegmentType::Transition`]. This module does not check the support against the piece beyond
-//! the plate clearance.
+//! **Layers.** Every support wall is a vertical ribbon laid like a strip (see `paths`) in planar
+//! layers: layer `j` at `j·layer_height_mm` above the plate on every wall and at every corner or
+//! point, the last one or two adapted so the wall ends exactly at its top (within the layer
+//! bounds; `paths::PlanarLayers`); where the height changes, layers start and end on the way.
+//! So the platform and the scaffold that crosses it lie level layer by layer. Each layer's beads
+//! stand on the same wall's layer below (the same plan, lower by `h` along `+z`), the first
+//! layers of both on the plate. Support is printed at its own speed (default 23 mm/s, the
+//! paper's) with flow `h·w·v`; each wall's layers in their order, the walls interleaved by the
+//! highest bead of their next layer, lowest first, so the nozzle never reaches below a
+//! neighbour's top. The moves between support paths are [`SegmentType::SupportTransition`], the
+//! move to the first wall path a [`SegmentType::Transition`]. This module does not check the
+//! support against the piece beyond the plate clearance.
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
@@ -409,8 +411,7 @@ fn support_paths(
     opts: &SupportOptions,
 ) -> Result<Vec<PrintPath>, FabError> {
     let layer_opts = opts.layers(w);
-    let planar =
-        PlanarLayers { h: opts.layer_height_mm, min: opts.min_layer_height_mm, max: opts.max_layer_height_mm };
+    let planar = PlanarLayers { h: opts.layer_height_mm, min: opts.min_layer_height_mm, max: opts.max_layer_height_mm };
     // Lay every support wall; print each wall's layers in their order, the walls interleaved by
     // the highest bead of their next layer (lowest first). The walls cross and each is laid with
     // its own layer heights, so their layers drift apart with height; ordering by the lowest
