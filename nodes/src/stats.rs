@@ -14,7 +14,8 @@ use shellflow_engine::Value;
 
 use crate::export::Preflight;
 use crate::fab::checks::{named_failures, CheckFailure};
-use crate::fab::{summary::fab_summary, FabricatedPieces};
+use crate::fab::summary::{fab_summary, PieceLayers};
+use crate::fab::FabricatedPieces;
 
 pub const STATS_FORMAT: &str = "shellflow.stats/1";
 
@@ -63,6 +64,9 @@ pub struct Stats {
     /// `manifest.json` (empty until the export has run).
     #[serde(default)]
     pub preflight: BTreeMap<String, Preflight>,
+    /// Per piece (by name): its wall beads' layer heights and its support share.
+    #[serde(default)]
+    pub piece_layers: BTreeMap<String, PieceLayers>,
 }
 
 /// The statistics of a finished chain.
@@ -90,6 +94,7 @@ pub fn stats(pieces: &FabricatedPieces, model: &str) -> Stats {
         refinements: record.refinements,
         check_failures: named_failures(pieces),
         preflight: BTreeMap::new(),
+        piece_layers: pieces.pieces.iter().map(|p| (p.name(), PieceLayers::of(p))).collect(),
     }
 }
 

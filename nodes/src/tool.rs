@@ -13,9 +13,11 @@
 use glam::DVec3;
 
 /// How many equal steps a move of `distance_mm` that turns the tool by `turn_deg` is looked at
-/// in, so that samples are at most `max_mm` and `max_deg` apart (at least 1, at most 10,000).
+/// in, so that samples are at most `max_mm` and `max_deg` apart (at least 1, at most 10,000). A
+/// move within 0.01 % of a multiple of the bound counts one step more, so the count does not
+/// depend on how its ends were rounded (a program's poses are written to 0.1 µm).
 pub fn samples_along(distance_mm: f64, turn_deg: f64, max_mm: f64, max_deg: f64) -> usize {
-    (distance_mm / max_mm).max(turn_deg / max_deg).ceil().clamp(1.0, 1e4) as usize
+    ((distance_mm / max_mm).max(turn_deg / max_deg) * (1.0 + 1e-4)).ceil().clamp(1.0, 1e4) as usize
 }
 
 /// A tool dimension out of its range.

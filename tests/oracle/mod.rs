@@ -482,8 +482,8 @@ fn move_points(piece: &Piece) -> Vec<usize> {
 }
 
 /// The tool at poses sampled along every move (at most 5 mm and 5° apart): how low it reaches
-/// and whether printed material (the bead centres of every extruding move before the one being
-/// made, support included) lies within the tool plus its clearance, more than a layer height
+/// and whether printed material (the bead centres of every extruding move up to the start of
+/// the one being made, support included) lies within the tool plus its clearance, more than a layer height
 /// above the tip (the nozzle tip itself touches the layer being laid).
 pub fn tool_check(e: &Export) -> ToolReport {
     let tool = Tool::of(&e.manifest);
@@ -505,7 +505,8 @@ pub fn tool_check(e: &Export) -> ToolReport {
         for (tip, axis, k) in sampled_poses(piece, 5.0, 5.0) {
             rep.samples += 1;
             rep.lowest_z_mm = rep.lowest_z_mm.min(tool.lowest_z(tip, axis));
-            let printed_before = reached[k] as u32; // beads of moves ending before the move's end
+            // The beads laid up to the move's start (those of the points it skips are its own).
+            let printed_before = if k == 0 { reached[0] } else { reached[k - 1] + 1 } as u32;
             let far = tip + axis * tool.tcp;
             let r = tool.radius + tool.clearance;
             let lo = tip.min(far) - DVec3::splat(r);

@@ -405,7 +405,7 @@ impl<'a> Leaning<'a> {
         let tip = a.position.lerp(b.position, f);
         let t = DQuat::IDENTITY.slerp(DQuat::from_rotation_arc(self.t[i], self.t[j]), f) * self.t[i];
         let prefer = self.required[j].or(self.required[i]).map(|l| l.toward);
-        let Some(l) = search(self.printed, self.tool, tip, t, j, prefer, self.opts.max_deg) else {
+        let Some(l) = search(self.printed, self.tool, tip, t, i + 1, prefer, self.opts.max_deg) else {
             self.unresolved[j] = true;
             return false;
         };

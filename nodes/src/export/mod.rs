@@ -535,6 +535,7 @@ mod manifest {
         files: &[ExportFile],
         motion: &MotionCheck,
     ) -> PieceEntry {
+        let layers = crate::fab::summary::PieceLayers::of(piece);
         PieceEntry {
             name: name.to_string(),
             side: piece.side.name(),
@@ -546,20 +547,9 @@ mod manifest {
             print_time_s: robot.print_time_s,
             piece_volume_mm3: piece.summary.piece().volume_mm3,
             support_volume_mm3: piece.summary.support().volume_mm3,
-            support_share_pct: {
-                let (v_piece, v_support) = (piece.summary.piece().volume_mm3, piece.summary.support().volume_mm3);
-                if v_piece + v_support > 0.0 {
-                    100.0 * v_support / (v_piece + v_support)
-                } else {
-                    0.0
-                }
-            },
-            layer_height_mm: piece.checks.layers.as_ref().map_or([0.0; 2], |l| [l.min_h, l.max_h]),
-            layer_height_outside_pct: piece
-                .checks
-                .layers
-                .as_ref()
-                .map_or(0.0, |l| 100.0 * l.out_of_bounds_length_share()),
+            support_share_pct: layers.support_share_pct,
+            layer_height_mm: layers.layer_height_mm,
+            layer_height_outside_pct: layers.layer_height_outside_pct,
             max_flow_fraction: robot.max_flow_fraction,
             farthest_from_base_m: robot.farthest_m,
             preflight: robot.preflight.clone(),

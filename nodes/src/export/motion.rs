@@ -370,7 +370,8 @@ pub fn check_motion(
             c.lowest_tool_z_mm = z;
             c.lowest_at_point = point;
         }
-        if let Some(touch) = printed.touch(tool, tip, body_axis(frame), point) {
+        // The beads laid up to the move's start (those of points it skips are its own).
+        if let Some(touch) = printed.touch(tool, tip, body_axis(frame), from + 1) {
             c.poses_touching_print += 1;
             c.touching.push((from, point, f));
             c.first_touch.get_or_insert(FirstTouch { at_point: point, bead_of_point: touch.owner, up_mm: touch.up_mm });
@@ -412,7 +413,7 @@ pub fn check_motion(
     }
     // On and off the print: the approach down onto each part's first point, the retract up
     // from its last, the move from one part's retract to the next one's approach. The beads
-    // laid before are those before the part's first point (approach) or up to its last.
+    // laid before are those up to the part's first point (approach) or its last.
     let above = |i: usize| points[i].position + points[i].t.normalize() * lifts.approach_mm;
     let lift_move =
         |c: &mut MotionCheck, (a, fa): (DVec3, usize), (b, fb): (DVec3, usize), before: usize, from_start: bool| {
@@ -432,7 +433,7 @@ pub fn check_motion(
                     c.lowest_tool_z_mm = z;
                     c.lowest_at_point = before;
                 }
-                if let Some(touch) = printed.touch(tool, tip, body_axis(&frame), before) {
+                if let Some(touch) = printed.touch(tool, tip, body_axis(&frame), before + 1) {
                     c.poses_touching_print += 1;
                     c.first_touch.get_or_insert(FirstTouch {
                         at_point: before,

@@ -150,8 +150,9 @@ impl Default for RobotOptions {
 /// The fraction of a move's length a blend may take at each end.
 pub const BLEND_FRACTION: f64 = 0.3;
 
-/// Moves shorter than this (mm) are skipped.
-pub const MIN_MOVE_MM: f64 = 1e-4;
+/// Moves shorter than this (mm) are skipped: a hundredth of a millimetre, so the blend radius of
+/// every move kept (a share of its length, written to the micrometre) is not rounded to a stop.
+pub const MIN_MOVE_MM: f64 = 1e-2;
 
 impl RobotOptions {
     pub fn validate(&self) -> Result<(), ExportError> {

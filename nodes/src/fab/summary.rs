@@ -146,3 +146,28 @@ impl FabSummary {
         s
     }
 }
+
+/// A piece's layer heights (mm: smallest and largest wall bead, the share of wall bead length
+/// outside the paths' bounds in percent) and its support share (support volume over the
+/// piece's and the support's, percent).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PieceLayers {
+    pub layer_height_mm: [f64; 2],
+    pub layer_height_outside_pct: f64,
+    pub support_share_pct: f64,
+}
+
+impl PieceLayers {
+    pub fn of(piece: &super::Piece) -> PieceLayers {
+        let (v_piece, v_support) = (piece.summary.piece().volume_mm3, piece.summary.support().volume_mm3);
+        PieceLayers {
+            layer_height_mm: piece.checks.layers.as_ref().map_or([0.0; 2], |l| [l.min_h, l.max_h]),
+            layer_height_outside_pct: piece
+                .checks
+                .layers
+                .as_ref()
+                .map_or(0.0, |l| 100.0 * l.out_of_bounds_length_share()),
+            support_share_pct: if v_piece + v_support > 0.0 { 100.0 * v_support / (v_piece + v_support) } else { 0.0 },
+        }
+    }
+}
