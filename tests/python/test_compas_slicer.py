@@ -95,7 +95,10 @@ def test_frames_point_their_z_axis_against_up_and_support_points_lie_one_layer_b
         for pp in points[::25]:
             up = pp.up_vector
             assert abs(up.length - 1.0) < 1e-9
-            assert abs(pp.frame.zaxis.dot(up) + 1.0) < 1e-9, "frame z = -up (compas_slicer's convention)"
+            # frame z = -up (compas_slicer's convention), or the tool leaned from it (at most 45°)
+            # where its body would touch the print, by the angle the attributes give
+            lean = math.degrees(math.acos(max(-1.0, min(1.0, -pp.frame.zaxis.dot(up)))))
+            assert abs(lean - pp.attributes["lean_deg"]) < 1e-3 and lean <= 45.0 + 1e-9
             below = [p - pp.layer_height * u for p, u in zip(pp.pt, up)]
             assert close(pp.closest_support_pt, below, 1e-6)
             assert abs(pp.distance_to_support - pp.layer_height) < 1e-9

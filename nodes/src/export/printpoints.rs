@@ -10,7 +10,9 @@
 //! - `layer_height`: h (always > 0: compas_slicer asserts it);
 //! - `mesh_normal`: the wall's normal; `up_vector`: T;
 //! - `frame {point, xaxis, yaxis}`: the tool frame of the URScript export (x carried along the
-//!   sequence, z = x × y = −T by default: compas_slicer's z = −up);
+//!   sequence, z = x × y = −T by default: compas_slicer's z = −up; where the tool leans away
+//!   from the print, `export::clearance`, z is the leaned axis, at most `max_lean_deg` from −T,
+//!   and `attributes.lean_deg` says by how much);
 //! - `extruder_toggle`: compas_slicer's meaning, whether the move **leaving** this point
 //!   extrudes (false at a path's last point before a travel, and at the last point);
 //! - `velocity`: the speed of the move ending here (15 or 23 mm/s), as compas_slicer's G-code
@@ -22,7 +24,8 @@
 //! - `attributes`: `flow` (mm³/s), `flow_fraction` (the analog value, Q/Q_max), `width` (mm),
 //!   `segment_type` (of the move ending here: `start`, `wall`, `rib`, `transition`, `platform`,
 //!   `scaffold`, `support_transition`), `extrudes` (that move extrudes), `path` (index in the
-//!   piece), `path_kind`, `strip` (or null), `layer`, `piece`.
+//!   piece), `path_kind`, `strip` (or null), `layer`, `piece`, `lean_deg` (the angle between the
+//!   frame's z and the convention's, 0 unless the tool leans).
 //!
 //! This module writes JSON only; it does not read it back.
 
@@ -62,6 +65,12 @@ pub fn printpoints_json(piece: &Piece, name: &str, robot: &RobotProgram) -> Vec<
         let leaving_extrudes = rows.get(i + 1).is_some_and(|(_, _, q)| q.segment.extrudes());
         let h = p.h.max(MIN_LAYER_HEIGHT);
         let t = p.t.normalize_or_zero();
+        // −T (or +T with `ToolAxis::AlongT`): the side of T the frame's z is on.
+        let convention = if frame.z_axis.dot(t) < 0.0 { -t } else { t };
+        let lean_deg = match frame.z_axis.angle_between(convention).to_degrees() {
+            d if d.is_finite() && d >= 1e-6 => d,
+            _ => 0.0,
+        };
         let value = serde_json::json!({
             "point": v3(p.position),
             "pt": v3(p.position),
@@ -87,6 +96,7 @@ pub fn printpoints_json(piece: &Piece, name: &str, robot: &RobotProgram) -> Vec<
                 "strip": path.strip,
                 "layer": path.layer,
                 "piece": name,
+                "lean_deg": lean_deg,
             },
         });
         out.push_str(&format!("\"{i}\": "));
