@@ -345,8 +345,8 @@ impl<'a> Leaning<'a> {
             unresolved: vec![false; n],
         };
         let mut prefer: Option<DVec3> = None;
-        for i in 0..n {
-            match search(printed, tool, points[i].position, leaning.t[i], i, prefer, opts.max_deg) {
+        for (i, p) in points.iter().enumerate() {
+            match search(printed, tool, p.position, leaning.t[i], i, prefer, opts.max_deg) {
                 Some(l) if l.deg > 0.0 => {
                     prefer = Some(l.toward);
                     leaning.required[i] = Some(l);
