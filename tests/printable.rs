@@ -149,13 +149,15 @@ fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_pri
 /// - costa: one piece whose layer curls into the body as above; wave_cablenet: one rib leaving
 ///   a wall where the wall's bead lies just above the nozzle cone.
 fn known_refusals(mesh: &str) -> usize {
-    const KNOWN: [(&str, usize); 4] = [
-        ("EllipsoidUmbilic(resolution: 12)", 2),
-        ("Enneper(order: 3, size_mm: 300.0, resolution: 8)", 5),
-        ("costa_genus1.obj", 1),
-        ("wave_cablenet.obj", 1),
-    ];
-    KNOWN.iter().find(|(name, _)| *name == mesh).map_or(0, |&(_, n)| n)
+    known_in(
+        mesh,
+        &[
+            ("EllipsoidUmbilic(resolution: 12)", 2),
+            ("Enneper(order: 3, size_mm: 300.0, resolution: 8)", 5),
+            ("costa_genus1.obj", 1),
+            ("wave_cablenet.obj", 1),
+        ],
+    )
 }
 
 /// The rest of the meshes (a few minutes more): `SHELLFLOW_FULL_MATRIX=1`.
@@ -255,15 +257,22 @@ fn at_fit_1000_mm_the_accepted_pieces_of_every_generator_and_shared_mesh_measure
 /// the wall's bead where a layer runs down along T), of six and of wave_cablenet (the body against
 /// a curling layer).
 fn known_refusals_at_1000(mesh: &str) -> usize {
-    const KNOWN: [(&str, usize); 6] = [
-        ("EllipsoidUmbilic(resolution: 8", 1),
-        ("EllipsoidUmbilic(resolution: 12", 1),
-        ("Enneper(order: 3, size_mm: 300.0, resolution: 8", 4),
-        ("costa_genus1.obj", 1),
-        ("six_2xd6.off", 1),
-        ("wave_cablenet.obj", 1),
-    ];
-    KNOWN.iter().find(|(name, _)| *name == mesh).map_or(0, |&(_, n)| n)
+    known_in(
+        mesh,
+        &[
+            ("EllipsoidUmbilic(resolution: 8", 1),
+            ("EllipsoidUmbilic(resolution: 12", 1),
+            ("Enneper(order: 3, size_mm: 300.0, resolution: 8", 4),
+            ("costa_genus1.obj", 1),
+            ("six_2xd6.off", 1),
+            ("wave_cablenet.obj", 1),
+        ],
+    )
+}
+
+/// The count `known` lists for `mesh`, 0 where it lists none.
+fn known_in(mesh: &str, known: &[(&str, usize)]) -> usize {
+    known.iter().find(|(name, _)| *name == mesh).map_or(0, |&(_, n)| n)
 }
 
 /// A shared mesh's path (forward slashes, for a graph file), if the shared data is here.

@@ -162,7 +162,9 @@ impl Printed {
             return;
         }
         let before = before.min(u32::MAX as usize) as u32;
-        let reach = tool.body_radius_mm.max(tool.radius_at(tool.nozzle_length_mm.min(tool.tcp_mm))) + tool.clearance_mm;
+        // The widest the tool gets: the body, or the cone's top if that is wider.
+        let cone_top = tool.tip_radius_mm + tool.nozzle_length_mm * tool.nozzle_half_angle_deg.to_radians().tan();
+        let reach = tool.body_radius_mm.max(cone_top) + tool.clearance_mm;
         let (a, b) = (tip + axis * self.layer_mm, tip + axis * tool.tcp_mm);
         // The cylinder's box: along each axis the ends' range grown by R·√(1 − a_k²).
         let grow = (DVec3::ONE - axis * axis).max(DVec3::ZERO).powf(0.5) * reach;

@@ -326,7 +326,7 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         .map(|(piece, name)| {
             let dir = PathBuf::from(name);
             let mut files = Vec::new();
-            let Programmed { piece, robot, plan, slowed, printed, lean } = programmed(piece, name, &opts.robot, &tool)?;
+            let Programmed { piece, robot, motion } = programmed(piece, name, &opts.robot, &tool)?;
             let piece = piece.as_ref();
             if opts.wants(Format::UrScript) {
                 for part in &robot.parts {
@@ -343,20 +343,6 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
             if opts.wants(Format::Gltf) {
                 files.push(ExportFile { path: dir.join(format!("{name}.glb")), bytes: glb::piece_glb(piece, name) });
             }
-            let points: Vec<crate::fab::PrintPoint> = piece.points().copied().collect();
-            let lifts = motion::Lifts { part_ends: &robot.part_ends, approach_mm: robot.approach_mm };
-            let mut motion = motion::check_motion(
-                &points,
-                &robot.tool_frames,
-                &robot.waypoints,
-                &lifts,
-                &printed,
-                &tool,
-                &opts.robot.motion,
-            );
-            motion.slowed_moves = slowed;
-            motion.lean = lean;
-            motion.planned = plan;
             let entry = manifest::piece_entry(piece, name, &robot, &files, &motion);
             Ok((files, entry, robot.preflight, motion))
         })
@@ -407,18 +393,17 @@ struct Programmed<'a> {
     /// neither changed anything).
     piece: std::borrow::Cow<'a, Piece>,
     robot: urscript::RobotProgram,
-    plan: motion::MovePlan,
-    slowed: usize,
-    /// The beads of the piece's sequence, and how the tool leans away from them.
-    printed: clearance::Printed,
-    lean: clearance::LeanReport,
+    /// Its motion check, with what the planning added, how the tool leans and what was slowed.
+    motion: motion::MotionCheck,
 }
 
 /// The program of a piece: the points the motion rules need added (split fast turns, lifted
 /// travels: [`motion::plan_moves`]), the tool's axis leaned where its body would touch the print
-/// ([`clearance::Leaning`], with `tool`; again where the program's own poses still touch), the program made, moves that turn the tool too fast
+/// ([`clearance::Leaning`], with `tool`; again where the program's own poses still touch), the
+/// program made and its poses checked ([`motion::check_poses`]), moves that turn the tool too fast
 /// slowed down ([`motion::slow_down`]) and, if any was, the program made again from the slowed
-/// piece with the spin already chosen (speeds change nothing of the poses).
+/// piece with the spin already chosen (speeds change nothing of the poses), and its turns
+/// checked ([`motion::check_turns`]).
 fn programmed<'a>(
     piece: &'a Piece,
     name: &str,
@@ -435,14 +420,16 @@ fn programmed<'a>(
     let mut leaning = clearance::Leaning::new(&points, &printed, tool, opts.motion.lean());
     let mut axes = leaning.axes();
     let mut robot = urscript::robot_program_along(&piece, name, opts, &axes)?;
+    let check_poses = |robot: &urscript::RobotProgram| {
+        let lifts = motion::Lifts { part_ends: &robot.part_ends, approach_mm: robot.approach_mm };
+        motion::check_poses(&points, &robot.tool_frames, &robot.waypoints, &lifts, &printed, tool, &opts.motion)
+    };
+    let mut motion = check_poses(&robot);
     // The program's own poses (its waypoints, frames turning with their spin) may still touch
     // between the points the leaning looked at: lean further there and make it again.
     for _ in 0..PROGRAM_LEAN_ROUNDS {
-        let lifts = motion::Lifts { part_ends: &robot.part_ends, approach_mm: robot.approach_mm };
-        let check =
-            motion::check_motion(&points, &robot.tool_frames, &robot.waypoints, &lifts, &printed, tool, &opts.motion);
         let mut changed = false;
-        for &(i, j, f) in &check.touching {
+        for &(i, j, f) in &motion.touching {
             changed |= leaning.lean_between(i, j, f);
         }
         if !changed {
@@ -450,10 +437,14 @@ fn programmed<'a>(
         }
         axes = leaning.axes();
         robot = urscript::robot_program_along(&piece, name, &RobotOptions { spin: robot.spin, ..opts.clone() }, &axes)?;
+        motion = check_poses(&robot);
     }
-    let lean = leaning.report(&axes);
+    motion.lean = leaning.report(&axes);
     drop(leaning);
     let slowed = motion::slow_down(&mut points, &robot.tool_frames, &robot.waypoints, &opts.motion);
+    // Slowing down changes speeds, not poses: the pose check stands; the turns are checked at
+    // the final speeds.
+    motion::check_turns(&mut motion, &points, &robot.tool_frames, &robot.waypoints, &opts.motion);
     if slowed > 0 {
         let mut it = points.into_iter();
         for q in piece.to_mut().paths.iter_mut().flat_map(|path| path.points.iter_mut()) {
@@ -461,7 +452,9 @@ fn programmed<'a>(
         }
         robot = urscript::robot_program_along(&piece, name, &RobotOptions { spin: robot.spin, ..opts.clone() }, &axes)?;
     }
-    Ok(Programmed { piece, robot, plan, slowed, printed, lean })
+    motion.slowed_moves = slowed;
+    motion.planned = plan;
+    Ok(Programmed { piece, robot, motion })
 }
 
 /// How many times a program is made again with more lean where its poses touch the print.

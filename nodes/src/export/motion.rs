@@ -352,7 +352,8 @@ pub struct Lifts<'a> {
 
 /// Checks a program's motion: `points` in print order, `frames` their tool frames (print
 /// frame), `waypoints` the indices of the points the program moves to, in order, `lifts` its
-/// approaches and retracts, `printed` the beads of `points` ([`Printed::of`]).
+/// approaches and retracts, `printed` the beads of `points` ([`Printed::of`]): its poses
+/// ([`check_poses`]) and its turns ([`check_turns`]).
 pub fn check_motion(
     points: &[PrintPoint],
     frames: &[DMat3],
@@ -362,39 +363,110 @@ pub fn check_motion(
     tool: &ToolModel,
     opts: &MotionOptions,
 ) -> MotionCheck {
+    let mut c = check_poses(points, frames, waypoints, lifts, printed, tool, opts);
+    check_turns(&mut c, points, frames, waypoints, opts);
+    c
+}
+
+/// Poses a fraction of the way along a move from `(a, fa)` to `(b, fb)` (tip, frame), at most
+/// `opts`' distance and turn apart: `(fraction, tip, frame)`, the start included if `from_start`.
+fn poses_along<'a>(
+    (a, fa): (DVec3, &'a DMat3),
+    (b, fb): (DVec3, &'a DMat3),
+    opts: &MotionOptions,
+    from_start: bool,
+) -> impl Iterator<Item = (f64, DVec3, DMat3)> + 'a {
+    let n = crate::tool::samples_along(a.distance(b), turn_deg(fa, fb), opts.sample_mm, opts.sample_deg);
+    let (qa, qb) = (DQuat::from_mat3(fa), DQuat::from_mat3(fb));
+    (usize::from(!from_start)..=n).map(move |s| {
+        let f = s as f64 / n as f64;
+        (f, a.lerp(b, f), DMat3::from_quat(qa.slerp(qb, f)))
+    })
+}
+
+/// The pose part of [`check_motion`]: the tool above the plate and clear of the print at poses
+/// sampled along every move, the approaches, retracts and moves between parts included (the
+/// turn fields are left at zero). Depends on the poses only, not on the speeds.
+pub fn check_poses(
+    points: &[PrintPoint],
+    frames: &[DMat3],
+    waypoints: &[usize],
+    lifts: &Lifts<'_>,
+    printed: &Printed,
+    tool: &ToolModel,
+    opts: &MotionOptions,
+) -> MotionCheck {
     let mut c = MotionCheck { lowest_tool_z_mm: f64::INFINITY, bounds: *opts, ..Default::default() };
-    let note = |c: &mut MotionCheck, (from, point, f): (usize, usize, f64), tip: DVec3, frame: &DMat3| {
+    // A pose on the move ending at print point `at`, the beads laid up to point `start`
+    // counting as printed (those of the points a move skips are its own); whether it touches.
+    let note = |c: &mut MotionCheck, tip: DVec3, frame: &DMat3, at: usize, start: usize| -> bool {
         c.samples += 1;
         let z = lowest_tool_z(tool, tip, frame);
         if z < c.lowest_tool_z_mm {
             c.lowest_tool_z_mm = z;
-            c.lowest_at_point = point;
+            c.lowest_at_point = at;
         }
-        // The beads laid up to the move's start (those of points it skips are its own).
-        if let Some(touch) = printed.touch(tool, tip, body_axis(frame), from + 1) {
+        let touch = printed.touch(tool, tip, body_axis(frame), start + 1);
+        if let Some(touch) = touch {
             c.poses_touching_print += 1;
-            c.touching.push((from, point, f));
-            c.first_touch.get_or_insert(FirstTouch { at_point: point, bead_of_point: touch.owner, up_mm: touch.up_mm });
+            c.first_touch.get_or_insert(FirstTouch { at_point: at, bead_of_point: touch.owner, up_mm: touch.up_mm });
         }
+        touch.is_some()
     };
     if let Some(&first) = waypoints.first() {
-        note(&mut c, (first, first, 1.0), points[first].position, &frames[first]);
+        note(&mut c, points[first].position, &frames[first], first, first);
     }
     for pair in waypoints.windows(2) {
         let (i, j) = (pair[0], pair[1]);
-        let (a, b) = (&points[i], &points[j]);
-        let turn = turn_deg(&frames[i], &frames[j]);
-        let length = a.position.distance(b.position);
-        let n = crate::tool::samples_along(length, turn, opts.sample_mm, opts.sample_deg);
-        let (qa, qb) = (DQuat::from_mat3(&frames[i]), DQuat::from_mat3(&frames[j]));
-        for s in 1..=n {
-            let f = s as f64 / n as f64;
-            let frame = DMat3::from_quat(qa.slerp(qb, f));
-            note(&mut c, (i, j, f), a.position.lerp(b.position, f), &frame);
+        for (f, tip, frame) in
+            poses_along((points[i].position, &frames[i]), (points[j].position, &frames[j]), opts, false)
+        {
+            if note(&mut c, tip, &frame, j, i) {
+                c.touching.push((i, j, f));
+            }
         }
+    }
+    // On and off the print: the approach down onto each part's first point, the retract up
+    // from its last, the move from one part's retract to the next one's approach; the beads laid
+    // up to the part's first point (approach) or its last count as printed.
+    let above = |i: usize| points[i].position + points[i].t.normalize() * lifts.approach_mm;
+    for (k, &(first, last)) in lifts.part_ends.iter().enumerate() {
+        let mut moves = Vec::with_capacity(3);
+        if let Some(&(_, prev_last)) = k.checked_sub(1).and_then(|p| lifts.part_ends.get(p)) {
+            moves.push(((above(prev_last), prev_last), (above(first), first), prev_last, false));
+        }
+        moves.push(((above(first), first), (points[first].position, first), first, k == 0));
+        moves.push(((points[last].position, last), (above(last), last), last, false));
+        for ((a, fa), (b, fb), start, from_start) in moves {
+            for (_, tip, frame) in poses_along((a, &frames[fa]), (b, &frames[fb]), opts, from_start) {
+                note(&mut c, tip, &frame, start, start);
+            }
+        }
+    }
+    if c.lowest_tool_z_mm == f64::INFINITY {
+        c.lowest_tool_z_mm = 0.0;
+    }
+    c
+}
+
+/// The turn part of [`check_motion`], into `c`: while extruding, the largest turn between
+/// consecutive poses and the largest turn rate at the programmed speed, and the moves over
+/// either bound.
+pub fn check_turns(
+    c: &mut MotionCheck,
+    points: &[PrintPoint],
+    frames: &[DMat3],
+    waypoints: &[usize],
+    opts: &MotionOptions,
+) {
+    for pair in waypoints.windows(2) {
+        let (i, j) = (pair[0], pair[1]);
+        let (a, b) = (&points[i], &points[j]);
         if !b.segment.extrudes() {
             continue;
         }
+        let turn = turn_deg(&frames[i], &frames[j]);
+        let length = a.position.distance(b.position);
         if turn > c.max_turn_deg {
             c.max_turn_deg = turn;
             c.max_turn_at_point = j;
@@ -411,49 +483,6 @@ pub fn check_motion(
             c.moves_over_rate += 1;
         }
     }
-    // On and off the print: the approach down onto each part's first point, the retract up
-    // from its last, the move from one part's retract to the next one's approach. The beads
-    // laid before are those up to the part's first point (approach) or its last.
-    let above = |i: usize| points[i].position + points[i].t.normalize() * lifts.approach_mm;
-    let lift_move =
-        |c: &mut MotionCheck, (a, fa): (DVec3, usize), (b, fb): (DVec3, usize), before: usize, from_start: bool| {
-            let (qa, qb) = (DQuat::from_mat3(&frames[fa]), DQuat::from_mat3(&frames[fb]));
-            let n = crate::tool::samples_along(
-                a.distance(b),
-                turn_deg(&frames[fa], &frames[fb]),
-                opts.sample_mm,
-                opts.sample_deg,
-            );
-            for s in (if from_start { 0 } else { 1 })..=n {
-                let f = s as f64 / n as f64;
-                let (tip, frame) = (a.lerp(b, f), DMat3::from_quat(qa.slerp(qb, f)));
-                c.samples += 1;
-                let z = lowest_tool_z(tool, tip, &frame);
-                if z < c.lowest_tool_z_mm {
-                    c.lowest_tool_z_mm = z;
-                    c.lowest_at_point = before;
-                }
-                if let Some(touch) = printed.touch(tool, tip, body_axis(&frame), before + 1) {
-                    c.poses_touching_print += 1;
-                    c.first_touch.get_or_insert(FirstTouch {
-                        at_point: before,
-                        bead_of_point: touch.owner,
-                        up_mm: touch.up_mm,
-                    });
-                }
-            }
-        };
-    for (k, &(first, last)) in lifts.part_ends.iter().enumerate() {
-        if let Some(&(_, prev_last)) = k.checked_sub(1).and_then(|p| lifts.part_ends.get(p)) {
-            lift_move(&mut c, (above(prev_last), prev_last), (above(first), first), prev_last, false);
-        }
-        lift_move(&mut c, (above(first), first), (points[first].position, first), first, k == 0);
-        lift_move(&mut c, (points[last].position, last), (above(last), last), last, false);
-    }
-    if c.lowest_tool_z_mm == f64::INFINITY {
-        c.lowest_tool_z_mm = 0.0;
-    }
-    c
 }
 
 #[cfg(test)]

@@ -946,3 +946,34 @@ pub fn paths(layout: &Layout, opts: &PathOptions) -> Result<PathSet, FabError> {
 pub(crate) fn wall_options(paths: &PathOptions, offset: &OffsetOptions) -> PathOptions {
     PathOptions { width_mm: offset.nozzle_mm, ..*paths }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::PlanarLayers;
+
+    #[test]
+    fn planar_layers_lie_at_whole_layer_heights_and_the_last_ones_end_at_the_top_within_the_bounds() {
+        let p = PlanarLayers { h: 2.0, min: 1.0, max: 2.5 };
+        for l in [0.6, 1.0, 2.0, 2.3, 3.1, 4.05, 9.5, 10.0, 10.4, 10.99, 41.7] {
+            let n = p.count(l);
+            let tops: Vec<f64> = (0..=n).map(|j| p.top(l, j)).collect();
+            assert!((tops[n as usize] - l).abs() < 1e-9, "l = {l}: the last layer ends at the top");
+            for j in 1..=n as usize {
+                let h = tops[j] - tops[j - 1];
+                // Every layer is h, except the one or two adapted at the top; all within the bounds
+                // (a rung shorter than the smallest layer is one thin layer).
+                assert!(h > 0.0 && h <= p.max + 1e-9, "l = {l}, layer {j}: {h}");
+                assert!(h >= p.min - 1e-9 || n == 1, "l = {l}, layer {j}: {h}");
+                if j + 2 <= n as usize {
+                    assert!((h - p.h).abs() < 1e-9, "l = {l}, layer {j} is a whole layer: {h}");
+                }
+            }
+            assert!(p.top(l, n + 2) > l, "past its count a layer lies beyond the top");
+        }
+        // Two walls of different heights share their layers' heights up to the shorter one's
+        // adapted top.
+        for j in 1..=3 {
+            assert_eq!(p.top(10.4, j), p.top(17.9, j));
+        }
+    }
+}

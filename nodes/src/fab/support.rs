@@ -416,7 +416,8 @@ fn support_paths(
     // the highest bead of their next layer (lowest first). The walls cross and each is laid with
     // its own layer heights, so their layers drift apart with height; ordering by the lowest
     // bottom let one wall's layer run far ahead of the other's, and the nozzle brush its top.
-    let mut walls: Vec<std::collections::VecDeque<(PathKind, super::paths::Laid)>> = Vec::new();
+    // Per wall, its layers in order, each with its highest bead.
+    let mut walls: Vec<std::collections::VecDeque<(f64, PathKind, super::paths::Laid)>> = Vec::new();
     let mut count = 0usize;
     for (kind, ribbon) in support_ribbons(base, closed, z_plate, w, inward, opts) {
         let ribbon = densified(ribbon, opts.layer_height_mm);
@@ -435,15 +436,15 @@ fn support_paths(
                 ),
             ));
         }
-        walls.push(layers.into_iter().map(|l| (kind, l)).collect());
+        let top = |l: &super::paths::Laid| l.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
+        walls.push(layers.into_iter().map(|l| (top(&l), kind, l)).collect());
     }
-    let top = |l: &super::paths::Laid| l.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
     let mut laid: Vec<(PathKind, super::paths::Laid)> = Vec::with_capacity(walls.iter().map(|w| w.len()).sum());
-    while let Some(next) = (0..walls.len())
-        .filter(|&k| !walls[k].is_empty())
-        .min_by(|&a, &b| top(&walls[a][0].1).total_cmp(&top(&walls[b][0].1)))
+    while let Some(next) =
+        (0..walls.len()).filter(|&k| !walls[k].is_empty()).min_by(|&a, &b| walls[a][0].0.total_cmp(&walls[b][0].0))
     {
-        laid.push(walls[next].pop_front().expect("a wall with layers left"));
+        let (_, kind, layer) = walls[next].pop_front().expect("a wall with layers left");
+        laid.push((kind, layer));
     }
     let mut layer_no = [0u32; 2];
     Ok(laid
