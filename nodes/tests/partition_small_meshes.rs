@@ -126,6 +126,39 @@ fn the_first_printed_strip_is_at_the_end_that_leaves_fewer_faces_unsupported() {
     assert_eq!(report.unsupported_count(Family::U), 2);
 }
 
+/// A quarter annulus of `rings` rings of `n` quads each, ring `j` between radii `1 + j` and
+/// `2 + j`, listed from the outermost ring in: the strips along the rings are concentric arcs,
+/// all of `n` faces, longer outwards.
+fn arcs(rings: i32, n: i32) -> RawMesh {
+    let mut positions = Vec::new();
+    for j in 0..=rings {
+        for i in 0..=n {
+            let a = std::f64::consts::FRAC_PI_2 * i as f64 / n as f64;
+            let r = 1.0 + j as f64;
+            positions.push(DVec3::new(r * a.cos(), r * a.sin(), 0.0));
+        }
+    }
+    let id = |i: i32, j: i32| (j * (n + 1) + i) as u32;
+    let faces =
+        (0..rings).rev().flat_map(|j| (0..n).map(move |i| vec![id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]));
+    RawMesh { positions, faces: faces.collect() }
+}
+
+#[test]
+fn a_stack_of_arcs_prints_from_the_innermost_so_that_its_layers_lengthen_as_they_rise() {
+    // Either end leaves nothing unsupported; printing the outer arc first would stack ever
+    // shorter layers, their print directions converging over the print (the tool body would
+    // lean into what it has laid), so the shorter end goes first.
+    let mesh = build(arcs(4, 6));
+    let p = topo(&mesh, 3);
+    let u = &p.side(Family::U).patches[0];
+    assert_eq!(strip_lengths(&p, Family::U, 0), [6; 4]);
+    assert!(u.unsupported.is_empty());
+    let radius = |faces: &[u32]| mesh.face_centroid(faces[0]).length();
+    let radii: Vec<f64> = u.strips.iter().map(|s| radius(&s.faces)).collect();
+    assert!(radii.windows(2).all(|w| w[0] < w[1]), "rings print inside out: {radii:?}");
+}
+
 #[test]
 fn a_branching_stack_is_split_by_seams_along_the_cheapest_shared_runs() {
     // A row of 7 with three arms standing on it: 2 × 2 on the left, one quad in the middle,

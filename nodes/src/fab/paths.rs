@@ -511,9 +511,16 @@ pub(crate) fn lay_ribbon(
                                     .map(|(p, t, h, n)| point(p, t, h, n, None)),
                             );
                         }
-                        for end in [0, pts.len() - 1] {
+                        for end in [pts.len() - 1, 0] {
                             if pts[end].rung.is_some_and(|r| off_rung(r as usize)) {
                                 pts[end].rung = None;
+                                // An end on a degenerate rung (an umbilic on the cut) can have
+                                // its T turned round from its neighbour's, a few mm away: the
+                                // tool could not follow, the bead stops at the neighbour.
+                                let neighbour = if end == 0 { 1 } else { end - 1 };
+                                if pts.len() > 2 && pts[end].t.dot(pts[neighbour].t) <= 0.0 {
+                                    pts.remove(end);
+                                }
                             }
                         }
                         pts
@@ -617,6 +624,18 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         let (p, t, _, _) = f.at(e, k, sigma, 1.0);
         down(p, t)
     };
+    // A bead is laid across T, never along it: the taper stops before a move that would run
+    // within `MIN_ACROSS_T_DEG` of its T (a skewed face next to a singularity, whose far
+    // side runs nearly along the rungs), so the nozzle never plunges through the bead it has
+    // just laid. It also stops before a point whose T turns more than `MAX_TAPER_T_TURN_DEG`
+    // from the T before it (the far side of a face at an umbilic, where the rungs' T part by
+    // up to 180°: the tool would have to swing round on the spot). The layer above rests on
+    // the taper as laid (it is computed the same way).
+    let continues = |(from, t_from): (DVec3, DVec3), to: DVec3, t: DVec3| -> bool {
+        let d = to - from;
+        let across = !f.across_t || d.length() <= 1e-9 || d.normalize().dot(t).abs() <= MIN_ACROSS_T_DEG.to_radians().cos();
+        across && t_from.dot(t) >= MAX_TAPER_T_TURN_DEG.to_radians().cos()
+    };
     let mut out = Vec::new();
     if h_at(cross) < min_h {
         return out;
@@ -639,9 +658,11 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
                 b = m;
             }
         }
-        if a > 1e-9 {
-            let (_, t, _, n) = f.at(e, k, a * cross, 1.0);
-            out.push((start.lerp(p_cross, a), t, h_on(a), n));
+        let (_, t, _, n) = f.at(e, k, a * cross, 1.0);
+        let p = start.lerp(p_cross, a);
+        let h = h_on(a);
+        if a > 1e-9 && h >= min_h * (1.0 - BOUND_SLACK) && continues((start, f.at(e, e, 0.0, ue).1), p, t) {
+            out.push((p, t, h, n));
         }
         return out;
     }
@@ -660,22 +681,15 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         }
     }
     let end = a;
-    // A bead is laid across T, never along it: the taper stops before a move that would run
-    // within `MIN_ACROSS_T_DEG` of its T (a skewed face next to a singularity, whose far
-    // side runs nearly along the rungs), so the nozzle never plunges through the bead it has
-    // just laid. The layer above rests on the taper as laid (it is computed the same way).
-    let across_t = |from: DVec3, to: DVec3, t: DVec3| -> bool {
-        let d = to - from;
-        !f.across_t || d.length() <= 1e-9 || d.normalize().dot(t).abs() <= MIN_ACROSS_T_DEG.to_radians().cos()
-    };
-    let mut last = f.at(e, e, 0.0, ue).0;
+    let (start, t_start, _, _) = f.at(e, e, 0.0, ue);
+    let mut last = (start, t_start);
     if cross > 0.0 {
         let (p, t, _, n) = f.at(e, k, cross, 1.0);
-        if !across_t(last, p, t) {
+        if !continues(last, p, t) {
             return out;
         }
         out.push((p, t, h_at(cross), n));
-        last = p;
+        last = (p, t);
     }
     // Along the far side, at most 2 mm apart, so the flow follows h.
     let (p0, _, _, _) = f.at(e, k, cross, 1.0);
@@ -685,17 +699,21 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         let sigma = cross + (end - cross) * s as f64 / steps as f64;
         let (p, t, _, n) = f.at(e, k, sigma, 1.0);
         let h = h_at(sigma);
-        if !h.is_finite() || !across_t(last, p, t) {
+        // h need not fall monotonically on a coarse face: stop where it leaves the bounds.
+        if !(h.is_finite() && h >= min_h * (1.0 - BOUND_SLACK)) || !continues(last, p, t) {
             break;
         }
         out.push((p, t, h, n));
-        last = p;
+        last = (p, t);
     }
     out
 }
 
 /// Largest distance between the points of a partial path's taper, mm.
 const TAPER_STEP_MM: f64 = 2.0;
+
+/// Largest turn of T between consecutive points of a partial path's taper, degrees.
+const MAX_TAPER_T_TURN_DEG: f64 = 30.0;
 
 /// A layer's runs: maximal ranges of consecutive rungs that have the layer and whose faces
 /// between them `joined` lets the layer cross, as rung indices in strip order (a closed strip's

@@ -12,9 +12,10 @@
 //!    is a strip adjacent to itself).
 //! 4. **Print order**: when a patch's strips are a simple stack (the rule of `stack`), strips
 //!    follow it from one end; the end is the one that leaves fewer unsupported faces, ties
-//!    broken by the longer first strip, then by the lower strip number. Otherwise (an
-//!    infeasible patch) a breadth-first order from a strip of least degree, so the result is
-//!    still deterministic.
+//!    broken by the shorter first strip (its centre line: layers then lengthen as they rise, so
+//!    the print directions along a layer part rather than converge over the print), then by
+//!    the lower strip number. Otherwise (an infeasible patch) a breadth-first order from a
+//!    strip of least degree, so the result is still deterministic.
 //!
 //! It does not decide where cuts go and never fails: feasibility is judged elsewhere.
 
@@ -295,7 +296,25 @@ fn order_strips(members: &[u32], adj: &[Adj], local: &[u32]) -> (Vec<u32>, Optio
     }
 }
 
-/// Picks which end of `order` is printed first (fewer unsupported faces, then the longer first
+/// The length of a strip's centre line: from face centroid to face centroid (and back to the
+/// first for a closed strip).
+fn centre_line_length(mesh: &SdqMesh, strip: &Seg) -> f64 {
+    let centroids = strip.faces.iter().map(|&f| mesh.face_centroid(f));
+    let mut length = 0.0;
+    let mut previous = None;
+    for c in centroids.clone() {
+        if let Some(p) = previous {
+            length += c.distance(p);
+        }
+        previous = Some(c);
+    }
+    if let (true, Some(last), Some(first)) = (strip.closed && strip.faces.len() > 2, previous, centroids.clone().next()) {
+        length += first.distance(last);
+    }
+    length
+}
+
+/// Picks which end of `order` is printed first (fewer unsupported faces, then the shorter first
 /// strip, else as given) and returns the order and its unsupported faces (sorted). `faces` are
 /// the patch's faces, sorted (they are visited in that order, which keeps memory access close to
 /// sequential). `pos[s]` must hold each strip's index in `order` on entry; it holds the index in
@@ -334,9 +353,9 @@ fn choose_direction(
         bwd += (bits >> 1) as usize;
         hanging.push(bits);
     }
-    let first_len = strips[order[0] as usize].faces.len();
-    let last_len = strips[order[order.len() - 1] as usize].faces.len();
-    let reverse = bwd < fwd || (bwd == fwd && last_len > first_len);
+    let first_len = centre_line_length(mesh, &strips[order[0] as usize]);
+    let last_len = centre_line_length(mesh, &strips[order[order.len() - 1] as usize]);
+    let reverse = bwd < fwd || (bwd == fwd && last_len < first_len);
     if reverse {
         order.reverse();
         for (k, &s) in order.iter().enumerate() {
