@@ -139,25 +139,12 @@ fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_pri
 }
 
 /// The pieces the default chain refuses at fit 300 mm, at most, per generator or shared mesh
-/// (measured; none listed is none):
-/// - `Enneper(order: 3)`: its patches' strips are concentric arcs printed towards the singular
-///   centre, so a layer curls back up the tool axis and its far end meets the tool body (40 mm
-///   radius, 25 mm up) where leaning by up to 45° does not clear it; printing those patches'
-///   strips the other way round (outwards) would.
-/// - `EllipsoidUmbilic(12)`: at the umbilic a partial layer's T swings by about 96° within 1 mm
-///   (too fast even at a tenth of the speed), and one path's T reverses.
-/// - costa: one piece whose layer curls into the body as above; wave_cablenet: one rib leaving
-///   a wall where the wall's bead lies just above the nozzle cone.
+/// (measured; none listed is none): costa, one piece whose layer runs down into a valley and
+/// back up, so the tool body (40 mm radius, 25 mm up) meets the layer's far arm at one sampled
+/// pose where leaning by up to 45° does not clear it; wave_cablenet, one rib leaving the wall at
+/// a sharp fold where the wall's bead lies just above the nozzle cone.
 fn known_refusals(mesh: &str) -> usize {
-    known_in(
-        mesh,
-        &[
-            ("EllipsoidUmbilic(resolution: 12)", 2),
-            ("Enneper(order: 3, size_mm: 300.0, resolution: 8)", 5),
-            ("costa_genus1.obj", 1),
-            ("wave_cablenet.obj", 1),
-        ],
-    )
+    known_in(mesh, &[("costa_genus1.obj", 1), ("wave_cablenet.obj", 1)])
 }
 
 /// The rest of the meshes (a few minutes more): `SHELLFLOW_FULL_MATRIX=1`.
@@ -177,7 +164,7 @@ fn with_the_full_matrix_the_accepted_pieces_of_every_other_generator_and_shared_
     {
         let m = accepted_pieces_are_printable(node);
         assert!(m.refused <= known_refusals(node), "{node}: {} pieces refused", m.refused);
-        assert_eq!(m.overlap_mm, 0.0, "{node}");
+        assert_eq!((m.overlap_mm, m.screws_outside), (0.0, 0), "{node}");
     }
     // Every other shared SDQ mesh at fit 300 mm.
     for name in SHARED_MESHES.iter().filter(|n| !["six_2xd6.off", "costa_genus1.obj"].contains(n)) {
@@ -185,6 +172,7 @@ fn with_the_full_matrix_the_accepted_pieces_of_every_other_generator_and_shared_
             Some(path) => {
                 let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
                 assert!(m.refused <= known_refusals(name), "{name}: {} pieces refused", m.refused);
+                assert_eq!((m.overlap_mm, m.screws_outside), (0.0, 0), "{name}");
             }
             None => skipped(name),
         }
@@ -194,6 +182,7 @@ fn with_the_full_matrix_the_accepted_pieces_of_every_other_generator_and_shared_
         // prevented.
         let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 300.0)"));
         assert!(m.overlap_mm < 10.0, "costa: {} mm", m.overlap_mm);
+        assert_eq!(m.screws_outside, 0, "costa: every screw's ring lies on both walls");
         assert!(m.refused <= known_refusals("costa_genus1.obj"), "costa: {} pieces refused", m.refused);
     }
 }
@@ -237,13 +226,14 @@ fn at_fit_1000_mm_the_accepted_pieces_of_every_generator_and_shared_mesh_measure
         assert!(out.status.success(), "{generator}: {}", String::from_utf8_lossy(&out.stderr));
         let m = accepted_pieces_in(dir.path(), "Import(path: \"m.obj\", fit_mm: 1000.0)");
         assert!(m.refused <= known_refusals_at_1000(generator), "{generator} at 1000 mm: {} pieces refused", m.refused);
-        assert_eq!(m.overlap_mm, 0.0, "{generator} at 1000 mm");
+        assert_eq!((m.overlap_mm, m.screws_outside), (0.0, 0), "{generator} at 1000 mm");
     }
     for name in SHARED_MESHES {
         match shared(&format!("sdq/{name}")) {
             Some(path) => {
                 let m = accepted_pieces_are_printable(&format!("Import(path: \"{path}\", fit_mm: 1000.0)"));
                 assert!(m.refused <= known_refusals_at_1000(name), "{name} at 1000 mm: {} pieces refused", m.refused);
+                assert_eq!(m.screws_outside, 0, "{name} at 1000 mm: every screw's ring lies on both walls");
             }
             None => skipped(name),
         }
@@ -251,23 +241,12 @@ fn at_fit_1000_mm_the_accepted_pieces_of_every_generator_and_shared_mesh_measure
 }
 
 /// [`known_refusals`] at fit 1,000 mm (generators by the start of their node): costa's U13 takes
-/// the wrist 39 mm from the shoulder singularity (at most 50 mm: a piece of nearly the box's size
-/// reaching towards the base's axis); Enneper 3 as at 300 mm (two of its four also turn the tool
-/// by 52° where the lean changes side); one piece each of the ellipsoids (the nozzle cone against
-/// the wall's bead where a layer runs down along T), of six and of wave_cablenet (the body against
-/// a curling layer).
+/// the wrist 35 mm from the shoulder singularity (at most 50 mm: a piece of nearly the box's size
+/// reaching towards the base's axis); one piece each of six and of wave_cablenet, whose first
+/// strip's layers run down into a valley and back up: the tool body meets the far arm between
+/// sampled points (and on six the lean that clears it turns the tool by 57° between two poses).
 fn known_refusals_at_1000(mesh: &str) -> usize {
-    known_in(
-        mesh,
-        &[
-            ("EllipsoidUmbilic(resolution: 8", 1),
-            ("EllipsoidUmbilic(resolution: 12", 1),
-            ("Enneper(order: 3, size_mm: 300.0, resolution: 8", 4),
-            ("costa_genus1.obj", 1),
-            ("six_2xd6.off", 1),
-            ("wave_cablenet.obj", 1),
-        ],
-    )
+    known_in(mesh, &[("costa_genus1.obj", 1), ("six_2xd6.off", 1), ("wave_cablenet.obj", 1)])
 }
 
 /// The count `known` lists for `mesh`, 0 where it lists none.

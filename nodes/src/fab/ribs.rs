@@ -28,10 +28,12 @@
 //! side's nearest ones there is `gap_mm` of play on each side ([`slot_reach`]).
 //!
 //! **Screws.** A screw point joins the two pieces of a crossing (the mesh vertex, its normal as
-//! the screw axis, and the two pieces). It sits at the crossing when both pieces print every
-//! face around that vertex, so its ring lies inside both walls; a crossing at a piece's edge (a
-//! cut, a face `Tolerance` removed) moves its screw inward to the nearest vertex within two
-//! rings where both do, or has none. The assembly sheet lists overlapping pieces left with
+//! the screw axis, and the two pieces). It sits at the crossing when its ring (radius
+//! `screw_diameter_mm / 2`, plus a quarter millimetre), seen along the axis, lies on faces both
+//! pieces print, on each piece's wall (the offset surface, which curvature narrows or widens),
+//! so it holds where faces are smaller than the ring too; a
+//! crossing near a piece's edge (a cut, a face `Tolerance` removed) moves its screw inward to
+//! the nearest vertex within two rings where both do, or has none. The assembly sheet lists overlapping pieces left with
 //! fewer than two screws.
 //!
 //! **Resting on support.** Excursions of later layers stand on the excursion below them; the
@@ -61,11 +63,17 @@ pub struct RibOptions {
     pub interrupted_side: Family,
     /// Play between a rib and the slot in the other side's rib, each side (default 1 mm).
     pub gap_mm: f64,
+    /// The screws' diameter: a screw point has a ring of it inside both pieces' walls (default
+    /// 3 mm, an M3).
+    pub screw_diameter_mm: f64,
 }
+
+/// How far beyond its radius a screw's ring keeps from a piece's edge, mm.
+const SCREW_EDGE_MARGIN_MM: f64 = 0.25;
 
 impl Default for RibOptions {
     fn default() -> Self {
-        RibOptions { every: 4, interrupted_side: Family::V, gap_mm: 1.0 }
+        RibOptions { every: 4, interrupted_side: Family::V, gap_mm: 1.0, screw_diameter_mm: 3.0 }
     }
 }
 
@@ -76,6 +84,9 @@ impl RibOptions {
         }
         if !(self.gap_mm.is_finite() && self.gap_mm >= 0.0) {
             return Err(FabError::invalid("ribs", "gap_mm", "a finite number ≥ 0", self.gap_mm));
+        }
+        if !(self.screw_diameter_mm.is_finite() && (0.5..=20.0).contains(&self.screw_diameter_mm)) {
+            return Err(FabError::invalid("ribs", "screw_diameter_mm", "a number in [0.5, 20]", self.screw_diameter_mm));
         }
         Ok(())
     }
@@ -309,17 +320,60 @@ fn crossings(pieces: &[Piece], coords: &[Vec<i64>], opts: &RibOptions, n_v: usiz
         .collect()
 }
 
-/// Whether `piece` prints every face around the mesh vertex `v` (so a screw's ring there lies
-/// inside its walls: the nearest edge of the piece is a face away).
-fn printed_around(mesh: &SdqMesh, piece: &Piece, v: u32) -> bool {
-    !mesh.is_boundary_vertex(v) && mesh.outgoing(v).all(|he| piece.prints_face(mesh.face(he)))
+/// Whether a screw at the mesh vertex `v`, along `axis`, has its ring of `radius` inside
+/// `piece`'s wall (the mesh moved `offset` along the vertex normals): a walk over faces from
+/// those around `v`, through every edge whose wall image, seen along the axis, comes within
+/// `radius` of the axis, meets only faces the piece prints and no mesh boundary. Measured on
+/// the wall rather than the surface: a curved surface's offset narrows or widens the faces.
+fn ring_on_wall(mesh: &SdqMesh, normals: &VertexNormals, piece: &Piece, v: u32, axis: DVec3, offset: f64, radius: f64) -> bool {
+    if mesh.is_boundary_vertex(v) {
+        return false;
+    }
+    let flat = |x: DVec3| x - axis * x.dot(axis);
+    let centre = flat(normals.offset_position(mesh, v, offset));
+    let wall = |x: u32| flat(normals.offset_position(mesh, x, offset));
+    let near = |he: u32| {
+        let (a, b) = (wall(mesh.origin(he)), wall(mesh.target(he)));
+        let ab = b - a;
+        let s = if ab.length_squared() > 0.0 { ((centre - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        (a + ab * s).distance(centre) < radius
+    };
+    let mut stack: Vec<u32> = mesh.outgoing(v).map(|he| mesh.face(he)).collect();
+    let mut seen: Vec<u32> = stack.clone();
+    while let Some(f) = stack.pop() {
+        if !piece.prints_face(f) {
+            return false;
+        }
+        for he in 4 * f..4 * f + 4 {
+            if !near(he) {
+                continue;
+            }
+            let Some(twin) = mesh.twin(he) else { return false };
+            let g = mesh.face(twin);
+            if !seen.contains(&g) {
+                if seen.len() >= MAX_RING_FACES {
+                    return false;
+                }
+                seen.push(g);
+                stack.push(g);
+            }
+        }
+    }
+    true
 }
 
-/// Where the screw of a crossing at `v` goes (module docs): `v` itself when both pieces print
-/// every face around it, else the nearest vertex within two rings of `v` where they do; `None`
-/// when there is none.
-fn screw_vertex(mesh: &SdqMesh, v: u32, pair: [&Piece; 2]) -> Option<u32> {
-    let inside = |x: u32| pair.iter().all(|p| printed_around(mesh, p, x));
+/// Most faces a screw's ring may cover (a ring over more is on faces far smaller than a bead,
+/// where no wall is printed as modelled).
+const MAX_RING_FACES: usize = 256;
+
+/// Where the screw of a crossing at `v` goes (module docs): `v` itself when its ring lies on
+/// both pieces' walls ([`ring_on_wall`]), else the nearest vertex within two rings of `v` where
+/// it does; `None` when there is none.
+fn screw_vertex(mesh: &SdqMesh, normals: &VertexNormals, v: u32, pair: [&Piece; 2], offset: &OffsetOptions, radius: f64) -> Option<u32> {
+    let inside = |x: u32| {
+        let axis = normals.unit[x as usize];
+        pair.iter().all(|p| ring_on_wall(mesh, normals, p, x, axis, offset.signed_offset(p.side), radius))
+    };
     if inside(v) {
         return Some(v);
     }
@@ -347,11 +401,13 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let normals = vertex_normals(mesh);
     let mut screws: Vec<ScrewPoint> = Vec::new();
     let mut crossing = vec![false; n_v];
+    // The ring clears the walls' edges by a little more than the screw's radius.
+    let screw_radius = 0.5 * opts.screw_diameter_mm + SCREW_EDGE_MARGIN_MM;
     for (v, pieces) in crossings.iter().enumerate() {
         if let Some([u, w]) = *pieces {
             crossing[v] = true;
             let pair = [&supported.pieces[u as usize], &supported.pieces[w as usize]];
-            let Some(at) = screw_vertex(mesh, v as u32, pair) else { continue };
+            let Some(at) = screw_vertex(mesh, &normals, v as u32, pair, &offset, screw_radius) else { continue };
             if screws.iter().any(|s| s.vertex == at && s.pieces == [u, w]) {
                 continue;
             }

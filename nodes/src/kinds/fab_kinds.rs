@@ -171,6 +171,7 @@ fn run_ribs(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
         every: ctx.params.i64("every") as u32,
         interrupted_side: side(ctx, "interrupted_side"),
         gap_mm: ctx.params.f64("gap_mm"),
+        screw_diameter_mm: ctx.params.f64("screw_diameter_mm"),
     };
     value(fab::ribs(&pieces, &opts).map_err(fab_error)?)
 }
@@ -312,7 +313,13 @@ pub fn register(registry: &mut Registry) {
                 ribs.interrupted_side.name(),
                 "the side whose ribs stop where the other side's cross",
             ))
-            .param(ParamSpec::float("gap_mm", ParamType::NON_NEGATIVE, ribs.gap_mm, "tolerance gap at rib crossings")),
+            .param(ParamSpec::float("gap_mm", ParamType::NON_NEGATIVE, ribs.gap_mm, "tolerance gap at rib crossings"))
+            .param(ParamSpec::float(
+                "screw_diameter_mm",
+                ParamType::Float { min: 0.5, max: 20.0 },
+                ribs.screw_diameter_mm,
+                "the screws' diameter: each screw point has a ring of it inside both pieces' walls",
+            )),
             run_ribs,
         )
         .with_save(save_pieces)
