@@ -37,8 +37,9 @@
 //! fewer than two screws.
 //!
 //! **Resting on support.** Excursions of later layers stand on the excursion below them; the
-//! first layer's excursions reach past the platform (one bead under the first path) and are
-//! printed over the hollow between the walls.
+//! first layer's excursions reach past the platform (one bead under the first path) into the
+//! hollow, so each gets a pad: a support column from the plate up under its beads, laid and
+//! ordered with the other support (`support::add_pads`).
 //!
 //! This module does not drill, and does not model rib–rib contact beyond the slots.
 
@@ -49,6 +50,7 @@ use super::checks::check_layers;
 use super::layout::NONE;
 use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
 use super::offset::OffsetOptions;
+use super::support::add_pads;
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
 use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
@@ -301,6 +303,28 @@ fn rib_path(
     path.points = out;
 }
 
+/// The bottoms of the first layer's rib excursions (module docs, "Resting on support"): for each
+/// excursion of a path of the piece's first strip's first layer, the polyline under its beads
+/// from where they leave the platform's bead (half a bead in from the wall) to the far end and
+/// back, each point moved down its layer height along its T.
+fn first_layer_excursions(piece: &Piece, depth: f64) -> Vec<Vec<DVec3>> {
+    let mut out = Vec::new();
+    for path in piece.wall_paths().filter(|p| p.strip == Some(0) && p.layer == 1) {
+        let pts = &path.points;
+        for i in 1..pts.len().saturating_sub(2) {
+            let starts = pts[i].segment == SegmentType::Rib && pts[i - 1].segment != SegmentType::Rib;
+            if !(starts && pts[i + 1].segment == SegmentType::Rib && pts[i + 2].segment == SegmentType::Rib) {
+                continue;
+            }
+            let bottom = |p: &PrintPoint| p.position - p.t * p.h;
+            let [a, ra, rb, b] = [&pts[i - 1], &pts[i], &pts[i + 1], &pts[i + 2]].map(bottom);
+            let f = if depth > 0.0 { (0.5 * pts[i].w / depth).min(1.0) } else { 1.0 };
+            out.push(vec![a.lerp(ra, f), ra, rb, b.lerp(rb, f)]);
+        }
+    }
+    out
+}
+
 /// Per mesh vertex, the U and the V piece whose ribs cross there (`None` where no ribs of both
 /// sides meet); `coords` are each piece's rib coordinates.
 fn crossings(pieces: &[Piece], coords: &[Vec<i64>], opts: &RibOptions, n_v: usize) -> Vec<Option<[u32; 2]>> {
@@ -422,6 +446,7 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let depth = rib_depth(&offset);
     let reach = slot_reach(&offset, opts);
     let mut pieces = supported.pieces.clone();
+    let pad_errors = std::sync::Mutex::new(Vec::new());
     pieces.par_iter_mut().enumerate().for_each(|(i, piece)| {
         let inward_sign = -offset.signed_offset(piece.side).signum();
         // Per rib line of an interrupted piece, its crossings on this piece's wall.
@@ -441,6 +466,13 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
         let strips = piece.strips.clone();
         for path in piece.paths.iter_mut() {
             rib_path(path, &strips, &coords[i], slots.as_deref(), depth, inward_sign, reach);
+        }
+        let pads = first_layer_excursions(piece, depth);
+        if let Some(support) = supported.params.support {
+            let box_mm = supported.params.orient.unwrap_or_default().box_mm;
+            if let Err(e) = add_pads(piece, i, &pads, &support, box_mm, supported.params.paths.speed_mm_s) {
+                pad_errors.lock().expect("no panic holds the lock").push(e);
+            }
         }
         // Count per line from the result.
         for path in &piece.paths {
@@ -465,6 +497,9 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
             screws.iter().enumerate().filter(|(_, s)| s.pieces.contains(&(i as u32))).map(|(k, _)| k as u32).collect();
         piece.summary = summary::summarize(piece);
     });
+    if let Some(e) = pad_errors.into_inner().expect("no panic holds the lock").into_iter().next() {
+        return Err(e);
+    }
     let mut params = supported.params.clone();
     params.ribs = Some(*opts);
     let mut out = FabricatedPieces {

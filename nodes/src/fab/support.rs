@@ -16,8 +16,8 @@
 //!
 //! **Platform.** A wall standing along the base curve, from the plate up to it: its top carries
 //! the first path, its bottom stands on the plate beside the scaffold. The first layer's rib
-//! excursions (after `Ribs`) reach past it into the hollow between the walls and are not
-//! supported by it.
+//! excursions (after `Ribs`) reach past it into the hollow between the walls; `Ribs` stands a
+//! pad under each ([`add_pads`]: a small wall from the plate, laid and ordered like the rest).
 //!
 //! **Scaffolding.** A zig-zag wall on the plate under the platform: its corners alternate a
 //! half-width either side of the platform's middle at stations every `hatch_spacing_mm` along
@@ -457,6 +457,80 @@ fn support_paths(
             PrintPath { kind, strip: None, layer: layer_no[k], closed: l.closed, points }
         })
         .collect())
+}
+
+/// Adds support columns (rib pads) to a piece already supported, in its print frame (plate at
+/// `z = 0`): one per polyline of `footprints`, the bottoms of beads laid later that would hang
+/// over air (the first layer's rib excursions, which reach past the platform into the hollow).
+/// Each is a wall standing on the plate under its polyline, laid in the planar support layers
+/// like the other support walls, its layers printed among theirs by height (lowest first, each
+/// wall's in order); then the support paths are linked and checked again.
+pub(crate) fn add_pads(
+    piece: &mut Piece,
+    index: usize,
+    footprints: &[Vec<DVec3>],
+    opts: &SupportOptions,
+    box_mm: [f64; 3],
+    piece_speed: f64,
+) -> Result<(), FabError> {
+    if footprints.is_empty() {
+        return Ok(());
+    }
+    let split = piece.paths.iter().position(|p| p.kind == PathKind::Wall).unwrap_or(piece.paths.len());
+    let Some(w) = piece.paths[split..].iter().flat_map(|p| p.points.first()).map(|p| p.w).next() else {
+        return Ok(());
+    };
+    let w = opts.width_mm.unwrap_or(w);
+    let layer_opts = opts.layers(w);
+    let planar = PlanarLayers { h: opts.layer_height_mm, min: opts.min_layer_height_mm, max: opts.max_layer_height_mm };
+    let top = |path: &PrintPath| path.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
+    let mut queues: Vec<std::collections::VecDeque<(f64, PrintPath)>> =
+        vec![piece.paths[..split].iter().map(|p| (top(p), p.clone())).collect()];
+    for footprint in footprints {
+        if footprint.len() < 2 || footprint.iter().any(|q| q.z <= 0.0) {
+            continue;
+        }
+        let ends = footprint.iter().map(|&q| (DVec3::new(q.x, q.y, 0.0), q)).collect();
+        let normal = |i: usize| {
+            let a = footprint[i.saturating_sub(1)];
+            let b = footprint[(i + 1).min(footprint.len() - 1)];
+            let n = (b - a).truncate().perp().normalize_or_zero().extend(0.0);
+            (n, n)
+        };
+        let normals = (0..footprint.len()).map(normal).collect();
+        let ribbon = densified(Ribbon { ends, normals, closed: false }, opts.layer_height_mm);
+        let layers = lay_ribbon(&ribbon, &layer_opts, &mut None, &|_| false, None, Some(planar))
+            .map_err(|_| FabError::piece("support", index, piece, "has a rib pad of zero height"))?
+            .layers;
+        queues.push(
+            layers
+                .into_iter()
+                .map(|l| {
+                    let points: Vec<_> =
+                        l.points.into_iter().map(|p| super::PrintPoint { segment: SegmentType::Platform, ..p }).collect();
+                    let path = PrintPath { kind: PathKind::Platform, strip: None, layer: 0, closed: l.closed, points };
+                    (top(&path), path)
+                })
+                .collect(),
+        );
+    }
+    let mut support = Vec::with_capacity(queues.iter().map(|q| q.len()).sum());
+    while let Some(next) =
+        (0..queues.len()).filter(|&k| !queues[k].is_empty()).min_by(|&a, &b| queues[a][0].0.total_cmp(&queues[b][0].0))
+    {
+        support.push(queues[next].pop_front().expect("a queue with paths left").1);
+    }
+    let mut layer_no = [0u32; 2];
+    for path in &mut support {
+        let k = (path.kind == PathKind::Platform) as usize;
+        layer_no[k] += 1;
+        path.layer = layer_no[k];
+    }
+    support.extend(piece.paths.drain(split..));
+    piece.paths = support;
+    link(&mut piece.paths, piece_speed, opts.speed_mm_s);
+    piece.checks.support = Some(check_support(piece, box_mm));
+    Ok(())
 }
 
 /// The Support stage: support paths first in every piece (module docs).
