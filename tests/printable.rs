@@ -75,8 +75,10 @@ struct Measured {
 /// Runs the chain on `mesh_node` and measures, with the oracle, the pieces the export accepted:
 /// the print direction within 60° of vertical, no part of the tool below the plate nor any
 /// printed bead inside it at poses sampled along every move, and while extruding no turn of the tool over 45° between poses nor
-/// faster than 90°/s. Returns the counts and the same-side bead overlap (the length of beads
-/// within 0.5 mm of another same-side piece's bead on the assembled model).
+/// faster than 90°/s; the two sides' ribs at least `gap_mm` (1 mm) apart and the first layer's
+/// rib beads on support. Returns the counts, the same-side bead overlap (the length of beads
+/// within 0.5 mm of another same-side piece's bead on the assembled model) and the screws whose
+/// ring is not on both walls.
 fn accepted_pieces_are_printable(mesh_node: &str) -> Measured {
     accepted_pieces_in(tempfile::tempdir().unwrap().path(), mesh_node)
 }
@@ -97,11 +99,18 @@ fn accepted_pieces_in(dir: &Path, mesh_node: &str) -> Measured {
     assert_eq!(motion.stops_with_flow, 0, "{mesh_node}: no move stops (r = 0) with the flow on: {motion:?}");
     let (overlap_mm, pair) = oracle::same_side_overlap(&e, 0.5);
     let (screws_outside, screws) = oracle::screws_outside(&e, 3.0, 10.0);
+    let rib_clearance = oracle::rib_clearance(&e).unwrap_or(f64::INFINITY);
+    assert!(
+        rib_clearance >= 1.0 - 0.05,
+        "{mesh_node}: the two sides' ribs keep {rib_clearance:.2} mm apart (gap_mm 1)"
+    );
+    let (ribs_on_air, rib_samples) = oracle::first_layer_ribs_on_air(&e);
+    assert_eq!(ribs_on_air, 0, "{mesh_node}: {ribs_on_air} of {rib_samples} first-layer rib samples over air");
     let mut refused = failing;
     refused.sort();
     refused.dedup();
     eprintln!(
-        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, {} of {} sampled poses with printed material inside the tool ({} of them extruding), turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}, {screws_outside} of {screws} screws without a 3 mm ring on both walls), {} refused",
+        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, {} of {} sampled poses with printed material inside the tool ({} of them extruding), turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}, {screws_outside} of {screws} screws without a 3 mm ring on both walls, ribs ≥ {rib_clearance:.2} mm apart, {ribs_on_air} of {rib_samples} first-layer rib samples over air), {} refused",
         e.pieces.len(),
         tool.lowest_z_mm,
         tool.poses_in_material,

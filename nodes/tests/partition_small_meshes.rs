@@ -139,8 +139,9 @@ fn arcs(rings: i32, n: i32) -> RawMesh {
         }
     }
     let id = |i: i32, j: i32| (j * (n + 1) + i) as u32;
-    let faces =
-        (0..rings).rev().flat_map(|j| (0..n).map(move |i| vec![id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]));
+    let faces = (0..rings)
+        .rev()
+        .flat_map(|j| (0..n).map(move |i| vec![id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]));
     RawMesh { positions, faces: faces.collect() }
 }
 

@@ -131,6 +131,15 @@ pub fn turn_deg(a: &DMat3, b: &DMat3) -> f64 {
     c.acos().to_degrees()
 }
 
+/// A print point's T: towards it from the point a layer height below it (`closest_support_pt`),
+/// or, where that is the point itself, the tool's `up_vector` (which leans away from T where
+/// the tool body keeps off the print, by `attributes.lean_deg`).
+fn print_direction(p: &Value) -> DVec3 {
+    let up = v3(&p["up_vector"]).normalize();
+    let below = v3(&p["closest_support_pt"]);
+    (v3(&p["pt"]) - below).try_normalize().unwrap_or(up)
+}
+
 fn read_printpoints(path: &Path) -> Vec<Point> {
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let map = doc.as_object().unwrap();
@@ -142,7 +151,7 @@ fn read_printpoints(path: &Path) -> Vec<Point> {
                 k.parse().unwrap(),
                 Point {
                     pos: v3(&p["pt"]),
-                    t: v3(&p["up_vector"]).normalize(),
+                    t: print_direction(p),
                     h: p["layer_height"].as_f64().unwrap(),
                     w: a["width"].as_f64().unwrap(),
                     speed: p["velocity"].as_f64().unwrap(),
@@ -649,6 +658,77 @@ pub fn same_side_overlap(e: &Export, within: f64) -> (f64, String) {
         .map(|((a, b), l)| format!("{} and {}: {l:.0} mm", e.pieces[*a].name, e.pieces[*b].name))
         .unwrap_or_default();
     (total, worst)
+}
+
+// ------------------------------------------------------------------------------------------------
+// Measures of the second printable issue: ribs
+
+/// The centre line samples (at most `step` apart) of the beads laid by moves ending at points
+/// `keep` accepts, each with its piece's index, in the model's frame.
+fn bead_samples(e: &Export, step: f64, keep: impl Fn(&Piece, &Point) -> bool) -> Vec<(DVec3, usize)> {
+    let mut out = Vec::new();
+    for (k, piece) in e.pieces.iter().enumerate() {
+        for (i, p) in piece.points.iter().enumerate().skip(1) {
+            if !(p.extrudes && keep(piece, p)) {
+                continue;
+            }
+            let down = p.t * (0.5 * p.h);
+            let (a, b) = (piece.model(piece.points[i - 1].pos - down), piece.model(p.pos - down));
+            out.extend(samples(a, b, step).map(|q| (q, k)));
+        }
+    }
+    out
+}
+
+/// The least clearance (mm) between a U piece's and a V piece's rib beads on the assembled
+/// model: centre line to centre line, less the bead width (the wider of the two), at most one
+/// bead width (pairs farther apart are not looked at); `None` when one side has no ribs.
+pub fn rib_clearance(e: &Export) -> Option<f64> {
+    let rib = |side: &'static str| move |piece: &Piece, p: &Point| piece.side == side && p.seg == Seg::Rib;
+    let (u, v) = (bead_samples(e, 0.25, rib("U")), bead_samples(e, 0.25, rib("V")));
+    if u.is_empty() || v.is_empty() {
+        return None;
+    }
+    let width = e.pieces.iter().flat_map(|p| &p.points).filter(|p| p.seg == Seg::Rib).map(|p| p.w).fold(0.0, f64::max);
+    let mut grid = Grid::new(2.0 * width);
+    for &(q, _) in &u {
+        grid.insert(q, 0);
+    }
+    let mut least = f64::INFINITY;
+    for &(q, _) in &v {
+        grid.near(q, 2.0 * width, |p, _| least = least.min(p.distance(q) - width));
+    }
+    Some(least.min(width))
+}
+
+/// Samples (every 0.5 mm) of the rib beads of each piece's first strip's first layer — the
+/// layer that rests on the support — with no support bead under them: no support bead's top
+/// (sampled every 0.5 mm, hence 0.3 mm of slack) within half a bead width of the point a layer
+/// height below along T. Returns (hanging, samples).
+pub fn first_layer_ribs_on_air(e: &Export) -> (usize, usize) {
+    let (mut hanging, mut total) = (0, 0);
+    for piece in &e.pieces {
+        let mut grid = Grid::new(2.0);
+        for (i, p) in piece.points.iter().enumerate().skip(1) {
+            if p.extrudes && p.seg.is_support() {
+                for q in samples(piece.points[i - 1].pos, p.pos, 0.5) {
+                    grid.insert(q, 0);
+                }
+            }
+        }
+        for (i, p) in piece.points.iter().enumerate().skip(1) {
+            if !(p.extrudes && p.seg == Seg::Rib && p.strip == Some(0) && p.layer == 1) {
+                continue;
+            }
+            for q in samples(piece.points[i - 1].pos, p.pos, 0.5) {
+                total += 1;
+                let mut under = false;
+                grid.near(q - p.t * p.h, 0.5 * p.w + 0.3, |_, _| under = true);
+                hanging += !under as usize;
+            }
+        }
+    }
+    (hanging, total)
 }
 
 /// Where the line `o + s·d` meets the triangle (Möller–Trumbore), as `s`.

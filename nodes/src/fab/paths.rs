@@ -633,7 +633,8 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
     // the taper as laid (it is computed the same way).
     let continues = |(from, t_from): (DVec3, DVec3), to: DVec3, t: DVec3| -> bool {
         let d = to - from;
-        let across = !f.across_t || d.length() <= 1e-9 || d.normalize().dot(t).abs() <= MIN_ACROSS_T_DEG.to_radians().cos();
+        let across =
+            !f.across_t || d.length() <= 1e-9 || d.normalize().dot(t).abs() <= MIN_ACROSS_T_DEG.to_radians().cos();
         across && t_from.dot(t) >= MAX_TAPER_T_TURN_DEG.to_radians().cos()
     };
     let mut out = Vec::new();

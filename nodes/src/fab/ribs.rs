@@ -25,7 +25,13 @@
 //! where a rib of the other side crosses: at a crossing vertex `x`, a layer whose bead's centre
 //! line lies within `1.5w + gap_mm` of `x` along T makes no excursion. The other side's rib
 //! (continuous) has its beads within `w/2` of `x`, so between its beads and the interrupted
-//! side's nearest ones there is `gap_mm` of play on each side ([`slot_reach`]).
+//! side's nearest ones there is `gap_mm` of play on each side ([`slot_reach`]). Where the two
+//! families cross at an angle ψ other than 90°, that distance holds across the other rib, so
+//! the slot reaches `(1.5w + gap + (w/2)|cos ψ|) / sin ψ` along T. Wherever else an
+//! excursion's beads would come closer than `w + gap_mm` (centre line to centre line) to the
+//! continuous side's rib beads on the assembled model (near a piece's edge, where a crossing
+//! vertex belongs to a neighbour), it is left out as well ([`RibClearance`]); the continuous
+//! side's ribs are made first.
 //!
 //! **Screws.** A screw point joins the two pieces of a crossing (the mesh vertex, its normal as
 //! the screw axis, and the two pieces). It sits at the crossing when its ring (radius
@@ -88,7 +94,12 @@ impl RibOptions {
             return Err(FabError::invalid("ribs", "gap_mm", "a finite number ≥ 0", self.gap_mm));
         }
         if !(self.screw_diameter_mm.is_finite() && (0.5..=20.0).contains(&self.screw_diameter_mm)) {
-            return Err(FabError::invalid("ribs", "screw_diameter_mm", "a number in [0.5, 20]", self.screw_diameter_mm));
+            return Err(FabError::invalid(
+                "ribs",
+                "screw_diameter_mm",
+                "a number in [0.5, 20]",
+                self.screw_diameter_mm,
+            ));
         }
         Ok(())
     }
@@ -109,7 +120,8 @@ pub struct RibCheck {
     pub excursions: u64,
     /// Points left out at crossings (interrupted side only).
     pub interrupted: u64,
-    /// Excursions (interrupted side) reaching into the slot of a crossing.
+    /// Excursions (interrupted side) reaching into the slot of a crossing, or closer than a bead
+    /// width plus `gap_mm` (centre line to centre line) to the other side's rib beads.
     pub excursions_in_slots: u64,
     /// Excursions that do not go from this wall towards the other one (by `H` along the
     /// inward normal).
@@ -139,7 +151,7 @@ impl RibCheck {
         }
         if self.excursions_in_slots > 0 {
             out.push(format!(
-                "{} rib excursions reach into the slot left for the other side's rib",
+                "{} rib excursions reach into the slot left for the other side's rib, or come within the gap of it",
                 self.excursions_in_slots
             ));
         }
@@ -212,14 +224,46 @@ pub(crate) fn in_slot(p: DVec3, t: DVec3, h: f64, x: DVec3, reach: f64, lateral:
 }
 
 /// How far from a crossing, centre line to centre line, the interrupted side's nearest rib bead
-/// stays: the other side's rib beads lie within `w/2` of the crossing, so `1.5w + gap` leaves
-/// `gap` of play between the beads' faces.
+/// stays across the other side's rib: the other side's rib beads lie within `w/2` of the
+/// crossing, so `1.5w + gap` leaves `gap` of play between the beads' faces. Along the
+/// interrupted side's T, a slot reaches further where the families cross obliquely
+/// ([`crossing_reach`]).
 pub fn slot_reach(offset: &OffsetOptions, opts: &RibOptions) -> f64 {
     1.5 * offset.nozzle_mm + opts.gap_mm
 }
 
+/// A crossing on a rib line of the interrupted side: where it lies on the piece's wall (in the
+/// piece's frame), and how far along T from it the interrupted side's beads stay.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Slot {
+    at: DVec3,
+    reach: f64,
+}
+
+/// Least sine of the angle between the two families at a crossing that [`crossing_reach`]
+/// divides by (nearly parallel families would ask for an unbounded slot).
+const MIN_CROSSING_SINE: f64 = 0.25;
+
+/// The reach along T of a slot at the mesh vertex `v` (module docs, "Interlocking"): the other
+/// side's rib runs along the other family's edges, at the angle ψ to this side's T, and this
+/// side's beads (half a bead either side of the rib line) must keep `reach` from it measured
+/// across it, so they stay `(reach + (w/2)·|cos ψ|) / sin ψ` from the crossing along T.
+fn crossing_reach(mesh: &SdqMesh, v: u32, reach: f64, w: f64) -> f64 {
+    let at = mesh.positions[v as usize];
+    let direction = |family: Family| {
+        mesh.outgoing(v)
+            .find(|&he| mesh.edge_family[mesh.edge(he) as usize] == family)
+            .and_then(|he| (mesh.positions[mesh.target(he) as usize] - at).try_normalize())
+    };
+    let (Some(a), Some(b)) = (direction(Family::U), direction(Family::V)) else { return reach };
+    let sin = a.cross(b).length().max(MIN_CROSSING_SINE);
+    (reach + 0.5 * w * a.dot(b).abs()) / sin
+}
+
 /// Per rib line (index into `coords`), the crossings on it (`is_crossing` vertices at its
-/// rungs' ends), on the piece's wall and in its frame.
+/// rungs' ends), on the piece's wall and in its frame, each with its reach (`reach` across the
+/// other side's rib, [`crossing_reach`]).
+#[allow(clippy::too_many_arguments)]
 fn rib_slots(
     piece: &Piece,
     coords: &[i64],
@@ -227,17 +271,18 @@ fn rib_slots(
     mesh: &crate::mesh::SdqMesh,
     normals: &VertexNormals,
     offset: &OffsetOptions,
-) -> Vec<Vec<DVec3>> {
+    reach: f64,
+) -> Vec<Vec<Slot>> {
     let o = offset.signed_offset(piece.side);
-    let mut slots = vec![Vec::new(); coords.len()];
+    let mut slots: Vec<Vec<Slot>> = vec![Vec::new(); coords.len()];
     for s in &piece.strips {
         for (r, &c) in s.rungs.iter().zip(&s.rung_coord) {
             if let Ok(j) = coords.binary_search(&c) {
                 for v in [r.a, r.b] {
                     if is_crossing(v) {
-                        let x = piece.transform.apply(mesh.positions[v as usize] + normals.offset[v as usize] * o);
-                        if !slots[j].contains(&x) {
-                            slots[j].push(x);
+                        let at = piece.transform.apply(mesh.positions[v as usize] + normals.offset[v as usize] * o);
+                        if !slots[j].iter().any(|x| x.at == at) {
+                            slots[j].push(Slot { at, reach: crossing_reach(mesh, v, reach, offset.nozzle_mm) });
                         }
                     }
                 }
@@ -247,15 +292,102 @@ fn rib_slots(
     slots
 }
 
+/// The four points of the excursion a wall path makes at its point `idx` (module docs): from
+/// the wall half a bead back along the path, `depth` along the inward normal, a bead along, and
+/// back to the wall half a bead on. `idx` is neither end of the path.
+fn excursion(points: &[PrintPoint], idx: usize, depth: f64, inward_sign: f64) -> [DVec3; 4] {
+    let p = points[idx];
+    let tau = (points[idx + 1].position - points[idx - 1].position).normalize_or_zero();
+    let inward = p.normal * inward_sign;
+    let half = 0.5 * p.w;
+    let (pa, pb) = (p.position - tau * half, p.position + tau * half);
+    [pa, pa + inward * depth, pb + inward * depth, pb]
+}
+
+/// The continuous side's rib beads in the model's frame, to keep the interrupted side's beads
+/// `limit` (centre line to centre line: a bead width plus `gap_mm`) from them wherever the two
+/// sides' ribs meet, also where no crossing vertex says so (near a piece's edge, where the
+/// nets are oblique).
+pub(crate) struct RibClearance {
+    limit: f64,
+    segments: Vec<(DVec3, DVec3)>,
+    grid: std::collections::HashMap<[i64; 3], Vec<u32>>,
+}
+
+impl RibClearance {
+    /// The rib beads (moves ending at a [`SegmentType::Rib`] point; their centre lines, half a
+    /// layer height down T from the nozzle's path) of `pieces`, each taken to the model's frame
+    /// by the inverse of its transform.
+    pub(crate) fn of<'a>(pieces: impl Iterator<Item = &'a Piece>, limit: f64) -> Self {
+        let mut out = RibClearance { limit, segments: Vec::new(), grid: Default::default() };
+        for piece in pieces {
+            let to_model = piece.transform.inverse();
+            for path in piece.wall_paths() {
+                for w in path.points.windows(2) {
+                    if w[1].segment == SegmentType::Rib {
+                        let down = w[1].t * (0.5 * w[1].h);
+                        out.insert(to_model.apply(w[0].position - down), to_model.apply(w[1].position - down));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn cell(&self, p: DVec3) -> [i64; 3] {
+        (p / self.limit).floor().as_i64vec3().to_array()
+    }
+
+    fn insert(&mut self, a: DVec3, b: DVec3) {
+        let k = self.segments.len() as u32;
+        self.segments.push((a, b));
+        let (lo, hi) = (self.cell(a.min(b) - DVec3::splat(self.limit)), self.cell(a.max(b) + DVec3::splat(self.limit)));
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    self.grid.entry([x, y, z]).or_default().push(k);
+                }
+            }
+        }
+    }
+
+    /// Whether the bead centre line `beads` (model frame) comes closer than the limit, less
+    /// `slack`, to a rib bead of the other side (sampled every quarter millimetre).
+    pub(crate) fn too_close(&self, beads: &[DVec3], slack: f64) -> bool {
+        let limit = self.limit - slack;
+        let near = |p: DVec3| {
+            self.grid.get(&self.cell(p)).is_some_and(|list| {
+                list.iter().any(|&k| {
+                    let (a, b) = self.segments[k as usize];
+                    let ab = b - a;
+                    let s = if ab.length_squared() > 0.0 {
+                        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    (a + ab * s).distance(p) < limit
+                })
+            })
+        };
+        beads.windows(2).any(|w| {
+            let n = (w[0].distance(w[1]) / CLEARANCE_SAMPLE_MM).ceil().max(1.0) as usize;
+            (0..=n).any(|i| near(w[0].lerp(w[1], i as f64 / n as f64)))
+        })
+    }
+}
+
+/// Sampling of a bead against [`RibClearance`], mm.
+const CLEARANCE_SAMPLE_MM: f64 = 0.25;
+
 /// Adds the excursions to one path.
 fn rib_path(
     path: &mut PrintPath,
     piece_strips: &[super::StripGeom],
     coords: &[i64],
-    slots: Option<&[Vec<DVec3>]>,
+    slots: Option<&[Vec<Slot>]>,
+    clear: Option<(&RibClearance, &super::Transform)>,
     depth: f64,
     inward_sign: f64,
-    reach: f64,
 ) {
     let Some(k) = path.strip else { return };
     let strip = &piece_strips[k as usize];
@@ -283,21 +415,23 @@ fn rib_path(
         let r = p.rung.expect("a rib point is on a rung") as usize;
         if let Some(slots) = slots {
             let j = coords.binary_search(&strip.rung_coord[r]).expect("a rib coordinate");
-            if slots[j].iter().any(|&x| in_slot(p.position, p.t, p.h, x, reach, p.w)) {
+            if slots[j].iter().any(|x| in_slot(p.position, p.t, p.h, x.at, x.reach, p.w)) {
                 out.push(p);
                 continue;
             }
         }
-        let (prev, next) = (path.points[idx - 1].position, path.points[idx + 1].position);
-        let tau = (next - prev).normalize_or_zero();
-        let inward = p.normal * inward_sign;
-        let half = 0.5 * p.w;
-        let pa = p.position - tau * half;
-        let pb = p.position + tau * half;
+        let beads = excursion(&path.points, idx, depth, inward_sign);
+        if let Some((clearance, to_model)) = clear {
+            if clearance.too_close(&beads.map(|q| to_model.apply(q - p.t * (0.5 * p.h))), 0.0) {
+                out.push(p);
+                continue;
+            }
+        }
+        let [pa, ra, rb, pb] = beads;
         let rib = |q: DVec3| PrintPoint { position: q, segment: SegmentType::Rib, ..p };
         out.push(PrintPoint { position: pa, rung: None, ..p });
-        out.push(rib(pa + inward * depth));
-        out.push(rib(pb + inward * depth));
+        out.push(rib(ra));
+        out.push(rib(rb));
         out.push(rib(pb));
     }
     path.points = out;
@@ -349,7 +483,15 @@ fn crossings(pieces: &[Piece], coords: &[Vec<i64>], opts: &RibOptions, n_v: usiz
 /// those around `v`, through every edge whose wall image, seen along the axis, comes within
 /// `radius` of the axis, meets only faces the piece prints and no mesh boundary. Measured on
 /// the wall rather than the surface: a curved surface's offset narrows or widens the faces.
-fn ring_on_wall(mesh: &SdqMesh, normals: &VertexNormals, piece: &Piece, v: u32, axis: DVec3, offset: f64, radius: f64) -> bool {
+fn ring_on_wall(
+    mesh: &SdqMesh,
+    normals: &VertexNormals,
+    piece: &Piece,
+    v: u32,
+    axis: DVec3,
+    offset: f64,
+    radius: f64,
+) -> bool {
     if mesh.is_boundary_vertex(v) {
         return false;
     }
@@ -359,7 +501,8 @@ fn ring_on_wall(mesh: &SdqMesh, normals: &VertexNormals, piece: &Piece, v: u32, 
     let near = |he: u32| {
         let (a, b) = (wall(mesh.origin(he)), wall(mesh.target(he)));
         let ab = b - a;
-        let s = if ab.length_squared() > 0.0 { ((centre - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        let s =
+            if ab.length_squared() > 0.0 { ((centre - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
         (a + ab * s).distance(centre) < radius
     };
     let mut stack: Vec<u32> = mesh.outgoing(v).map(|he| mesh.face(he)).collect();
@@ -393,7 +536,14 @@ const MAX_RING_FACES: usize = 256;
 /// Where the screw of a crossing at `v` goes (module docs): `v` itself when its ring lies on
 /// both pieces' walls ([`ring_on_wall`]), else the nearest vertex within two rings of `v` where
 /// it does; `None` when there is none.
-fn screw_vertex(mesh: &SdqMesh, normals: &VertexNormals, v: u32, pair: [&Piece; 2], offset: &OffsetOptions, radius: f64) -> Option<u32> {
+fn screw_vertex(
+    mesh: &SdqMesh,
+    normals: &VertexNormals,
+    v: u32,
+    pair: [&Piece; 2],
+    offset: &OffsetOptions,
+    radius: f64,
+) -> Option<u32> {
     let inside = |x: u32| {
         let axis = normals.unit[x as usize];
         pair.iter().all(|p| ring_on_wall(mesh, normals, p, x, axis, offset.signed_offset(p.side), radius))
@@ -447,56 +597,73 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     let reach = slot_reach(&offset, opts);
     let mut pieces = supported.pieces.clone();
     let pad_errors = std::sync::Mutex::new(Vec::new());
-    pieces.par_iter_mut().enumerate().for_each(|(i, piece)| {
-        let inward_sign = -offset.signed_offset(piece.side).signum();
-        // Per rib line of an interrupted piece, its crossings on this piece's wall.
-        let slots = (piece.side == opts.interrupted_side)
-            .then(|| rib_slots(piece, &coords[i], |v| crossing[v as usize], mesh, &normals, &offset));
-        let mut lines: Vec<RibLine> = coords[i]
-            .iter()
-            .map(|&c| RibLine { coord: c, rungs: Vec::new(), interrupted_points: 0, excursions: 0 })
-            .collect();
-        for (k, s) in piece.strips.iter().enumerate() {
-            for (r, &c) in s.rung_coord.iter().enumerate() {
-                if let Ok(j) = coords[i].binary_search(&c) {
-                    lines[j].rungs.push((k as u32, r as u32));
-                }
-            }
-        }
-        let strips = piece.strips.clone();
-        for path in piece.paths.iter_mut() {
-            rib_path(path, &strips, &coords[i], slots.as_deref(), depth, inward_sign, reach);
-        }
-        let pads = first_layer_excursions(piece, depth);
-        if let Some(support) = supported.params.support {
-            let box_mm = supported.params.orient.unwrap_or_default().box_mm;
-            if let Err(e) = add_pads(piece, i, &pads, &support, box_mm, supported.params.paths.speed_mm_s) {
-                pad_errors.lock().expect("no panic holds the lock").push(e);
-            }
-        }
-        // Count per line from the result.
-        for path in &piece.paths {
-            let Some(k) = path.strip else { continue };
-            let s = &strips[k as usize];
-            for (idx, p) in path.points.iter().enumerate() {
-                let Some(r) = p.rung else { continue };
-                let c = s.rung_coord[r as usize];
-                let Ok(j) = coords[i].binary_search(&c) else { continue };
-                if p.segment == SegmentType::Rib {
-                    // the tip's last point: one per excursion
-                    if path.points.get(idx + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
-                        lines[j].excursions += 1;
+    let limit = offset.nozzle_mm + opts.gap_mm;
+    let interrupted = opts.interrupted_side;
+    // The continuous side first; then the interrupted side, kept clear of its ribs.
+    let mut clearance: Option<RibClearance> = None;
+    for side in [interrupted.other(), interrupted] {
+        let clearance = if side == interrupted {
+            &*clearance.insert(RibClearance::of(pieces.iter().filter(|p| p.side != interrupted), limit))
+        } else {
+            &RibClearance::of(std::iter::empty(), limit)
+        };
+        pieces.par_iter_mut().enumerate().filter(|(_, p)| p.side == side).for_each(|(i, piece)| {
+            let inward_sign = -offset.signed_offset(piece.side).signum();
+            // Per rib line of an interrupted piece, its crossings on this piece's wall.
+            let slots = (piece.side == interrupted)
+                .then(|| rib_slots(piece, &coords[i], |v| crossing[v as usize], mesh, &normals, &offset, reach));
+            let to_model = piece.transform.inverse();
+            let clear = (piece.side == interrupted).then_some((clearance, &to_model));
+            let mut lines: Vec<RibLine> = coords[i]
+                .iter()
+                .map(|&c| RibLine { coord: c, rungs: Vec::new(), interrupted_points: 0, excursions: 0 })
+                .collect();
+            for (k, s) in piece.strips.iter().enumerate() {
+                for (r, &c) in s.rung_coord.iter().enumerate() {
+                    if let Ok(j) = coords[i].binary_search(&c) {
+                        lines[j].rungs.push((k as u32, r as u32));
                     }
-                } else if idx != 0 && idx + 1 != path.points.len() {
-                    lines[j].interrupted_points += 1;
                 }
             }
-        }
-        piece.ribs = lines;
-        piece.screws =
-            screws.iter().enumerate().filter(|(_, s)| s.pieces.contains(&(i as u32))).map(|(k, _)| k as u32).collect();
-        piece.summary = summary::summarize(piece);
-    });
+            let strips = piece.strips.clone();
+            for path in piece.paths.iter_mut() {
+                rib_path(path, &strips, &coords[i], slots.as_deref(), clear, depth, inward_sign);
+            }
+            let pads = first_layer_excursions(piece, depth);
+            if let Some(support) = supported.params.support {
+                let box_mm = supported.params.orient.unwrap_or_default().box_mm;
+                if let Err(e) = add_pads(piece, i, &pads, &support, box_mm, supported.params.paths.speed_mm_s) {
+                    pad_errors.lock().expect("no panic holds the lock").push(e);
+                }
+            }
+            // Count per line from the result.
+            for path in &piece.paths {
+                let Some(k) = path.strip else { continue };
+                let s = &strips[k as usize];
+                for (idx, p) in path.points.iter().enumerate() {
+                    let Some(r) = p.rung else { continue };
+                    let c = s.rung_coord[r as usize];
+                    let Ok(j) = coords[i].binary_search(&c) else { continue };
+                    if p.segment == SegmentType::Rib {
+                        // the tip's last point: one per excursion
+                        if path.points.get(idx + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
+                            lines[j].excursions += 1;
+                        }
+                    } else if idx != 0 && idx + 1 != path.points.len() {
+                        lines[j].interrupted_points += 1;
+                    }
+                }
+            }
+            piece.ribs = lines;
+            piece.screws = screws
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.pieces.contains(&(i as u32)))
+                .map(|(k, _)| k as u32)
+                .collect();
+            piece.summary = summary::summarize(piece);
+        });
+    }
     if let Some(e) = pad_errors.into_inner().expect("no panic holds the lock").into_iter().next() {
         return Err(e);
     }
@@ -534,6 +701,11 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
     let reach = slot_reach(&offset, &opts);
     let all_coords: Vec<Vec<i64>> = stage.pieces().iter().map(|p| rib_coords(p, opts.every)).collect();
     let crossing = crossings(stage.pieces(), &all_coords, &opts, mesh.num_vertices());
+    let clearance = RibClearance::of(
+        stage.pieces().iter().filter(|p| p.side != opts.interrupted_side),
+        offset.nozzle_mm + opts.gap_mm,
+    );
+    let depth = rib_depth(&offset);
     stage
         .pieces()
         .par_iter()
@@ -558,12 +730,15 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                 }
             }
             c.crossings = crossing.iter().filter(|c| c.is_some_and(|p| p.contains(&(i as u32)))).count() as u32;
-            let slots = rib_slots(piece, &coords, |v| crossing[v as usize].is_some(), mesh, &normals, &offset);
-            let slots_at = |s: &super::StripGeom, r: u32| -> &[DVec3] {
+            let slots = rib_slots(piece, &coords, |v| crossing[v as usize].is_some(), mesh, &normals, &offset, reach);
+            let slots_at = |s: &super::StripGeom, r: u32| -> &[Slot] {
                 coords.binary_search(&s.rung_coord[r as usize]).map(|j| &slots[j][..]).unwrap_or(&[])
             };
             let o = offset.signed_offset(piece.side);
             let interrupted_side = piece.side == opts.interrupted_side;
+            let to_model = piece.transform.inverse();
+            // An excursion's bead centre lines in the model's frame (its points share T and h).
+            let in_model = |beads: [DVec3; 4], p: &PrintPoint| beads.map(|q| to_model.apply(q - p.t * (0.5 * p.h)));
             for path in piece.wall_paths() {
                 let Some(k) = path.strip else { continue };
                 let s = &piece.strips[k as usize];
@@ -584,7 +759,10 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                                 // spans [s − h, s] along T from a crossing.
                                 let centre = 0.5 * (p.position + path.points[idx - 3].position);
                                 let on_line = p.rung.map(|r| slots_at(s, r)).unwrap_or(&[]);
-                                if on_line.iter().any(|&x| in_slot(centre, p.t, p.h, x, reach - 1e-6, p.w)) {
+                                let beads = [idx - 3, idx - 2, idx - 1, idx].map(|k| path.points[k].position);
+                                if on_line.iter().any(|x| in_slot(centre, p.t, p.h, x.at, x.reach - 1e-6, p.w))
+                                    || clearance.too_close(&in_model(beads, p), 1e-6)
+                                {
                                     c.excursions_in_slots += 1;
                                 }
                             }
@@ -596,8 +774,12 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                         continue;
                     }
                     // A rib-line point without an excursion: excused only in a slot.
+                    // (The path's neighbours of `p` may be the ends of excursions now, which
+                    // turns the would-be excursion by a little: hence the slack.)
                     let excused = interrupted_side
-                        && slots_at(s, r).iter().any(|&x| in_slot(p.position, p.t, p.h, x, reach + 1e-6, p.w));
+                        && (slots_at(s, r).iter().any(|x| in_slot(p.position, p.t, p.h, x.at, x.reach + 1e-6, p.w))
+                            || clearance
+                                .too_close(&in_model(excursion(&path.points, idx, depth, -o.signum()), p), -0.05));
                     if excused {
                         c.interrupted += 1;
                     } else {

@@ -506,8 +506,11 @@ pub(crate) fn add_pads(
             layers
                 .into_iter()
                 .map(|l| {
-                    let points: Vec<_> =
-                        l.points.into_iter().map(|p| super::PrintPoint { segment: SegmentType::Platform, ..p }).collect();
+                    let points: Vec<_> = l
+                        .points
+                        .into_iter()
+                        .map(|p| super::PrintPoint { segment: SegmentType::Platform, ..p })
+                        .collect();
                     let path = PrintPath { kind: PathKind::Platform, strip: None, layer: 0, closed: l.closed, points };
                     (top(&path), path)
                 })

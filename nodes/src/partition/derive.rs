@@ -308,7 +308,8 @@ fn centre_line_length(mesh: &SdqMesh, strip: &Seg) -> f64 {
         }
         previous = Some(c);
     }
-    if let (true, Some(last), Some(first)) = (strip.closed && strip.faces.len() > 2, previous, centroids.clone().next()) {
+    if let (true, Some(last), Some(first)) = (strip.closed && strip.faces.len() > 2, previous, centroids.clone().next())
+    {
         length += first.distance(last);
     }
     length
