@@ -46,6 +46,10 @@ const LEAN_ROUNDS: usize = 5;
 /// The cell edge of the material grid, mm, and the most cells it may have (the edge grows for a
 /// very large piece).
 const CELL_MM: f64 = 8.0;
+
+/// Least upward component of the tool axis for which a query bounds each horizontal slab of
+/// cells by where the axis crosses it (a flatter axis scans the whole box).
+const SLAB_AXIS_Z: f64 = 0.2;
 const MAX_CELLS: f64 = 8e6;
 
 /// How far the tool may lean and how its moves are looked at (the motion bounds' share of it:
@@ -82,6 +86,9 @@ pub struct Printed {
     /// The piece's largest layer height: beads less than this up the tool are the layer the tip
     /// lays.
     layer_mm: f64,
+    /// `top_before[i]`: the highest bead centre (z) laid by a point before `i`, so a query skips
+    /// the cells above what is printed.
+    top_before: Vec<f64>,
 }
 
 impl Printed {
@@ -120,7 +127,17 @@ impl Printed {
             owners: Vec::with_capacity(samples.len()),
             first_owner: vec![u32::MAX; dims[0] * dims[1] * dims[2]],
             layer_mm,
+            top_before: Vec::new(),
         };
+        let mut top_before = vec![f64::NEG_INFINITY; points.len() + 1];
+        for &(q, owner) in &samples {
+            let o = owner as usize + 1;
+            top_before[o] = top_before[o].max(q.z);
+        }
+        for i in 1..top_before.len() {
+            top_before[i] = top_before[i].max(top_before[i - 1]);
+        }
+        grid.top_before = top_before;
         let cells: Vec<usize> = samples.iter().map(|&(q, _)| grid.cell_of(q)).collect();
         for &c in &cells {
             grid.starts[c + 1] += 1;
@@ -161,18 +178,30 @@ impl Printed {
         if self.centres.is_empty() {
             return;
         }
+        let top = self.top_before[before.min(self.top_before.len() - 1)];
         let before = before.min(u32::MAX as usize) as u32;
+        let tan = tool.nozzle_half_angle_deg.to_radians().tan();
+        let radius_at = |s: f64| -> f64 {
+            if s < 0.0 || s > tool.tcp_mm {
+                0.0
+            } else if s < tool.nozzle_length_mm {
+                tool.tip_radius_mm + s * tan
+            } else {
+                tool.body_radius_mm
+            }
+        };
         // The widest the tool gets: the body, or the cone's top if that is wider.
-        let cone_top = tool.tip_radius_mm + tool.nozzle_length_mm * tool.nozzle_half_angle_deg.to_radians().tan();
-        let reach = tool.body_radius_mm.max(cone_top) + tool.clearance_mm;
+        let reach = tool.body_radius_mm.max(tool.tip_radius_mm + tool.nozzle_length_mm * tan) + tool.clearance_mm;
         let (a, b) = (tip + axis * self.layer_mm, tip + axis * tool.tcp_mm);
-        // The cylinder's box: along each axis the ends' range grown by R·√(1 − a_k²).
+        // The cylinder's box: along each axis the ends' range grown by R·√(1 − a_k²); no higher
+        // than the highest bead laid before.
         let grow = (DVec3::ONE - axis * axis).max(DVec3::ZERO).powf(0.5) * reach;
         let lo = ((a.min(b) - grow - self.origin) / self.cell).floor();
-        let hi = ((a.max(b) + grow - self.origin) / self.cell).floor();
+        let mut hi = ((a.max(b) + grow - self.origin) / self.cell).floor();
+        hi.z = hi.z.min(((top - self.origin.z) / self.cell).floor());
         let [dx, dy, dz] = self.dims;
         let range = |l: f64, h: f64, d: usize| -> Option<(usize, usize)> {
-            if h < 0.0 || l > (d - 1) as f64 {
+            if h < 0.0 || l > (d - 1) as f64 || l > h {
                 None
             } else {
                 Some((l.max(0.0) as usize, (h as usize).min(d - 1)))
@@ -185,8 +214,24 @@ impl Printed {
         };
         let half_diagonal = 0.5 * self.cell * 3f64.sqrt();
         for iz in z0..=z1 {
-            for iy in y0..=y1 {
-                for ix in x0..=x1 {
+            // Where the tool meets this slab of cells: the axis between the heights that bring
+            // its body into the slab (when the axis rises enough to tell), grown by the radius.
+            let (mut sx0, mut sx1, mut sy0, mut sy1) = (x0, x1, y0, y1);
+            if axis.z > SLAB_AXIS_Z {
+                let zl = self.origin.z + iz as f64 * self.cell - tip.z;
+                let s0 = ((zl - grow.z) / axis.z).max(self.layer_mm);
+                let s1 = ((zl + self.cell + grow.z) / axis.z).min(tool.tcp_mm);
+                if s0 > s1 {
+                    continue;
+                }
+                let (p0, p1) = (tip + axis * s0, tip + axis * s1);
+                let l = ((p0.min(p1) - grow - self.origin) / self.cell).floor();
+                let h = ((p0.max(p1) + grow - self.origin) / self.cell).floor();
+                let (Some(rx), Some(ry)) = (range(l.x, h.x, dx), range(l.y, h.y, dy)) else { continue };
+                (sx0, sx1, sy0, sy1) = (rx.0.max(x0), rx.1.min(x1), ry.0.max(y0), ry.1.min(y1));
+            }
+            for iy in sy0..=sy1 {
+                for ix in sx0..=sx1 {
                     let c = (iz * dy + iy) * dx + ix;
                     if self.first_owner[c] >= before {
                         continue;
@@ -197,7 +242,7 @@ impl Printed {
                     if s + half_diagonal <= self.layer_mm || s - half_diagonal > tool.tcp_mm {
                         continue;
                     }
-                    let widest = tool.radius_at((s + half_diagonal).min(tool.tcp_mm)).max(tool.radius_at(s.max(0.0)));
+                    let widest = radius_at((s + half_diagonal).min(tool.tcp_mm)).max(radius_at(s.max(0.0)));
                     if (d - axis * s).length() - half_diagonal >= widest + tool.clearance_mm {
                         continue;
                     }
@@ -212,7 +257,7 @@ impl Printed {
                         if up <= self.layer_mm || up > tool.tcp_mm {
                             continue;
                         }
-                        if (d - axis * up).length() < tool.radius_at(up) + tool.clearance_mm
+                        if (d - axis * up).length() < radius_at(up) + tool.clearance_mm
                             && !f(self.centres[k], owner, up)
                         {
                             return;
