@@ -19,6 +19,7 @@ use std::collections::HashMap;
 
 use glam::DVec3;
 
+use super::beads::SegmentGrid;
 use super::model::{PathKind, Piece, SegmentType};
 use super::offset::OffsetOptions;
 use super::paths::{in_bounds, PathOptions};
@@ -815,6 +816,117 @@ pub struct CheckFailure {
     pub piece: String,
     /// `check: what is wrong`.
     pub problem: String,
+}
+
+/// What [`check_seams`] found for one piece: how much of its beads another piece of the same
+/// side prints again, on the assembled model.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SeamCheck {
+    /// The distance (centre line to centre line) under which two beads print the same place.
+    pub within_mm: f64,
+    /// Length of this piece's wall and rib beads within `within_mm` of another same-side
+    /// piece's beads.
+    pub overlap_mm: f64,
+    /// The pieces (names) those beads come near, in piece order.
+    pub with: Vec<String>,
+}
+
+impl SeamCheck {
+    pub fn ok(&self) -> bool {
+        self.problems().is_empty()
+    }
+
+    /// What is wrong, in words (empty when [`SeamCheck::ok`]).
+    pub fn problems(&self) -> Vec<String> {
+        if self.overlap_mm > 0.0 {
+            vec![format!(
+                "{:.1} mm of its beads lie within {} mm of beads of {} (the same side prints that seam twice)",
+                self.overlap_mm,
+                self.within_mm,
+                self.with.join(", ")
+            )]
+        } else {
+            Vec::new()
+        }
+    }
+}
+
+/// Sampling of the beads in [`check_seams`], as a share of its distance.
+const SEAM_SAMPLE_SHARE: f64 = 0.25;
+
+/// Cell of the bead grid of [`check_seams`], mm (a few beads' widths: each bead is listed in
+/// few cells, each query looks at few beads).
+const SEAM_CELL_MM: f64 = 2.0;
+
+/// One owner per seam: on the model assembled with each piece's transform, the wall and rib
+/// beads (centre lines, half a layer height down T) of every piece against those of the other
+/// pieces of its side, where their boxes (grown by `within`) meet. One result per piece.
+pub fn check_seams(pieces: &[Piece], within: f64) -> Vec<SeamCheck> {
+    let step = SEAM_SAMPLE_SHARE * within;
+    // Per piece, its beads in the model frame: (from, to) of every wall and rib bead.
+    let beads: Vec<Vec<(DVec3, DVec3)>> = pieces
+        .iter()
+        .map(|piece| {
+            let to_model = piece.transform.inverse();
+            let mut out = Vec::new();
+            for path in piece.wall_paths() {
+                for w in path.points.windows(2) {
+                    if w[1].segment.extrudes() && matches!(w[1].segment, SegmentType::Wall | SegmentType::Rib) {
+                        let down = w[1].t * (0.5 * w[1].h);
+                        out.push((to_model.apply(w[0].position - down), to_model.apply(w[1].position - down)));
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    let boxes: Vec<(DVec3, DVec3)> = beads
+        .iter()
+        .map(|b| {
+            b.iter()
+                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &(a, c)| (lo.min(a).min(c), hi.max(a).max(c)))
+        })
+        .collect();
+    let in_box = |k: usize, lo: DVec3, hi: DVec3| -> Vec<(DVec3, DVec3)> {
+        beads[k].iter().copied().filter(|&(a, b)| !(a.max(b).cmplt(lo).any() || a.min(b).cmpgt(hi).any())).collect()
+    };
+    let mut out: Vec<SeamCheck> =
+        pieces.iter().map(|_| SeamCheck { within_mm: within, ..Default::default() }).collect();
+    let grow = DVec3::splat(within);
+    for i in 0..pieces.len() {
+        for j in i + 1..pieces.len() {
+            if pieces[i].side != pieces[j].side || beads[i].is_empty() || beads[j].is_empty() {
+                continue;
+            }
+            let (lo, hi) = (boxes[i].0.max(boxes[j].0) - grow, boxes[i].1.min(boxes[j].1) + grow);
+            if lo.cmpgt(hi).any() {
+                continue;
+            }
+            let (a, b) = (in_box(i, lo, hi), in_box(j, lo, hi));
+            if a.is_empty() || b.is_empty() {
+                continue;
+            }
+            let grid = |segments: &[(DVec3, DVec3)]| {
+                let mut g = SegmentGrid::new(SEAM_CELL_MM.max(within));
+                for &(p, q) in segments {
+                    g.insert(p, q);
+                }
+                g
+            };
+            let overlap = |mine: &[(DVec3, DVec3)], theirs: &SegmentGrid| -> f64 {
+                mine.iter().map(|&(p, q)| theirs.length_near(p, q, within, step)).sum()
+            };
+            let overlap_a = overlap(&a, &grid(&b));
+            if overlap_a > 0.0 {
+                let overlap_b = overlap(&b, &grid(&a));
+                out[i].overlap_mm += overlap_a;
+                out[i].with.push(pieces[j].name());
+                out[j].overlap_mm += overlap_b;
+                out[j].with.push(pieces[i].name());
+            }
+        }
+    }
+    out
 }
 
 /// [`failures`] with the pieces named.

@@ -34,6 +34,7 @@ use std::sync::Arc;
 
 use crate::mesh::{Family, SdqMesh};
 
+mod beads;
 pub mod checks;
 mod layout;
 mod model;

@@ -7,7 +7,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::checks::{LayerCheck, OrientCheck, RibCheck, SupportCheck, WallCheck};
+use super::checks::{LayerCheck, OrientCheck, RibCheck, SeamCheck, SupportCheck, WallCheck};
 use crate::mesh::Family;
 
 /// What a move does. Every [`PrintPoint`] carries the type of the move that **ends** at it (from
@@ -343,6 +343,9 @@ pub struct PieceChecks {
     pub orient: Option<OrientCheck>,
     pub support: Option<SupportCheck>,
     pub ribs: Option<RibCheck>,
+    /// Against the other pieces of its side on the assembled model (after `Ribs`).
+    #[serde(default)]
+    pub seams: Option<SeamCheck>,
 }
 
 impl PieceChecks {
@@ -357,6 +360,7 @@ impl PieceChecks {
         add("orient", self.orient.as_ref().map(|c| c.problems()));
         add("support", self.support.as_ref().map(|c| c.problems()));
         add("ribs", self.ribs.as_ref().map(|c| c.problems()));
+        add("seams", self.seams.as_ref().map(|c| c.problems()));
         out
     }
 }

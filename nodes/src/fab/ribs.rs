@@ -52,7 +52,8 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::checks::check_layers;
+use super::beads::SegmentGrid;
+use super::checks::{check_layers, check_seams};
 use super::layout::NONE;
 use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
 use super::offset::OffsetOptions;
@@ -75,6 +76,10 @@ pub struct RibOptions {
     /// 3 mm, an M3).
     pub screw_diameter_mm: f64,
 }
+
+/// Two beads of one side closer than this (centre line to centre line, mm) print the same seam
+/// twice ([`check_seams`]).
+pub const SEAM_WITHIN_MM: f64 = 0.5;
 
 /// How far beyond its radius a screw's ring keeps from a piece's edge, mm.
 const SCREW_EDGE_MARGIN_MM: f64 = 0.25;
@@ -310,8 +315,7 @@ fn excursion(points: &[PrintPoint], idx: usize, depth: f64, inward_sign: f64) ->
 /// nets are oblique).
 pub(crate) struct RibClearance {
     limit: f64,
-    segments: Vec<(DVec3, DVec3)>,
-    grid: std::collections::HashMap<[i64; 3], Vec<u32>>,
+    beads: SegmentGrid,
 }
 
 impl RibClearance {
@@ -319,60 +323,26 @@ impl RibClearance {
     /// layer height down T from the nozzle's path) of `pieces`, each taken to the model's frame
     /// by the inverse of its transform.
     pub(crate) fn of<'a>(pieces: impl Iterator<Item = &'a Piece>, limit: f64) -> Self {
-        let mut out = RibClearance { limit, segments: Vec::new(), grid: Default::default() };
+        // Cells a little wider than the limit: the check asks with a little slack beyond it.
+        let mut beads = SegmentGrid::new(limit + 0.1);
         for piece in pieces {
             let to_model = piece.transform.inverse();
             for path in piece.wall_paths() {
                 for w in path.points.windows(2) {
                     if w[1].segment == SegmentType::Rib {
                         let down = w[1].t * (0.5 * w[1].h);
-                        out.insert(to_model.apply(w[0].position - down), to_model.apply(w[1].position - down));
+                        beads.insert(to_model.apply(w[0].position - down), to_model.apply(w[1].position - down));
                     }
                 }
             }
         }
-        out
-    }
-
-    fn cell(&self, p: DVec3) -> [i64; 3] {
-        (p / self.limit).floor().as_i64vec3().to_array()
-    }
-
-    fn insert(&mut self, a: DVec3, b: DVec3) {
-        let k = self.segments.len() as u32;
-        self.segments.push((a, b));
-        let (lo, hi) = (self.cell(a.min(b) - DVec3::splat(self.limit)), self.cell(a.max(b) + DVec3::splat(self.limit)));
-        for x in lo[0]..=hi[0] {
-            for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    self.grid.entry([x, y, z]).or_default().push(k);
-                }
-            }
-        }
+        RibClearance { limit, beads }
     }
 
     /// Whether the bead centre line `beads` (model frame) comes closer than the limit, less
     /// `slack`, to a rib bead of the other side (sampled every quarter millimetre).
     pub(crate) fn too_close(&self, beads: &[DVec3], slack: f64) -> bool {
-        let limit = self.limit - slack;
-        let near = |p: DVec3| {
-            self.grid.get(&self.cell(p)).is_some_and(|list| {
-                list.iter().any(|&k| {
-                    let (a, b) = self.segments[k as usize];
-                    let ab = b - a;
-                    let s = if ab.length_squared() > 0.0 {
-                        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    (a + ab * s).distance(p) < limit
-                })
-            })
-        };
-        beads.windows(2).any(|w| {
-            let n = (w[0].distance(w[1]) / CLEARANCE_SAMPLE_MM).ceil().max(1.0) as usize;
-            (0..=n).any(|i| near(w[0].lerp(w[1], i as f64 / n as f64)))
-        })
+        self.beads.polyline_near(beads, self.limit - slack, CLEARANCE_SAMPLE_MM)
     }
 }
 
@@ -677,9 +647,11 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
         tolerance: supported.tolerance.clone(),
     };
     let checks = check_ribs(&out);
+    let seams = check_seams(&out.pieces, SEAM_WITHIN_MM);
     let path_opts = out.params.paths;
-    out.pieces.par_iter_mut().zip(checks).for_each(|(piece, c)| {
+    out.pieces.par_iter_mut().zip(checks).zip(seams).for_each(|((piece, c), seam)| {
         piece.checks.ribs = Some(c);
+        piece.checks.seams = Some(seam);
         piece.checks.layers = Some(check_layers(piece, &path_opts));
     });
     Ok(out)
