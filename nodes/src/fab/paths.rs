@@ -701,7 +701,7 @@ fn taper(f: &Frame<'_>, e: usize, k: usize, j: u32, opts: &PathOptions) -> Vec<(
         let (p, t, _, n) = f.at(e, k, sigma, 1.0);
         let h = h_at(sigma);
         // h need not fall monotonically on a coarse face: stop where it leaves the bounds.
-        if !(h.is_finite() && h >= min_h * (1.0 - BOUND_SLACK)) || !continues(last, p, t) {
+        if !(h.is_finite() && h >= min_h * (1.0 - BOUND_SLACK) && continues(last, p, t)) {
             break;
         }
         out.push((p, t, h, n));
