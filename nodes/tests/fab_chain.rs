@@ -420,6 +420,34 @@ fn ribs_stand_every_four_strips_and_one_side_is_interrupted_where_the_other_cros
 }
 
 #[test]
+fn a_seam_printed_by_two_pieces_of_one_side_fails_both_and_the_other_side_does_not_count() {
+    let (_, mesh) = enneper_d6();
+    let chain = run_layout(cut(mesh, 120.0), &Options::default()).unwrap();
+    let pieces = &chain.fab.pieces;
+    // As made: each seam has one owner.
+    for (p, c) in pieces.iter().zip(checks::check_seams(pieces, 0.5)) {
+        assert!(c.ok(), "{}: {c:?}", p.name());
+        assert_eq!(p.checks.seams.as_ref(), Some(&c), "Ribs stores the same check");
+    }
+    // A second copy of a piece prints every bead of it again: both fail, naming each other.
+    let mut twice = pieces.clone();
+    let mut copy = pieces[0].clone();
+    copy.patch = 999;
+    twice.push(copy.clone());
+    let seams = checks::check_seams(&twice, 0.5);
+    let (first, last) = (&seams[0], &seams[twice.len() - 1]);
+    assert!(!first.ok() && !last.ok());
+    assert!(first.overlap_mm > 100.0, "{first:?}");
+    assert_eq!(last.with, [pieces[0].name()]);
+    assert!(seams[1..twice.len() - 1].iter().all(|c| c.ok()), "the other pieces are untouched");
+    // The same beads on the other side's piece are the double shell's other wall's business.
+    let mut other = pieces.clone();
+    copy.side = copy.side.other();
+    other.push(copy);
+    assert!(checks::check_seams(&other, 0.5).iter().all(|c| c.ok()));
+}
+
+#[test]
 fn stage_outputs_encode_deterministically_and_decode_to_the_same_value() {
     let saddle = build(generate::height_field(HeightShape::Saddle, 8, 8, 200.0, 40.0).unwrap());
     let chain = run_cut(saddle, 90.0, &Options::default());
