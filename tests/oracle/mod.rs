@@ -344,7 +344,7 @@ fn samples(a: DVec3, b: DVec3, step: f64) -> impl Iterator<Item = DVec3> {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Measures of the first printable issue: tilt, tool, orientation
+// Measures: tilt, tool, orientation
 
 /// The largest angle between a wall or rib point's T and +z, and the piece.
 pub fn max_tilt(e: &Export) -> (f64, String) {
@@ -599,7 +599,7 @@ pub fn motion(e: &Export) -> MotionReport {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Measures of the second printable issue: seams
+// Measures: seams
 
 /// Bead length (mm) of wall and rib beads that lie within `within` mm (centre line to centre
 /// line, on the model assembled with each piece's `print_to_model`) of a bead of another piece
@@ -661,7 +661,7 @@ pub fn same_side_overlap(e: &Export, within: f64) -> (f64, String) {
 }
 
 // ------------------------------------------------------------------------------------------------
-// Measures of the second printable issue: ribs
+// Measures: ribs
 
 /// The centre line samples (at most `step` apart) of the beads laid by moves ending at points
 /// `keep` accepts, each with its piece's index, in the model's frame.

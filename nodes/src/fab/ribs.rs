@@ -572,18 +572,17 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
     // The continuous side first; then the interrupted side, kept clear of its ribs.
     let mut clearance: Option<RibClearance> = None;
     for side in [interrupted.other(), interrupted] {
-        let clearance = if side == interrupted {
-            &*clearance.insert(RibClearance::of(pieces.iter().filter(|p| p.side != interrupted), limit))
-        } else {
-            &RibClearance::of(std::iter::empty(), limit)
-        };
+        if side == interrupted {
+            clearance = Some(RibClearance::of(pieces.iter().filter(|p| p.side != interrupted), limit));
+        }
+        let clearance = clearance.as_ref();
         pieces.par_iter_mut().enumerate().filter(|(_, p)| p.side == side).for_each(|(i, piece)| {
             let inward_sign = -offset.signed_offset(piece.side).signum();
             // Per rib line of an interrupted piece, its crossings on this piece's wall.
             let slots = (piece.side == interrupted)
                 .then(|| rib_slots(piece, &coords[i], |v| crossing[v as usize], mesh, &normals, &offset, reach));
             let to_model = piece.transform.inverse();
-            let clear = (piece.side == interrupted).then_some((clearance, &to_model));
+            let clear = clearance.map(|c| (c, &to_model));
             let mut lines: Vec<RibLine> = coords[i]
                 .iter()
                 .map(|&c| RibLine { coord: c, rungs: Vec::new(), interrupted_points: 0, excursions: 0 })
