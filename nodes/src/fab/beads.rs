@@ -2,16 +2,15 @@
 //! of this point", for the checks and rules that keep beads apart (the two sides' ribs, the
 //! seams between pieces of one side). It knows nothing of pieces or frames.
 
-use std::collections::HashMap;
-
 use glam::DVec3;
+use rustc_hash::FxHashMap;
 
 /// Segments in cubic cells; each segment is listed in every cell its box meets.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SegmentGrid {
     cell: f64,
     segments: Vec<(DVec3, DVec3)>,
-    cells: HashMap<[i64; 3], Vec<u32>>,
+    cells: FxHashMap<[i64; 3], Vec<u32>>,
 }
 
 impl SegmentGrid {
