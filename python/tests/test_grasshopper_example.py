@@ -89,8 +89,9 @@ def test_the_component_runs_the_graph_and_outputs_walls_paths_colours_and_the_ta
     assert paths and all(kind == "rhino curve" and isinstance(p, Polyline) for kind, p in paths)
     assert len(colors) == len(paths) and all(c[0] == "argb" and all(0 <= v <= 255 for v in c[1:]) for c in colors)
     low, high = outputs["heights"]
-    # Adaptive layers: each path's mean layer height is near the slider's target.
-    assert 1.5 < low <= high < 2.5
+    # Adaptive layers: each path's mean layer height lies within the layer bounds (1–2.5 mm; a
+    # support wall's last layers are adapted to end at its top, so a short one may be thin).
+    assert 1.0 - 1e-9 <= low < 2.0 < high <= 2.5 + 1e-9
     assert "| shellflow |" in outputs["table"]
 
     # A slider moved: only what depends on it runs again.
