@@ -251,9 +251,9 @@ try {
   });
 
   await section('failed checks are drawn on their piece and read in words', async () => {
-    // A build box that the three tallest pieces do not fit.
+    // A build box that all pieces but the shortest (V00, 151 mm long with its support) overrun.
     try {
-      await saveGraph(page, graph.replace('Orient(shells: "gaps")', 'Orient(shells: "gaps", box_mm: (160.0, 160.0, 160.0))'));
+      await saveGraph(page, graph.replace('Orient(shells: "gaps")', 'Orient(shells: "gaps", box_mm: (152.0, 152.0, 152.0))'));
       let s = await view({ left: 'ribs', piece: null });
       const scene = await page.evaluate(async () => (await fetch('/api/scene?node=ribs')).json());
       const failing = scene.pieces.filter(p => p.failures.length);
