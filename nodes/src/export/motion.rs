@@ -509,19 +509,18 @@ mod tests {
         DMat3::from_rotation_y(deg.to_radians()) * DMat3::from_cols(DVec3::X, -DVec3::Y, -DVec3::Z)
     }
 
+    /// The motion check of a sequence with no parts, no printed material and the default tool
+    /// and bounds.
+    fn free_motion(points: &[PrintPoint], frames: &[DMat3], waypoints: &[usize]) -> MotionCheck {
+        let lifts = Lifts { part_ends: &[], approach_mm: 20.0 };
+        check_motion(points, frames, waypoints, &lifts, &Printed::default(), &ToolModel::default(), &Default::default())
+    }
+
     #[test]
     fn a_vertical_tool_above_the_plate_turning_slowly_passes() {
         let pts: Vec<PrintPoint> = (0..10).map(|i| point(i as f64 * 10.0, 5.0, SegmentType::Wall)).collect();
         let frames: Vec<DMat3> = (0..10).map(|i| frame(i as f64)).collect();
-        let c = check_motion(
-            &pts,
-            &frames,
-            &(0..10).collect::<Vec<_>>(),
-            &Lifts { part_ends: &[], approach_mm: 20.0 },
-            &Printed::default(),
-            &ToolModel::default(),
-            &Default::default(),
-        );
+        let c = free_motion(&pts, &frames, &(0..10).collect::<Vec<_>>());
         assert!(c.problems().is_empty(), "{:?}", c.problems());
         assert!((c.max_turn_deg - 1.0).abs() < 1e-6);
         assert!((c.max_turn_rate_deg_s - 1.5).abs() < 1e-6, "1° over 10 mm at 15 mm/s");
@@ -530,28 +529,12 @@ mod tests {
     #[test]
     fn a_turn_of_fifty_degrees_while_extruding_fails_and_names_its_point() {
         let pts = vec![point(0.0, 50.0, SegmentType::Wall), point(10.0, 50.0, SegmentType::Wall)];
-        let c = check_motion(
-            &pts,
-            &[frame(0.0), frame(50.0)],
-            &[0, 1],
-            &Lifts { part_ends: &[], approach_mm: 20.0 },
-            &Printed::default(),
-            &ToolModel::default(),
-            &Default::default(),
-        );
+        let c = free_motion(&pts, &[frame(0.0), frame(50.0)], &[0, 1]);
         assert_eq!((c.moves_over_turn, c.max_turn_at_point), (1, 1));
         assert!(c.problems()[0].contains("turns 50°"), "{:?}", c.problems());
         // Not extruding, the same turn is a travel: no orientation failure.
         let travel = vec![point(0.0, 50.0, SegmentType::Wall), point(10.0, 50.0, SegmentType::Transition)];
-        let c = check_motion(
-            &travel,
-            &[frame(0.0), frame(50.0)],
-            &[0, 1],
-            &Lifts { part_ends: &[], approach_mm: 20.0 },
-            &Printed::default(),
-            &ToolModel::default(),
-            &Default::default(),
-        );
+        let c = free_motion(&travel, &[frame(0.0), frame(50.0)], &[0, 1]);
         assert_eq!(c.moves_over_turn + c.moves_over_rate, 0);
     }
 
@@ -559,15 +542,7 @@ mod tests {
     fn a_tilted_tool_near_the_plate_reaches_below_it() {
         // Tilted 60° at 5 mm: the body's cylinder comes down far below the tip.
         let pts = vec![point(0.0, 5.0, SegmentType::Wall), point(1.0, 5.0, SegmentType::Wall)];
-        let c = check_motion(
-            &pts,
-            &[frame(60.0), frame(60.0)],
-            &[0, 1],
-            &Lifts { part_ends: &[], approach_mm: 20.0 },
-            &Printed::default(),
-            &ToolModel::default(),
-            &Default::default(),
-        );
+        let c = free_motion(&pts, &[frame(60.0), frame(60.0)], &[0, 1]);
         assert!(c.lowest_tool_z_mm < 0.0, "{c:?}");
         assert!(c.problems()[0].contains("below the build plate"), "{:?}", c.problems());
     }
@@ -580,30 +555,14 @@ mod tests {
         let frames = [frame(0.0), frame(20.0)];
         assert_eq!(slow_down(&mut pts, &frames, &[0, 1], &Default::default()), 1);
         assert!((pts[1].speed - 8.82).abs() < 1e-9 && (pts[1].flow - 44.1).abs() < 1e-9, "{:?}", pts[1]);
-        let c = check_motion(
-            &pts,
-            &frames,
-            &[0, 1],
-            &Lifts { part_ends: &[], approach_mm: 20.0 },
-            &Printed::default(),
-            &ToolModel::default(),
-            &Default::default(),
-        );
+        let c = free_motion(&pts, &frames, &[0, 1]);
         assert_eq!(c.moves_over_rate, 0, "{c:?}");
         // 40° over 0.2 mm would need 0.44 mm/s, below a tenth of 15: slowed to 1.5, still too fast.
         let mut pts = vec![point(0.0, 50.0, SegmentType::Wall), point(0.2, 50.0, SegmentType::Wall)];
         let frames = [frame(0.0), frame(40.0)];
         slow_down(&mut pts, &frames, &[0, 1], &Default::default());
         assert!((pts[1].speed - 1.5).abs() < 1e-9);
-        let c = check_motion(
-            &pts,
-            &frames,
-            &[0, 1],
-            &Lifts { part_ends: &[], approach_mm: 20.0 },
-            &Printed::default(),
-            &ToolModel::default(),
-            &Default::default(),
-        );
+        let c = free_motion(&pts, &frames, &[0, 1]);
         assert_eq!(c.moves_over_rate, 1, "{c:?}");
     }
 

@@ -39,6 +39,8 @@
 //! move to the first wall path a [`SegmentType::Transition`]. This module does not check the
 //! support against the piece beyond the plate clearance.
 
+use std::collections::VecDeque;
+
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -417,7 +419,7 @@ fn support_paths(
     // its own layer heights, so their layers drift apart with height; ordering by the lowest
     // bottom let one wall's layer run far ahead of the other's, and the nozzle brush its top.
     // Per wall, its layers in order, each with its highest bead.
-    let mut walls: Vec<std::collections::VecDeque<(f64, PathKind, super::paths::Laid)>> = Vec::new();
+    let mut walls: Vec<VecDeque<(f64, PrintPath)>> = Vec::new();
     let mut count = 0usize;
     for (kind, ribbon) in support_ribbons(base, closed, z_plate, w, inward, opts) {
         let ribbon = densified(ribbon, opts.layer_height_mm);
@@ -436,27 +438,45 @@ fn support_paths(
                 ),
             ));
         }
-        let top = |l: &super::paths::Laid| l.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
-        walls.push(layers.into_iter().map(|l| (top(&l), kind, l)).collect());
+        walls.push(wall_layers(kind, layers));
     }
-    let mut laid: Vec<(PathKind, super::paths::Laid)> = Vec::with_capacity(walls.iter().map(|w| w.len()).sum());
+    Ok(lowest_first(walls))
+}
+
+/// The highest bead of a path.
+fn top(path: &PrintPath) -> f64 {
+    path.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// One support wall's layers as support paths of `kind`, in order, each with its highest bead.
+fn wall_layers(kind: PathKind, layers: Vec<super::paths::Laid>) -> VecDeque<(f64, PrintPath)> {
+    let segment = if kind == PathKind::Platform { SegmentType::Platform } else { SegmentType::Scaffold };
+    layers
+        .into_iter()
+        .map(|l| {
+            let points = l.points.into_iter().map(|p| super::PrintPoint { segment, ..p }).collect();
+            let path = PrintPath { kind, strip: None, layer: 0, closed: l.closed, points };
+            (top(&path), path)
+        })
+        .collect()
+}
+
+/// Every wall's layers in their order, the walls interleaved by the highest bead of their next
+/// layer, lowest first (module docs, "Layers"); numbered from 1 per kind (platform, scaffold).
+fn lowest_first(mut walls: Vec<VecDeque<(f64, PrintPath)>>) -> Vec<PrintPath> {
+    let mut out = Vec::with_capacity(walls.iter().map(|w| w.len()).sum());
     while let Some(next) =
         (0..walls.len()).filter(|&k| !walls[k].is_empty()).min_by(|&a, &b| walls[a][0].0.total_cmp(&walls[b][0].0))
     {
-        let (_, kind, layer) = walls[next].pop_front().expect("a wall with layers left");
-        laid.push((kind, layer));
+        out.push(walls[next].pop_front().expect("a wall with layers left").1);
     }
     let mut layer_no = [0u32; 2];
-    Ok(laid
-        .into_iter()
-        .map(|(kind, l)| {
-            let k = (kind == PathKind::Platform) as usize;
-            layer_no[k] += 1;
-            let segment = if kind == PathKind::Platform { SegmentType::Platform } else { SegmentType::Scaffold };
-            let points = l.points.into_iter().map(|p| super::PrintPoint { segment, ..p }).collect();
-            PrintPath { kind, strip: None, layer: layer_no[k], closed: l.closed, points }
-        })
-        .collect())
+    for path in &mut out {
+        let k = (path.kind == PathKind::Platform) as usize;
+        layer_no[k] += 1;
+        path.layer = layer_no[k];
+    }
+    out
 }
 
 /// Adds support columns (rib pads) to a piece already supported, in its print frame (plate at
@@ -483,8 +503,8 @@ pub(crate) fn add_pads(
     let w = opts.width_mm.unwrap_or(w);
     let layer_opts = opts.layers(w);
     let planar = PlanarLayers { h: opts.layer_height_mm, min: opts.min_layer_height_mm, max: opts.max_layer_height_mm };
-    let top = |path: &PrintPath| path.points.iter().map(|p| p.position.z).fold(f64::NEG_INFINITY, f64::max);
-    let mut queues: Vec<std::collections::VecDeque<(f64, PrintPath)>> =
+    // The support already laid is one sequence: its order stays, the pads' layers go in by height.
+    let mut walls: Vec<VecDeque<(f64, PrintPath)>> =
         vec![piece.paths[..split].iter().map(|p| (top(p), p.clone())).collect()];
     for footprint in footprints {
         if footprint.len() < 2 || footprint.iter().any(|q| q.z <= 0.0) {
@@ -502,33 +522,9 @@ pub(crate) fn add_pads(
         let layers = lay_ribbon(&ribbon, &layer_opts, &mut None, &|_| false, None, Some(planar))
             .map_err(|_| FabError::piece("support", index, piece, "has a rib pad of zero height"))?
             .layers;
-        queues.push(
-            layers
-                .into_iter()
-                .map(|l| {
-                    let points: Vec<_> = l
-                        .points
-                        .into_iter()
-                        .map(|p| super::PrintPoint { segment: SegmentType::Platform, ..p })
-                        .collect();
-                    let path = PrintPath { kind: PathKind::Platform, strip: None, layer: 0, closed: l.closed, points };
-                    (top(&path), path)
-                })
-                .collect(),
-        );
+        walls.push(wall_layers(PathKind::Platform, layers));
     }
-    let mut support = Vec::with_capacity(queues.iter().map(|q| q.len()).sum());
-    while let Some(next) =
-        (0..queues.len()).filter(|&k| !queues[k].is_empty()).min_by(|&a, &b| queues[a][0].0.total_cmp(&queues[b][0].0))
-    {
-        support.push(queues[next].pop_front().expect("a queue with paths left").1);
-    }
-    let mut layer_no = [0u32; 2];
-    for path in &mut support {
-        let k = (path.kind == PathKind::Platform) as usize;
-        layer_no[k] += 1;
-        path.layer = layer_no[k];
-    }
+    let mut support = lowest_first(walls);
     support.extend(piece.paths.drain(split..));
     piece.paths = support;
     link(&mut piece.paths, piece_speed, opts.speed_mm_s);

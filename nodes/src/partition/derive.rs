@@ -299,20 +299,12 @@ fn order_strips(members: &[u32], adj: &[Adj], local: &[u32]) -> (Vec<u32>, Optio
 /// The length of a strip's centre line: from face centroid to face centroid (and back to the
 /// first for a closed strip).
 fn centre_line_length(mesh: &SdqMesh, strip: &Seg) -> f64 {
-    let centroids = strip.faces.iter().map(|&f| mesh.face_centroid(f));
-    let mut length = 0.0;
-    let mut previous = None;
-    for c in centroids.clone() {
-        if let Some(p) = previous {
-            length += c.distance(p);
-        }
-        previous = Some(c);
+    let centroids: Vec<_> = strip.faces.iter().map(|&f| mesh.face_centroid(f)).collect();
+    let open: f64 = centroids.windows(2).map(|w| w[0].distance(w[1])).sum();
+    match (strip.closed && centroids.len() > 2, centroids.first(), centroids.last()) {
+        (true, Some(first), Some(last)) => open + first.distance(*last),
+        _ => open,
     }
-    if let (true, Some(last), Some(first)) = (strip.closed && strip.faces.len() > 2, previous, centroids.clone().next())
-    {
-        length += first.distance(last);
-    }
-    length
 }
 
 /// Picks which end of `order` is printed first (fewer unsupported faces, then the shorter first
