@@ -28,7 +28,17 @@ fn measure_folder() {
     eprintln!("motion {:?}", oracle::motion(&e));
     eprintln!("same-side beads within 0.5 mm {:?}", oracle::same_side_overlap(&e, 0.5));
     eprintln!("screws whose 3 mm ring is not on both walls {:?}", oracle::screws_outside(&e, 3.0, 10.0));
+    eprintln!("wall distance (7.5 ± 0.5 mm expected) {:?}", oracle::wall_thickness(&e, 7.5, 0.5));
+    eprintln!("U (continuous side) rib samples on air {:?}", oracle::ribs_on_air(&e, |piece, _| piece.side == "U"));
+    eprintln!("rib drift (mm, samples) {:?}", oracle::rib_drift(&e));
 }
+
+/// The distance between the two sides' walls the default chain builds: `thickness_mm − nozzle_mm`
+/// (10 − 2.5 mm), within ±0.5 mm.
+const WALL_DISTANCE_MM: f64 = 7.5;
+/// The share of wall samples allowed off that distance (thicker, never thinner): where a coarse
+/// face's interpolated normals fan out the walls part by up to 1.4 mm (costa: 2.4 % of the samples).
+const WALLS_OUTSIDE_SHARE: f64 = 0.03;
 
 /// The default chain after `mesh_node` (strict off, so every piece is exported and measured).
 fn chain(mesh_node: &str) -> String {
@@ -75,8 +85,10 @@ struct Measured {
 /// Runs the chain on `mesh_node` and measures, with the oracle, the pieces the export accepted:
 /// the print direction within 60° of vertical, no part of the tool below the plate nor any
 /// printed bead inside it at poses sampled along every move, and while extruding no turn of the tool over 45° between poses nor
-/// faster than 90°/s; the two sides' ribs at least `gap_mm` (1 mm) apart and the first layer's
-/// rib beads on support. Returns the counts, the same-side bead overlap (the length of beads
+/// faster than 90°/s; the two sides' ribs at least `gap_mm` (1 mm) apart, the first layer's
+/// rib beads on support, the continuous side's rib beads each on the layer below, no rib layer
+/// more than half a bead off the one under it, and the walls `WALL_DISTANCE_MM` apart (thinner
+/// nowhere, thicker on at most `WALLS_OUTSIDE_SHARE` of the samples). Returns the counts, the same-side bead overlap (the length of beads
 /// within 0.5 mm of another same-side piece's bead on the assembled model) and the screws whose
 /// ring is not on both walls.
 fn accepted_pieces_are_printable(mesh_node: &str) -> Measured {
@@ -106,11 +118,29 @@ fn accepted_pieces_in(dir: &Path, mesh_node: &str) -> Measured {
     );
     let (ribs_on_air, rib_samples) = oracle::first_layer_ribs_on_air(&e);
     assert_eq!(ribs_on_air, 0, "{mesh_node}: {ribs_on_air} of {rib_samples} first-layer rib samples over air");
+    // The continuous side's ribs (U in the default chain) stand on the layer below on every
+    // layer; the interrupted side's resume above its slots, which is the interlock.
+    let (continuous_on_air, continuous_samples) = oracle::ribs_on_air(&e, |piece, _| piece.side == "U");
+    assert_eq!(continuous_on_air, 0, "{mesh_node}: {continuous_on_air} of {continuous_samples} U rib samples over air");
+    let (drift, _) = oracle::rib_drift(&e);
+    assert!(drift <= 0.5 * 2.5 + 1e-3, "{mesh_node}: a rib layer lies {drift:.2} mm off the one under it");
+    let walls = oracle::wall_thickness(&e, WALL_DISTANCE_MM, 0.5);
+    assert!(
+        walls.least_mm >= WALL_DISTANCE_MM - 0.5,
+        "{mesh_node}: the walls come within {:.2} mm: {walls:?}",
+        walls.least_mm
+    );
+    let walls_outside = walls.outside as f64 / walls.samples.max(1) as f64;
+    assert!(
+        walls_outside <= WALLS_OUTSIDE_SHARE,
+        "{mesh_node}: {:.1} % of the wall samples are off 7.5 ± 0.5 mm: {walls:?}",
+        100.0 * walls_outside
+    );
     let mut refused = failing;
     refused.sort();
     refused.dedup();
     eprintln!(
-        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, {} of {} sampled poses with printed material inside the tool ({} of them extruding), turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}, {screws_outside} of {screws} screws without a 3 mm ring on both walls, ribs ≥ {rib_clearance:.2} mm apart, {ribs_on_air} of {rib_samples} first-layer rib samples over air), {} refused",
+        "{mesh_node}: {} pieces accepted (max tilt {tilt:.1}°, tool ≥ {:.1} mm above the plate, {} of {} sampled poses with printed material inside the tool ({} of them extruding), turns ≤ {:.1}° and {:.1}°/s, {overlap_mm:.1} mm of same-side beads within 0.5 mm {pair}, {screws_outside} of {screws} screws without a 3 mm ring on both walls, ribs ≥ {rib_clearance:.2} mm apart, {ribs_on_air} of {rib_samples} first-layer rib samples and {continuous_on_air} of {continuous_samples} U rib samples over air, rib layers ≤ {drift:.2} mm off the one under, walls {:.2}–{:.2} mm apart ({:.2} % off 7.5 ± 0.5)), {} refused",
         e.pieces.len(),
         tool.lowest_z_mm,
         tool.poses_in_material,
@@ -118,6 +148,9 @@ fn accepted_pieces_in(dir: &Path, mesh_node: &str) -> Measured {
         tool.extruding_in_material,
         motion.max_extruding_step_deg,
         motion.max_rate_deg_s,
+        walls.least_mm,
+        walls.most_mm,
+        100.0 * walls_outside,
         refused.len()
     );
     Measured { accepted: e.pieces.len(), refused: refused.len(), overlap_mm, screws_outside }

@@ -430,6 +430,44 @@ fn ribs_stand_every_four_strips_and_one_side_is_interrupted_where_the_other_cros
 }
 
 #[test]
+fn a_rib_starts_on_the_first_layer_only_and_a_layer_that_crosses_its_line_without_one_ends_it() {
+    // One patch of a flat grid whose first strip covers half the length of the others: the rib
+    // line through the first strip starts on the piece's first layer; the one beyond it would
+    // start in the hollow of the second strip, with no rib under it, and is not made.
+    let full = grid_layout(8, 4, 20.0);
+    let long =
+        full.patches.iter().find(|p| p.strips.iter().all(|s| s.faces.len() == 8)).expect("a side with 8-face strips");
+    let mut strips = long.strips.clone();
+    strips[0].faces.truncate(4);
+    let faces = strips.iter().flat_map(|s| s.faces.clone()).collect();
+    let layout = Layout::new(full.mesh.clone(), vec![PatchSpec { side: long.side, patch: 0, faces, strips }]);
+    let chain = run_layout(layout, &Options::default()).unwrap();
+    let piece = &chain.fab.pieces[0];
+    let c = piece.checks.ribs.as_ref().unwrap();
+    assert!(c.ok() && c.hanging == 0 && c.not_started > 0, "{c:?}");
+    let (started, not_started): (Vec<_>, Vec<_>) =
+        piece.ribs.iter().partition(|r| r.rungs.iter().any(|&(k, _)| k == 0));
+    assert!(!started.is_empty() && !not_started.is_empty());
+    assert!(started.iter().all(|r| r.excursions > 0), "{started:?}");
+    assert!(not_started.iter().all(|r| r.excursions == 0), "{not_started:?}");
+
+    // Take one excursion out of a second layer: the rib's layers above it now hang, and the
+    // check says so.
+    let mut broken = chain.fab.clone();
+    let path = broken.pieces[0]
+        .paths
+        .iter_mut()
+        .find(|p| p.kind == PathKind::Wall && p.strip == Some(0) && p.layer == 2)
+        .unwrap();
+    let i = path.points.iter().position(|p| p.segment == SegmentType::Rib).expect("an excursion");
+    let (pa, pb) = (path.points[i - 1], path.points[i + 2]);
+    let back = fab::PrintPoint { position: 0.5 * (pa.position + pb.position), segment: pa.segment, ..pb };
+    path.points.splice(i - 1..=i + 2, [back]);
+    let c = &checks::check_ribs(&broken)[0];
+    assert!(c.missing_excursions == 1 && c.hanging > 0 && !c.ok(), "{c:?}");
+}
+
+#[test]
 fn a_seam_printed_by_two_pieces_of_one_side_fails_both_and_the_other_side_does_not_count() {
     let (_, mesh) = enneper_d6();
     let chain = run_layout(cut(mesh, 120.0), &Options::default()).unwrap();

@@ -701,34 +701,78 @@ pub fn rib_clearance(e: &Export) -> Option<f64> {
     Some(least.min(width))
 }
 
-/// Samples (every 0.5 mm) of the rib beads of each piece's first strip's first layer — the
-/// layer that rests on the support — with no support bead under them: no support bead's top
-/// (sampled every 0.5 mm, hence 0.3 mm of slack) within half a bead width of the point a layer
-/// height below along T. Returns (hanging, samples).
-pub fn first_layer_ribs_on_air(e: &Export) -> (usize, usize) {
+/// Samples (every 0.5 mm) of the rib beads of the points `keep` accepts that rest on nothing: no
+/// bead the piece laid on an earlier path (support included; sampled every 0.5 mm, hence 0.3 mm
+/// of slack) passes within half a bead width of the point a layer height below along T.
+/// Returns (hanging, samples).
+pub fn ribs_on_air(e: &Export, keep: impl Fn(&Piece, &Point) -> bool) -> (usize, usize) {
     let (mut hanging, mut total) = (0, 0);
     for piece in &e.pieces {
-        let mut grid = Grid::new(2.0);
+        let mut earlier = Grid::new(2.0);
+        let mut this_path: Vec<DVec3> = Vec::new();
         for (i, p) in piece.points.iter().enumerate().skip(1) {
-            if p.extrudes && p.seg.is_support() {
-                for q in samples(piece.points[i - 1].pos, p.pos, 0.5) {
-                    grid.insert(q, 0);
+            if p.path != piece.points[i - 1].path {
+                for q in this_path.drain(..) {
+                    earlier.insert(q, 0);
                 }
             }
-        }
-        for (i, p) in piece.points.iter().enumerate().skip(1) {
-            if !(p.extrudes && p.seg == Seg::Rib && p.strip == Some(0) && p.layer == 1) {
+            if !p.extrudes {
                 continue;
             }
-            for q in samples(piece.points[i - 1].pos, p.pos, 0.5) {
-                total += 1;
-                let mut under = false;
-                grid.near(q - p.t * p.h, 0.5 * p.w + 0.3, |_, _| under = true);
-                hanging += !under as usize;
+            let bead: Vec<DVec3> = samples(piece.points[i - 1].pos, p.pos, 0.5).collect();
+            if p.seg == Seg::Rib && keep(piece, p) {
+                for &q in &bead {
+                    total += 1;
+                    let mut under = false;
+                    earlier.near(q - p.t * p.h, 0.5 * p.w + 0.3, |_, _| under = true);
+                    hanging += !under as usize;
+                }
             }
+            this_path.extend(bead);
         }
     }
     (hanging, total)
+}
+
+/// [`ribs_on_air`] for the rib beads of each piece's first strip's first layer, the layer that
+/// rests on the support.
+pub fn first_layer_ribs_on_air(e: &Export) -> (usize, usize) {
+    ribs_on_air(e, |_, p| p.strip == Some(0) && p.layer == 1)
+}
+
+/// How far rib layers drift across each other: for every rib bead sample (every 0.25 mm), the
+/// distance from the point a layer height below it along T to the nearest rib bead of an
+/// earlier path of its piece, where one lies within `2w` (farther, the rib does not continue a
+/// rib below: its first layer, or above a slot). Returns the largest such distance (mm) and the
+/// number of samples measured.
+pub fn rib_drift(e: &Export) -> (f64, usize) {
+    let (mut most, mut measured) = (0.0f64, 0);
+    for piece in &e.pieces {
+        let mut earlier = Grid::new(5.0);
+        let mut this_path: Vec<DVec3> = Vec::new();
+        for (i, p) in piece.points.iter().enumerate().skip(1) {
+            if p.path != piece.points[i - 1].path {
+                for q in this_path.drain(..) {
+                    earlier.insert(q, 0);
+                }
+            }
+            if !(p.extrudes && p.seg == Seg::Rib) {
+                continue;
+            }
+            let bead: Vec<DVec3> = samples(piece.points[i - 1].pos, p.pos, 0.25).collect();
+            for &q in &bead {
+                let below = q - p.t * p.h;
+                let mut nearest = f64::INFINITY;
+                earlier.near(below, 2.0 * p.w, |r, _| nearest = nearest.min(r.distance(below)));
+                if nearest.is_finite() {
+                    measured += 1;
+                    most = most.max(nearest);
+                }
+            }
+            this_path.extend(bead);
+        }
+    }
+    (most, measured)
 }
 
 /// Where the line `o + s·d` meets the triangle (Möller–Trumbore), as `s`.
@@ -782,4 +826,72 @@ pub fn screws_outside(e: &Export, diameter: f64, reach: f64) -> (usize, usize) {
         }
     }
     (outside, counted)
+}
+
+// ------------------------------------------------------------------------------------------------
+// Measures: walls
+
+/// The distance between the two sides' walls on the assembled model, measured where a U piece
+/// lays a wall bead: from each sample (every 1 mm) of a U wall move's path, along the wall's
+/// normal there (T × the move's direction), to the nearest V wall sample within `lateral` mm of
+/// that line and `reach` mm along it. Samples with no V wall across (an edge, a tolerance gap)
+/// are not counted.
+#[derive(Debug, Default)]
+pub struct WallThickness {
+    pub samples: usize,
+    /// Samples farther than the tolerance from the expected distance.
+    pub outside: usize,
+    pub least_mm: f64,
+    pub most_mm: f64,
+}
+
+pub fn wall_thickness(e: &Export, expected: f64, tolerance: f64) -> WallThickness {
+    const ACROSS_DEG: f64 = 20.0;
+    let reach = expected + 4.0;
+    let wall_moves = |piece: &Piece| -> Vec<(DVec3, DVec3, DVec3)> {
+        let mut out = Vec::new();
+        for (i, p) in piece.points.iter().enumerate().skip(1) {
+            if p.extrudes && p.seg == Seg::Wall {
+                let (a, b) = (piece.model(piece.points[i - 1].pos), piece.model(p.pos));
+                out.push((a, b, piece.model_vec(p.t)));
+            }
+        }
+        out
+    };
+    let mut v_wall = Grid::new(reach);
+    for piece in e.pieces.iter().filter(|p| p.side == "V") {
+        for (a, b, _) in wall_moves(piece) {
+            for q in samples(a, b, 0.5) {
+                v_wall.insert(q, 0);
+            }
+        }
+    }
+    let mut m = WallThickness { least_mm: f64::INFINITY, most_mm: 0.0, ..Default::default() };
+    for piece in e.pieces.iter().filter(|p| p.side == "U") {
+        for (a, b, t) in wall_moves(piece) {
+            let n = t.cross(b - a).normalize_or_zero();
+            if n == DVec3::ZERO {
+                continue;
+            }
+            for q in samples(a, b, 1.0) {
+                // The nearest V wall sample, when it lies across (within `ACROSS_DEG` of the
+                // normal): elsewhere the V wall across is missing (an edge, a gap).
+                let mut nearest = (f64::INFINITY, false);
+                v_wall.near(q, reach, |p, _| {
+                    let d = p - q;
+                    if d.length() < nearest.0 {
+                        nearest = (d.length(), d.dot(n).abs() >= d.length() * ACROSS_DEG.to_radians().cos());
+                    }
+                });
+                let nearest = if nearest.1 { nearest.0 } else { f64::INFINITY };
+                if nearest.is_finite() {
+                    m.samples += 1;
+                    m.outside += ((nearest - expected).abs() > tolerance) as usize;
+                    m.least_mm = m.least_mm.min(nearest);
+                    m.most_mm = m.most_mm.max(nearest);
+                }
+            }
+        }
+    }
+    m
 }

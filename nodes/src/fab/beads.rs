@@ -81,7 +81,7 @@ impl SegmentGrid {
     }
 }
 
-fn distance_squared_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+pub(crate) fn distance_squared_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     let ab = b - a;
     let len2 = ab.length_squared();
     let s = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };

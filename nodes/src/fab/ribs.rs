@@ -42,20 +42,24 @@
 //! the nearest vertex within two rings where both do, or has none. The assembly sheet lists overlapping pieces left with
 //! fewer than two screws.
 //!
-//! **Resting on support.** Excursions of later layers stand on the excursion below them; the
-//! first layer's excursions reach past the platform (one bead under the first path) into the
-//! hollow, so each gets a pad: a support column from the plate up under its beads, laid and
-//! ordered with the other support (`support::add_pads`).
+//! **Resting on support.** An excursion of a later layer is made only where it stands on the
+//! excursion the layer below made on its rib line (its points in the hollow within half a bead
+//! of that one's path, a layer height down T), or resumes above a slot ([`stands`]). So a rib
+//! starts on the piece's first layer and nowhere else: where a layer crosses a rib line without
+//! an excursion (a path ends on it, a strip stops short of it) the rib ends there, rather than
+//! hang its next layer in the hollow. The first layer's excursions reach past the platform (one
+//! bead under the first path) into the hollow, so each gets a pad: a support column from the
+//! plate up under its beads, laid and ordered with the other support (`support::add_pads`).
 //!
 //! This module does not drill, and does not model rib–rib contact beyond the slots.
 
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::beads::SegmentGrid;
+use super::beads::{distance_squared_to_segment, SegmentGrid};
 use super::checks::{check_layers, check_seams};
 use super::layout::NONE;
-use super::model::{Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
+use super::model::{PathKind, Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
 use super::offset::OffsetOptions;
 use super::support::add_pads;
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
@@ -125,6 +129,14 @@ pub struct RibCheck {
     pub excursions: u64,
     /// Points left out at crossings (interrupted side only).
     pub interrupted: u64,
+    /// Rib-line points with no excursion because nothing below would carry it ([`stands`]): the
+    /// rib ended under them, or never started (a strip reaching past the ones below).
+    #[serde(default)]
+    pub not_started: u64,
+    /// Excursions standing on nothing: not on the first layer, not above a slot, and no excursion
+    /// of the layer below within half a bead ([`stands`]).
+    #[serde(default)]
+    pub hanging: u64,
     /// Excursions (interrupted side) reaching into the slot of a crossing, or closer than a bead
     /// width plus `gap_mm` (centre line to centre line) to the other side's rib beads.
     pub excursions_in_slots: u64,
@@ -159,6 +171,9 @@ impl RibCheck {
                 "{} rib excursions reach into the slot left for the other side's rib, or come within the gap of it",
                 self.excursions_in_slots
             ));
+        }
+        if self.hanging > 0 {
+            out.push(format!("{} rib excursions hang in the hollow with no rib layer under them", self.hanging));
         }
         if self.misdirected > 0 {
             out.push(format!("{} rib excursions do not reach across the hollow to the other wall", self.misdirected));
@@ -309,6 +324,37 @@ fn excursion(points: &[PrintPoint], idx: usize, depth: f64, inward_sign: f64) ->
     [pa, pa + inward * depth, pb + inward * depth, pb]
 }
 
+/// What the last layer to cross a rib line left there: what the next layer's excursion on the
+/// line would stand on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Below {
+    /// No rib: the line has not started, or a layer crossed it without an excursion.
+    Nothing,
+    /// An excursion, its four points (see [`excursion`]) on the nozzle's path.
+    Excursion([DVec3; 4]),
+    /// A slot (or a stretch kept clear of the other side's rib): the interrupted side resumes
+    /// above it, as the paper's interlock does.
+    Slot,
+}
+
+/// Whether the excursion `beads` (layer height `h` along `t`, bead width `w`) stands (module
+/// docs, "Resting on support"): on the piece's first layer (a pad carries it), above a slot, or
+/// on the excursion the layer below made on its line, both its points in the hollow within half
+/// a bead of that excursion's path a layer height below them. So a rib starts only on the first
+/// layer; where a layer crosses a rib line without an excursion (a path's end there, a strip
+/// that stops short of the line) the rib ends rather than hang its next layer in the hollow.
+pub(crate) fn stands(below: Below, beads: &[DVec3; 4], t: DVec3, h: f64, w: f64, first_layer: bool) -> bool {
+    first_layer
+        || match below {
+            Below::Nothing => false,
+            Below::Slot => true,
+            Below::Excursion(under) => [beads[1], beads[2]].iter().all(|&q| {
+                let q = q - t * h;
+                under.windows(2).any(|s| distance_squared_to_segment(q, s[0], s[1]) <= 0.25 * w * w)
+            }),
+        }
+}
+
 /// The continuous side's rib beads in the model's frame, to keep the interrupted side's beads
 /// `limit` (centre line to centre line: a bead width plus `gap_mm`) from them wherever the two
 /// sides' ribs meet, also where no crossing vertex says so (near a piece's edge, where the
@@ -349,13 +395,16 @@ impl RibClearance {
 /// Sampling of a bead against [`RibClearance`], mm.
 const CLEARANCE_SAMPLE_MM: f64 = 0.25;
 
-/// Adds the excursions to one path.
+/// Adds the excursions to one path; `below` (per rib line) says what the layers before left on
+/// each line and is updated.
+#[allow(clippy::too_many_arguments)]
 fn rib_path(
     path: &mut PrintPath,
     piece_strips: &[super::StripGeom],
     coords: &[i64],
     slots: Option<&[Vec<Slot>]>,
     clear: Option<(&RibClearance, &super::Transform)>,
+    below: &mut [Below],
     depth: f64,
     inward_sign: f64,
 ) {
@@ -375,28 +424,38 @@ fn rib_path(
         turns += 1;
     }
     let len = path.points.len();
+    let first_layer = path.strip == Some(0) && path.layer == 1;
     let mut out: Vec<PrintPoint> = Vec::with_capacity(len + 8);
     for idx in 0..len {
         let p = path.points[idx];
-        if idx == 0 || idx + 1 == len || !on_rib(&p) {
+        if !on_rib(&p) {
             out.push(p);
             continue;
         }
         let r = p.rung.expect("a rib point is on a rung") as usize;
-        if let Some(slots) = slots {
-            let j = coords.binary_search(&strip.rung_coord[r]).expect("a rib coordinate");
-            if slots[j].iter().any(|x| in_slot(p.position, p.t, p.h, x.at, x.reach, p.w)) {
-                out.push(p);
-                continue;
-            }
+        let j = coords.binary_search(&strip.rung_coord[r]).expect("a rib coordinate");
+        out.push(p);
+        if idx == 0 || idx + 1 == len {
+            below[j] = Below::Nothing;
+            continue;
+        }
+        if slots.is_some_and(|slots| slots[j].iter().any(|x| in_slot(p.position, p.t, p.h, x.at, x.reach, p.w))) {
+            below[j] = Below::Slot;
+            continue;
         }
         let beads = excursion(&path.points, idx, depth, inward_sign);
         if let Some((clearance, to_model)) = clear {
             if clearance.too_close(&beads.map(|q| to_model.apply(q - p.t * (0.5 * p.h))), 0.0) {
-                out.push(p);
+                below[j] = Below::Slot;
                 continue;
             }
         }
+        if !stands(below[j], &beads, p.t, p.h, p.w, first_layer) {
+            below[j] = Below::Nothing;
+            continue;
+        }
+        below[j] = Below::Excursion(beads);
+        out.pop();
         let [pa, ra, rb, pb] = beads;
         let rib = |q: DVec3| PrintPoint { position: q, segment: SegmentType::Rib, ..p };
         out.push(PrintPoint { position: pa, rung: None, ..p });
@@ -595,8 +654,9 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
                 }
             }
             let strips = piece.strips.clone();
-            for path in piece.paths.iter_mut() {
-                rib_path(path, &strips, &coords[i], slots.as_deref(), clear, depth, inward_sign);
+            let mut below = vec![Below::Nothing; coords[i].len()];
+            for path in piece.paths.iter_mut().filter(|p| p.kind == PathKind::Wall) {
+                rib_path(path, &strips, &coords[i], slots.as_deref(), clear, &mut below, depth, inward_sign);
             }
             let pads = first_layer_excursions(piece, depth);
             if let Some(support) = supported.params.support {
@@ -710,14 +770,26 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
             let to_model = piece.transform.inverse();
             // An excursion's bead centre lines in the model's frame (its points share T and h).
             let in_model = |beads: [DVec3; 4], p: &PrintPoint| beads.map(|q| to_model.apply(q - p.t * (0.5 * p.h)));
+            let mut below = vec![Below::Nothing; coords.len()];
+            let line = |s: &super::StripGeom, p: &PrintPoint| {
+                p.rung.and_then(|r| coords.binary_search(&s.rung_coord[r as usize]).ok())
+            };
             for path in piece.wall_paths() {
                 let Some(k) = path.strip else { continue };
                 let s = &piece.strips[k as usize];
                 let len = path.points.len();
+                let first_layer = k == 0 && path.layer == 1;
                 for (idx, p) in path.points.iter().enumerate() {
                     if p.segment == SegmentType::Rib {
                         if path.points.get(idx + 1).is_none_or(|q| q.segment != SegmentType::Rib) {
                             c.excursions += 1;
+                            if let (Some(j), true) = (line(s, p), idx >= 3) {
+                                let beads = [idx - 3, idx - 2, idx - 1, idx].map(|k| path.points[k].position);
+                                if !stands(below[j], &beads, p.t, p.h, p.w, first_layer) {
+                                    c.hanging += 1;
+                                }
+                                below[j] = Below::Excursion(beads);
+                            }
                             // Back on the wall here; the tip is the point before.
                             let tip = path.points[idx - 1].position - p.position;
                             let depth = -tip.dot(p.normal) * o.signum();
@@ -740,8 +812,9 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                         }
                         continue;
                     }
-                    let Some(r) = p.rung else { continue };
-                    if idx == 0 || idx + 1 == len || !is_rib(&coords, s.rung_coord[r as usize]) {
+                    let (Some(r), Some(j)) = (p.rung, line(s, p)) else { continue };
+                    if idx == 0 || idx + 1 == len {
+                        below[j] = Below::Nothing;
                         continue;
                     }
                     // A rib-line point without an excursion: excused only in a slot.
@@ -751,10 +824,16 @@ pub fn check_ribs(stage: &impl PieceStage) -> Vec<RibCheck> {
                         && (slots_at(s, r).iter().any(|x| in_slot(p.position, p.t, p.h, x.at, x.reach + 1e-6, p.w))
                             || clearance
                                 .too_close(&in_model(excursion(&path.points, idx, depth, -o.signum()), p), -0.05));
+                    let would = excursion(&path.points, idx, depth, -o.signum());
                     if excused {
                         c.interrupted += 1;
+                        below[j] = Below::Slot;
+                    } else if !stands(below[j], &would, p.t, p.h, p.w, first_layer) {
+                        c.not_started += 1;
+                        below[j] = Below::Nothing;
                     } else {
                         c.missing_excursions += 1;
+                        below[j] = Below::Nothing;
                     }
                 }
             }
