@@ -57,6 +57,15 @@ impl WrittenFile {
     }
 }
 
+/// A file to put into a folder: its path relative to it (`/`-separated), its bytes and their
+/// hash (computed once by the caller, which records it too).
+#[derive(Clone, Copy, Debug)]
+pub struct NewFile<'a> {
+    pub rel: &'a str,
+    pub bytes: &'a [u8],
+    pub hash: Hash,
+}
+
 /// The content of [`RECORD_FILE`].
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FolderRecord {
@@ -107,30 +116,31 @@ pub fn relative_inside(folder: &Path, path: &Path) -> Option<String> {
 
 /// Writes `files` (paths relative to `folder`, `/`-separated) into `folder` in place of what the
 /// engine wrote there before, in the crash-safe order of the module docs.
-pub fn replace(folder: &Path, node: &str, files: &[(String, Vec<u8>)]) -> Result<FolderChange, ArtifactError> {
+pub fn replace(folder: &Path, node: &str, files: &[NewFile<'_>]) -> Result<FolderChange, ArtifactError> {
     let _lock = lock_folder(folder);
     let mut change = FolderChange::default();
     let old = read_record(folder, &mut change.notes);
-    for (rel, _) in files {
-        if is_reserved(rel) {
-            return Err(ArtifactError::ReservedName { path: folder.join(rel) });
+    for file in files {
+        if is_reserved(file.rel) {
+            return Err(ArtifactError::ReservedName { path: folder.join(file.rel) });
         }
     }
 
     // 1. The new files.
     let previous: BTreeMap<&str, &WrittenFile> = old.files.iter().map(|f| (f.path.as_str(), f)).collect();
     let mut written = Vec::with_capacity(files.len());
-    for (rel, bytes) in files {
+    for NewFile { rel, bytes, hash } in files {
         let path = folder.join(rel);
-        let hash = Hash::of_bytes(bytes).to_hex();
-        let unchanged = previous.get(rel.as_str()).is_some_and(|w| w.blake3 == hash && still_as_written(&path, w))
-            || std::fs::read(&path).is_ok_and(|current| Hash::of_bytes(&current).to_hex() == hash);
+        let hash = hash.to_hex();
+        let unchanged = previous.get(rel).is_some_and(|w| w.blake3 == hash && still_as_written(&path, w))
+            || std::fs::metadata(&path).is_ok_and(|m| m.len() == bytes.len() as u64)
+                && std::fs::read(&path).is_ok_and(|current| Hash::of_bytes(&current).to_hex() == hash);
         if !unchanged {
             write_atomically(&path, bytes).map_err(|source| ArtifactError::Write { path: path.clone(), source })?;
             change.wrote.push(path.clone());
         }
         written.push(WrittenFile {
-            path: rel.clone(),
+            path: rel.to_string(),
             size: bytes.len() as u64,
             blake3: hash,
             modified_ns: modified_ns(&path),

@@ -391,10 +391,11 @@ impl RunContext<'_> {
 }
 
 /// A file a node wants written, relative to the graph's folder (for `save` or folders of exports).
+/// Its bytes may be borrowed from the node's output, so writing a large export copies nothing.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Artifact {
+pub struct Artifact<'v> {
     pub path: PathBuf,
-    pub bytes: Vec<u8>,
+    pub bytes: std::borrow::Cow<'v, [u8]>,
 }
 
 /// A node kind. Implementations must be deterministic: the same context gives the same output.
@@ -413,7 +414,7 @@ pub trait NodeKind: Send + Sync + 'static {
 
     /// Files the node writes besides `save` (for example a folder of robot programs), derived
     /// from its output. The engine writes them atomically and skips unchanged ones.
-    fn artifacts(&self, value: &Value, params: &Params) -> Result<Vec<Artifact>, NodeError> {
+    fn artifacts<'v>(&self, value: &'v Value, params: &Params) -> Result<Vec<Artifact<'v>>, NodeError> {
         let _ = (value, params);
         Ok(Vec::new())
     }
@@ -432,7 +433,7 @@ pub type RunFn = fn(&RunContext<'_>) -> Result<Value, NodeError>;
 /// A node's `save` as a plain function.
 pub type SaveFn = fn(&Value, &Path) -> Result<Vec<u8>, NodeError>;
 /// A node's `artifacts` as a plain function.
-pub type ArtifactsFn = fn(&Value, &Params) -> Result<Vec<Artifact>, NodeError>;
+pub type ArtifactsFn = for<'v> fn(&'v Value, &Params) -> Result<Vec<Artifact<'v>>, NodeError>;
 
 /// A node's `summary` as a plain function.
 pub type SummaryFn = fn(&Value) -> Option<serde_json::Value>;
@@ -477,7 +478,7 @@ impl NodeKind for FnKind {
             None => Err(NodeError::new(format!("{} has no file format to save", self.spec.output.name))),
         }
     }
-    fn artifacts(&self, value: &Value, params: &Params) -> Result<Vec<Artifact>, NodeError> {
+    fn artifacts<'v>(&self, value: &'v Value, params: &Params) -> Result<Vec<Artifact<'v>>, NodeError> {
         match self.artifacts {
             Some(artifacts) => artifacts(value, params),
             None => Ok(Vec::new()),

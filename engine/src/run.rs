@@ -17,15 +17,16 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use crossbeam::channel;
+use rayon::prelude::*;
 
 use crate::artifacts::{
-    self, relative_inside, still_as_written, ArtifactError, FolderChange, FolderRecord, WrittenFile,
+    self, relative_inside, still_as_written, ArtifactError, FolderChange, FolderRecord, NewFile, WrittenFile,
 };
 use crate::atomic::write_atomically;
 use crate::cache::{Cache, Head, Lookup, Summary, WriteRecord};
 use crate::graph::{Graph, Node};
 use crate::identity::{definition_id, execution_key, read_files};
-use crate::kind::{InputFile, NodeError, RunContext};
+use crate::kind::{Artifact, InputFile, NodeError, RunContext};
 use crate::report::{NodeReport, RunReport, Status};
 use crate::value::{Hash, Value};
 
@@ -541,19 +542,34 @@ fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Written, No
         files.push((path.clone(), bytes.len() as u64, hash));
     }
     if !folders.is_empty() {
-        let mut by_folder: Vec<Vec<(String, Vec<u8>)>> = vec![Vec::new(); folders.len()];
-        for artifact in node.kind.artifacts(&value, &node.params)? {
-            let path = graph.base_dir.join(&artifact.path);
-            let placed = folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, &path).map(|rel| (k, rel)));
-            let Some((k, rel)) = placed else {
-                let folder = folders[0].clone();
-                return Err(NodeError::new(ArtifactError::OutsideFolder { path, folder }.to_string()));
-            };
-            files.push((path, artifact.bytes.len() as u64, Hash::of_bytes(&artifact.bytes)));
-            by_folder[k].push((rel, artifact.bytes));
+        // Each file hashed once (in parallel: an export is hundreds of files), for the folder's
+        // record and the cache's.
+        let placed: Vec<(usize, String, Artifact<'_>, Hash)> = node
+            .kind
+            .artifacts(&value, &node.params)?
+            .into_par_iter()
+            .map(|artifact| {
+                let path = graph.base_dir.join(&artifact.path);
+                let Some((k, rel)) =
+                    folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, &path).map(|rel| (k, rel)))
+                else {
+                    let folder = folders[0].clone();
+                    return Err(NodeError::new(ArtifactError::OutsideFolder { path, folder }.to_string()));
+                };
+                let hash = Hash::of_bytes(&artifact.bytes);
+                Ok((k, rel, artifact, hash))
+            })
+            .collect::<Result<_, _>>()?;
+        for (k, folder) in folders.iter().enumerate() {
+            let here: Vec<NewFile<'_>> = placed
+                .iter()
+                .filter(|p| p.0 == k)
+                .map(|(_, rel, artifact, hash)| NewFile { rel, bytes: &artifact.bytes, hash: *hash })
+                .collect();
+            written.add(artifacts::replace(folder, &node.id, &here).map_err(|e| NodeError::new(e.to_string()))?);
         }
-        for (folder, files) in folders.iter().zip(&by_folder) {
-            written.add(artifacts::replace(folder, &node.id, files).map_err(|e| NodeError::new(e.to_string()))?);
+        for (_, _, artifact, hash) in &placed {
+            files.push((graph.base_dir.join(&artifact.path), artifact.bytes.len() as u64, *hash));
         }
     }
     // Stamped once everything is in place: a cached run checks each file with one `stat`.

@@ -39,7 +39,7 @@ fn registry() -> Registry {
             .collect();
         Value::new(Listing(names)).map_err(NodeError::new)
     }
-    fn artifacts(value: &Value, params: &Params) -> Result<Vec<Artifact>, NodeError> {
+    fn artifacts<'v>(value: &'v Value, params: &Params) -> Result<Vec<Artifact<'v>>, NodeError> {
         let listing = value.get::<Listing>().unwrap();
         let dir = PathBuf::from(params.text("dir"));
         let index = listing.0.join("\n");
@@ -48,7 +48,7 @@ fn registry() -> Registry {
             .iter()
             .map(|name| {
                 let bytes = if name == "index.txt" { index.clone() } else { format!("this is {name}\n") };
-                Artifact { path: dir.join(name), bytes: bytes.into_bytes() }
+                Artifact { path: dir.join(name), bytes: bytes.into_bytes().into() }
             })
             .collect())
     }

@@ -29,13 +29,51 @@
 //!
 //! This module writes JSON only; it does not read it back.
 
-use glam::DVec3;
+use std::io::Write;
 
 use super::urscript::RobotProgram;
 use crate::fab::{PathKind, Piece};
 
-fn v3(v: DVec3) -> serde_json::Value {
-    serde_json::json!([v.x, v.y, v.z])
+/// One print point as written: the fields in the order serde_json's maps sort them, which is
+/// how these files have always listed them.
+#[derive(serde::Serialize)]
+struct Row<'a> {
+    attributes: Attributes<'a>,
+    blend_radius: f64,
+    closest_support_pt: [f64; 3],
+    distance_to_support: f64,
+    extruder_toggle: bool,
+    frame: Frame,
+    is_feasible: bool,
+    layer_height: f64,
+    mesh_normal: [f64; 3],
+    point: [f64; 3],
+    pt: [f64; 3],
+    up_vector: [f64; 3],
+    velocity: f64,
+    wait_time: f64,
+}
+
+#[derive(serde::Serialize)]
+struct Frame {
+    point: [f64; 3],
+    xaxis: [f64; 3],
+    yaxis: [f64; 3],
+}
+
+#[derive(serde::Serialize)]
+struct Attributes<'a> {
+    extrudes: bool,
+    flow: f64,
+    flow_fraction: f64,
+    layer: u32,
+    lean_deg: f64,
+    path: usize,
+    path_kind: &'static str,
+    piece: &'a str,
+    segment_type: &'static str,
+    strip: Option<u32>,
+    width: f64,
 }
 
 fn kind_name(k: PathKind) -> &'static str {
@@ -58,8 +96,8 @@ pub fn printpoints_json(piece: &Piece, name: &str, robot: &RobotProgram) -> Vec<
         }
     }
     let n = rows.len();
-    let mut out = String::with_capacity(n * 700 + 8);
-    out.push_str("{\n");
+    let mut out: Vec<u8> = Vec::with_capacity(n * 700 + 8);
+    out.extend_from_slice(b"{\n");
     for (i, &(pi, path, p)) in rows.iter().enumerate() {
         let frame = robot.tool_frames[i];
         let leaving_extrudes = rows.get(i + 1).is_some_and(|(_, _, q)| q.segment.extrudes());
@@ -71,38 +109,39 @@ pub fn printpoints_json(piece: &Piece, name: &str, robot: &RobotProgram) -> Vec<
             d if d.is_finite() && d >= 1e-6 => d,
             _ => 0.0,
         };
-        let value = serde_json::json!({
-            "point": v3(p.position),
-            "pt": v3(p.position),
-            "layer_height": h,
-            "mesh_normal": v3(p.normal),
-            "up_vector": v3(t),
-            "frame": {"point": v3(p.position), "xaxis": v3(frame.x_axis), "yaxis": v3(frame.y_axis)},
-            "extruder_toggle": leaving_extrudes,
-            "velocity": p.speed,
-            "wait_time": 0.0,
-            "blend_radius": robot.blend_mm[i],
-            "closest_support_pt": v3(p.position - t * p.h),
-            "distance_to_support": p.h,
-            "is_feasible": true,
-            "attributes": {
-                "flow": p.flow,
-                "flow_fraction": robot.flow_fraction(p),
-                "width": p.w,
-                "segment_type": p.segment.name(),
-                "extrudes": p.segment.extrudes(),
-                "path": pi,
-                "path_kind": kind_name(path.kind),
-                "strip": path.strip,
-                "layer": path.layer,
-                "piece": name,
-                "lean_deg": lean_deg,
+        let at = p.position.to_array();
+        let row = Row {
+            attributes: Attributes {
+                extrudes: p.segment.extrudes(),
+                flow: p.flow,
+                flow_fraction: robot.flow_fraction(p),
+                layer: path.layer,
+                lean_deg,
+                path: pi,
+                path_kind: kind_name(path.kind),
+                piece: name,
+                segment_type: p.segment.name(),
+                strip: path.strip,
+                width: p.w,
             },
-        });
-        out.push_str(&format!("\"{i}\": "));
-        out.push_str(&serde_json::to_string(&value).expect("a print point serializes"));
-        out.push_str(if i + 1 < n { ",\n" } else { "\n" });
+            blend_radius: robot.blend_mm[i],
+            closest_support_pt: (p.position - t * p.h).to_array(),
+            distance_to_support: p.h,
+            extruder_toggle: leaving_extrudes,
+            frame: Frame { point: at, xaxis: frame.x_axis.to_array(), yaxis: frame.y_axis.to_array() },
+            is_feasible: true,
+            layer_height: h,
+            mesh_normal: p.normal.to_array(),
+            point: at,
+            pt: at,
+            up_vector: t.to_array(),
+            velocity: p.speed,
+            wait_time: 0.0,
+        };
+        write!(out, "\"{i}\": ").expect("writing to memory");
+        serde_json::to_writer(&mut out, &row).expect("a print point serializes");
+        out.extend_from_slice(if i + 1 < n { b",\n" } else { b"\n" });
     }
-    out.push_str("}\n");
-    out.into_bytes()
+    out.extend_from_slice(b"}\n");
+    out
 }

@@ -20,8 +20,27 @@ use crate::stats::{self, Stats};
 /// The files of an export folder (paths relative to it) and the run's statistics.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExportBundle {
+    #[serde(with = "file_bytes")]
     pub files: Vec<(PathBuf, Vec<u8>)>,
     pub stats: Stats,
+}
+
+/// The files' contents encoded as byte strings (one copy, not one call per byte): the same
+/// encoding as a sequence of bytes in the cache's format, made a thousand times faster.
+mod file_bytes {
+    use std::path::PathBuf;
+
+    use serde::{Deserialize, Deserializer, Serializer};
+    use serde_bytes::{ByteBuf, Bytes};
+
+    pub fn serialize<S: Serializer>(files: &[(PathBuf, Vec<u8>)], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(files.iter().map(|(path, bytes)| (path, Bytes::new(bytes))))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<(PathBuf, Vec<u8>)>, D::Error> {
+        let files = Vec::<(PathBuf, ByteBuf)>::deserialize(d)?;
+        Ok(files.into_iter().map(|(path, bytes)| (path, bytes.into_vec())).collect())
+    }
 }
 
 impl Data for ExportBundle {
@@ -106,10 +125,14 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     value(ExportBundle { files, stats })
 }
 
-fn artifacts(value: &Value, params: &Params) -> Result<Vec<Artifact>, NodeError> {
+fn artifacts<'v>(value: &'v Value, params: &Params) -> Result<Vec<Artifact<'v>>, NodeError> {
     let bundle = get::<ExportBundle>(value)?;
     let dir = PathBuf::from(params.text("dir"));
-    Ok(bundle.files.iter().map(|(path, bytes)| Artifact { path: dir.join(path), bytes: bytes.clone() }).collect())
+    Ok(bundle
+        .files
+        .iter()
+        .map(|(path, bytes)| Artifact { path: dir.join(path), bytes: bytes.as_slice().into() })
+        .collect())
 }
 
 pub fn register(registry: &mut Registry) {
@@ -214,4 +237,31 @@ pub fn register(registry: &mut Registry) {
         .with_artifacts(artifacts)
         .with_summary(crate::stats::summary),
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shellflow_engine::DataType;
+
+    #[derive(Serialize, Deserialize, PartialEq, Debug)]
+    struct AsBytes(#[serde(with = "file_bytes")] Vec<(PathBuf, Vec<u8>)>);
+    impl Data for AsBytes {
+        const TYPE: &'static str = "AsBytes";
+    }
+    #[derive(Serialize, Deserialize)]
+    struct AsSequence(Vec<(PathBuf, Vec<u8>)>);
+    impl Data for AsSequence {
+        const TYPE: &'static str = "AsSequence";
+    }
+
+    #[test]
+    fn files_encode_as_byte_strings_exactly_as_they_did_as_sequences_of_bytes() {
+        let files = vec![(PathBuf::from("U00/U00.obj"), b"v 0 0 0\n".to_vec()), (PathBuf::from("e"), Vec::new())];
+        let fast = Value::new(AsBytes(files.clone())).unwrap();
+        let plain = Value::new(AsSequence(files.clone())).unwrap();
+        assert_eq!(fast.encode().unwrap(), plain.encode().unwrap(), "the cache's identities do not change");
+        let back = DataType::of::<AsBytes>().decode(&plain.encode().unwrap()).unwrap();
+        assert_eq!(back.get::<AsBytes>(), Some(&AsBytes(files)));
+    }
 }
