@@ -35,6 +35,15 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// [`write_atomically`] of the concatenation of `parts`, without building it in memory (a cache
 /// entry's header before a payload of gigabytes).
 pub fn write_atomically_parts(path: &Path, parts: &[&[u8]]) -> std::io::Result<()> {
+    write_atomically_with(path, |file| parts.iter().try_for_each(|part| file.write_all(part)))
+}
+
+/// [`write_atomically`] of what `write` writes, streamed (an encoding never held in memory).
+/// When `write` fails, nothing is renamed over `path` and the temporary file is removed.
+pub fn write_atomically_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
@@ -43,8 +52,10 @@ pub fn write_atomically_parts(path: &Path, parts: &[&[u8]]) -> std::io::Result<(
     let mut file = tempfile::Builder::new().prefix(TEMP_PREFIX).suffix(TEMP_SUFFIX).tempfile_in(dir)?;
     // Held until `file` is dropped, after the rename: a sweep never takes a live writer's file.
     file.as_file().lock()?;
-    for part in parts {
-        file.write_all(part)?;
+    {
+        let mut buffered = std::io::BufWriter::with_capacity(1 << 16, file.as_file_mut());
+        write(&mut buffered)?;
+        buffered.flush()?;
     }
     // Temporary files are private; the result should look like any other file the user saves.
     let permissions = match std::fs::metadata(path) {

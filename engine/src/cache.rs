@@ -42,10 +42,9 @@
 //!
 //! This module does not decide what runs (see `run`) nor write saved files or artifact folders.
 
-use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::fs::{File, TryLockError};
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::SystemTime;
@@ -53,13 +52,32 @@ use std::time::SystemTime;
 use serde::{Deserialize, Serialize};
 
 use crate::artifacts::{still_as_written, WrittenFile};
-use crate::atomic::{sweep_stale_temp_files, write_atomically, write_atomically_parts, Swept, STALE_AFTER};
+use crate::atomic::{sweep_stale_temp_files, write_atomically, write_atomically_with, Swept, STALE_AFTER};
 use crate::kind::NodeError;
 use crate::value::{DataType, Hash, Value};
 
 /// The first bytes of an entry. A new entry layout gets a new magic, so that entries of an
 /// older layout are recomputed rather than misread.
 const MAGIC: &[u8; 8] = b"SFCACHE2";
+
+/// Passes an encoding on to a file while hashing and counting it.
+struct Tee<'a> {
+    out: &'a mut dyn Write,
+    hasher: blake3::Hasher,
+    len: usize,
+}
+
+impl Write for Tee<'_> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let n = self.out.write(bytes)?;
+        self.hasher.update(&bytes[..n]);
+        self.len += n;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
 /// The first bytes of a pin file.
 const PIN_MAGIC: &[u8; 8] = b"SFPIN001";
 /// A header longer than this is not one the engine wrote.
@@ -334,9 +352,8 @@ impl Cache {
         Some(value)
     }
 
-    /// Stores a fresh result with its kind's summary. Returns the result without the encoding
-    /// the value carried (the memory copy should not hold its bytes twice), and why it could
-    /// not be stored on disk, if it could not.
+    /// Stores a fresh result with its kind's summary. Returns the result, and why it could not
+    /// be stored on disk, if it could not.
     pub fn store(
         &self,
         key: Hash,
@@ -344,9 +361,8 @@ impl Cache {
         summary: Option<Summary>,
     ) -> (Result<Value, NodeError>, Option<StoreError>) {
         let problem = self.disk.as_ref().and_then(|disk| disk.store(key, &result, summary.as_deref()).err());
-        let slim = result.map(|v| v.without_encoding());
-        self.insert_memory(key, slim.clone(), summary);
-        (slim, problem)
+        self.insert_memory(key, result.clone(), summary);
+        (result, problem)
     }
 
     fn insert_memory(&self, key: Hash, result: Result<Value, NodeError>, summary: Option<Summary>) {
@@ -593,53 +609,65 @@ impl DiskCache {
         loaded
     }
 
-    /// Writes the entry of `key`. A value whose encoding was not kept is encoded again, and
-    /// those bytes must hash to the value's identity: that is the entry's one verification,
-    /// after which its name and header are trusted.
+    /// Writes the entry of `key`, the value encoded again as it streams into the file: those
+    /// bytes must hash to the value's identity, which is the entry's one verification, after
+    /// which its name and header are trusted.
     pub fn store(
         &self,
         key: Hash,
         result: &Result<Value, NodeError>,
         summary: Option<&serde_json::Value>,
     ) -> Result<(), StoreError> {
-        let (header, payload) = match result {
-            Ok(value) => {
-                let type_name = value.type_name();
-                let bytes = value.encode().map_err(|message| StoreError::Encode { type_name, message })?;
-                if matches!(bytes, Cow::Owned(_)) && Hash::of_bytes(&bytes) != value.hash() {
-                    return Err(StoreError::Unstable { type_name });
-                }
-                let header = Header {
-                    key: key.to_hex(),
-                    type_name: type_name.to_string(),
-                    ok: true,
-                    output: Some(value.hash().to_hex()),
-                    len: bytes.len() as u64,
-                    error: None,
-                    summary: summary.cloned(),
-                };
-                (header, bytes)
-            }
-            Err(err) => {
-                let header = Header {
-                    key: key.to_hex(),
-                    type_name: String::new(),
-                    ok: false,
-                    output: None,
-                    len: 0,
-                    error: Some(err.message.clone()),
-                    summary: None,
-                };
-                (header, Cow::Borrowed(&[][..]))
-            }
+        let header = match result {
+            Ok(value) => Header {
+                key: key.to_hex(),
+                type_name: value.type_name().to_string(),
+                ok: true,
+                output: Some(value.hash().to_hex()),
+                len: value.encoded_len() as u64,
+                error: None,
+                summary: summary.cloned(),
+            },
+            Err(err) => Header {
+                key: key.to_hex(),
+                type_name: String::new(),
+                ok: false,
+                output: None,
+                len: 0,
+                error: Some(err.message.clone()),
+                summary: None,
+            },
         };
         let header_bytes = serde_json::to_vec(&header).expect("a header serializes");
         let header_len = (header_bytes.len() as u32).to_le_bytes();
         let path = self.entry_path(key);
-        write_atomically_parts(&path, &[MAGIC, &header_len, &header_bytes, &payload])
-            .map_err(|source| StoreError::Write { path, source })?;
+        // The payload is encoded again as it is written, and must hash to the value's identity:
+        // that is the entry's one verification, after which its name and header are trusted.
+        let mut problem: Option<StoreError> = None;
+        let written = write_atomically_with(&path, |file| {
+            file.write_all(MAGIC)?;
+            file.write_all(&header_len)?;
+            file.write_all(&header_bytes)?;
+            let Ok(value) = result else { return Ok(()) };
+            let type_name = value.type_name();
+            let mut tee = Tee { out: file, hasher: blake3::Hasher::new(), len: 0 };
+            if let Err(message) = value.encode_to(&mut tee) {
+                problem = Some(StoreError::Encode { type_name, message });
+            } else if Hash::from_hasher(&tee.hasher) != value.hash() || tee.len != value.encoded_len() {
+                problem = Some(StoreError::Unstable { type_name });
+            }
+            match problem {
+                Some(_) => Err(std::io::Error::other("not stored")),
+                None => Ok(()),
+            }
+        });
+        if let Some(problem) = problem {
+            return Err(problem);
+        }
+        written.map_err(|source| StoreError::Write { path, source })?;
+        let payload_len = header.len as usize;
         if let Some(size) = self.size_estimate.lock().unwrap().as_mut() {
-            *size += (12 + header_bytes.len() + payload.len()) as u64;
+            *size += (12 + header_bytes.len() + payload_len) as u64;
         }
         Ok(())
     }

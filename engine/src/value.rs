@@ -7,6 +7,7 @@
 
 use std::any::Any;
 use std::fmt;
+use std::io::Write;
 use std::sync::Arc;
 
 use serde::de::DeserializeOwned;
@@ -19,6 +20,11 @@ pub struct Hash(pub [u8; 32]);
 impl Hash {
     pub fn of_bytes(bytes: &[u8]) -> Hash {
         Hash(*blake3::hash(bytes).as_bytes())
+    }
+
+    /// The hash of everything `hasher` was fed (equal to [`Hash::of_bytes`] of those bytes).
+    pub fn from_hasher(hasher: &blake3::Hasher) -> Hash {
+        Hash(*hasher.finalize().as_bytes())
     }
 
     pub fn to_hex(&self) -> String {
@@ -56,11 +62,12 @@ pub struct DataType {
     pub name: &'static str,
     decode: fn(&[u8]) -> Result<Value, String>,
     encode: fn(&(dyn Any + Send + Sync)) -> Result<Vec<u8>, String>,
+    encode_to: fn(&(dyn Any + Send + Sync), &mut dyn Write) -> Result<(), String>,
 }
 
 impl DataType {
     pub fn of<T: Data>() -> DataType {
-        DataType { name: T::TYPE, decode: decode_as::<T>, encode: encode_as::<T> }
+        DataType { name: T::TYPE, decode: decode_as::<T>, encode: encode_as::<T>, encode_to: encode_to_as::<T> }
     }
 
     /// Rebuilds a value from bytes produced by [`Value::encode`]. The caller has already
@@ -79,12 +86,43 @@ impl fmt::Debug for DataType {
 fn decode_as<T: Data>(bytes: &[u8]) -> Result<Value, String> {
     let data: T = postcard::from_bytes(bytes).map_err(|e| e.to_string())?;
     let hash = Hash::of_bytes(bytes);
-    Ok(Value { inner: Arc::new(data), ty: DataType::of::<T>(), hash, encoded_len: bytes.len(), encoded: None })
+    Ok(Value { inner: Arc::new(data), ty: DataType::of::<T>(), hash, encoded_len: bytes.len() })
 }
 
 fn encode_as<T: Data>(data: &(dyn Any + Send + Sync)) -> Result<Vec<u8>, String> {
     let data = data.downcast_ref::<T>().ok_or_else(|| format!("value is not a {}", T::TYPE))?;
     postcard::to_stdvec(data).map_err(|e| format!("cannot encode {}: {e}", T::TYPE))
+}
+
+fn encode_to_as<T: Data>(data: &(dyn Any + Send + Sync), out: &mut dyn Write) -> Result<(), String> {
+    let data = data.downcast_ref::<T>().ok_or_else(|| format!("value is not a {}", T::TYPE))?;
+    postcard::to_io(data, out).map(|_| ()).map_err(|e| format!("cannot encode {}: {e}", T::TYPE))
+}
+
+/// Where an encoding goes to be counted and hashed without being kept (buffered, so the hash
+/// sees large blocks).
+struct Digest {
+    hasher: blake3::Hasher,
+    len: usize,
+}
+
+impl Write for Digest {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.hasher.update(bytes);
+        self.len += bytes.len();
+        Ok(bytes.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The identity and length of `data`'s encoding, computed as it streams by.
+fn digest<T: Data>(data: &T) -> Result<(Hash, usize), String> {
+    let mut sink = std::io::BufWriter::with_capacity(1 << 16, Digest { hasher: blake3::Hasher::new(), len: 0 });
+    postcard::to_io(data, &mut sink).map_err(|e| format!("cannot encode {}: {e}", T::TYPE))?;
+    let digest = sink.into_inner().map_err(|e| format!("cannot encode {}: {e}", T::TYPE))?;
+    Ok((Hash::from_hasher(&digest.hasher), digest.len))
 }
 
 /// A type-erased, immutable, cheaply clonable node output.
@@ -94,32 +132,15 @@ pub struct Value {
     ty: DataType,
     hash: Hash,
     encoded_len: usize,
-    /// The canonical encoding, kept from creation until a cache has stored it.
-    encoded: Option<Arc<Vec<u8>>>,
 }
 
 impl Value {
-    /// Wraps `data`, encoding it once to compute its identity. Returns the encoding too, so a
-    /// cache can store it without encoding again.
-    pub fn with_encoding<T: Data>(data: T) -> Result<(Value, Vec<u8>), String> {
-        let bytes = postcard::to_stdvec(&data).map_err(|e| format!("cannot encode {}: {e}", T::TYPE))?;
-        let hash = Hash::of_bytes(&bytes);
-        let value =
-            Value { inner: Arc::new(data), ty: DataType::of::<T>(), hash, encoded_len: bytes.len(), encoded: None };
-        Ok((value, bytes))
-    }
-
-    /// Wraps `data`; the value keeps its encoding until [`Value::without_encoding`].
+    /// Wraps `data`, encoding it once, as a stream that is hashed and counted and not kept, to
+    /// compute its identity: a value never exists twice in memory. A disk cache encodes it again
+    /// as it writes it ([`Value::encode_to`]).
     pub fn new<T: Data>(data: T) -> Result<Value, String> {
-        let (mut value, bytes) = Value::with_encoding(data)?;
-        value.encoded = Some(Arc::new(bytes));
-        Ok(value)
-    }
-
-    /// The same value without its kept encoding.
-    pub fn without_encoding(mut self) -> Value {
-        self.encoded = None;
-        self
+        let (hash, encoded_len) = digest(&data)?;
+        Ok(Value { inner: Arc::new(data), ty: DataType::of::<T>(), hash, encoded_len })
     }
 
     pub fn type_name(&self) -> &'static str {
@@ -148,12 +169,14 @@ impl Value {
         self.inner.clone().downcast::<T>().ok()
     }
 
-    /// The canonical encoding (kept from creation, or recomputed).
-    pub fn encode(&self) -> Result<std::borrow::Cow<'_, [u8]>, String> {
-        match &self.encoded {
-            Some(bytes) => Ok(std::borrow::Cow::Borrowed(bytes.as_slice())),
-            None => (self.ty.encode)(self.inner.as_ref()).map(std::borrow::Cow::Owned),
-        }
+    /// The canonical encoding, computed again.
+    pub fn encode(&self) -> Result<Vec<u8>, String> {
+        (self.ty.encode)(self.inner.as_ref())
+    }
+
+    /// The canonical encoding, streamed into `out`.
+    pub fn encode_to(&self, out: &mut dyn Write) -> Result<(), String> {
+        (self.ty.encode_to)(self.inner.as_ref(), out)
     }
 }
 

@@ -501,13 +501,15 @@ fn stage_outputs_encode_deterministically_and_decode_to_the_same_value() {
     let chain = run_cut(saddle, 90.0, &Options::default());
     // The engine's canonical encoding (postcard) identifies a value: equal runs, equal hashes;
     // decoding gives the value back exactly.
-    let (a, bytes) = Value::with_encoding(Wire(chain.fab.clone())).unwrap();
+    let a = Value::new(Wire(chain.fab.clone())).unwrap();
+    let bytes = a.encode().unwrap();
+    assert_eq!(shellflow_engine::Hash::of_bytes(&bytes), a.hash(), "the identity is the hash of the encoding");
     let again = run_cut(
         build(generate::height_field(HeightShape::Saddle, 8, 8, 200.0, 40.0).unwrap()),
         90.0,
         &Options::default(),
     );
-    let (b, _) = Value::with_encoding(Wire(again.fab)).unwrap();
+    let b = Value::new(Wire(again.fab)).unwrap();
     assert_eq!(a.hash(), b.hash());
     let back = DataType::of::<Wire>().decode(&bytes).unwrap();
     let back = &back.get::<Wire>().unwrap().0;
