@@ -50,6 +50,7 @@ use crate::fab::{FabricatedPieces, Piece};
 
 pub mod assembly;
 pub mod clearance;
+mod decimal;
 pub mod frames;
 pub mod glb;
 pub mod kinematics;

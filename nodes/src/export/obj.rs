@@ -14,6 +14,7 @@ use std::fmt::Write as _;
 
 use glam::DVec3;
 
+use super::decimal::push_fixed;
 use crate::fab::{Piece, PrintPoint, SegmentType};
 
 struct Obj {
@@ -23,7 +24,12 @@ struct Obj {
 
 impl Obj {
     fn vertex(&mut self, p: DVec3) -> usize {
-        let _ = writeln!(self.text, "v {:.4} {:.4} {:.4}", p.x, p.y, p.z);
+        self.text.push('v');
+        for x in [p.x, p.y, p.z] {
+            self.text.push(' ');
+            push_fixed(&mut self.text, x, 4);
+        }
+        self.text.push('\n');
         self.vertices += 1;
         self.vertices
     }

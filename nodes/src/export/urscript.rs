@@ -69,6 +69,7 @@
 
 use glam::{DAffine3, DMat3, DVec3};
 
+use super::decimal::push_fixed;
 use super::frames::{self, ToolAxis, ToolSpin};
 use super::kinematics::RobotModel;
 use super::preflight::{self, PoseKind, Preflight, PreflightOptions, ProgramPose};
@@ -355,15 +356,21 @@ fn check_point(piece: &str, i: usize, p: &PrintPoint) -> Result<(), ExportError>
 }
 
 fn fmt6(v: [f64; 6]) -> String {
-    format!(
-        "p[{:.7},{:.7},{:.7},{:.8},{:.8},{:.8}]",
-        clean(v[0]),
-        clean(v[1]),
-        clean(v[2]),
-        clean(v[3]),
-        clean(v[4]),
-        clean(v[5])
-    )
+    list("p[", v, [7, 7, 7, 8, 8, 8])
+}
+
+/// `open`, the six numbers with their decimals, comma-separated, and `]`.
+fn list(open: &str, v: [f64; 6], digits: [usize; 6]) -> String {
+    let mut s = String::with_capacity(96);
+    s.push_str(open);
+    for (k, (x, d)) in v.into_iter().zip(digits).enumerate() {
+        if k > 0 {
+            s.push(',');
+        }
+        push_fixed(&mut s, clean(x), d);
+    }
+    s.push(']');
+    s
 }
 
 /// No "-0.0000000" in the output.
@@ -377,15 +384,7 @@ fn clean(x: f64) -> f64 {
 
 /// Joint values as written (radians, 7 decimals: 0.1 µrad).
 fn joints(q: [f64; 6]) -> String {
-    format!(
-        "[{:.7},{:.7},{:.7},{:.7},{:.7},{:.7}]",
-        clean(q[0]),
-        clean(q[1]),
-        clean(q[2]),
-        clean(q[3]),
-        clean(q[4]),
-        clean(q[5])
-    )
+    list("[", q, [7; 6])
 }
 
 fn pose(pos: DVec3, rv: DVec3) -> String {
