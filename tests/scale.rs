@@ -3,7 +3,9 @@
 //! default chain, box 500, γ 90), as a user runs it. For each mesh it prints the cold run (wall
 //! time, peak resident memory from `/usr/bin/time -v`), the fully cached rerun, the reruns after
 //! editing `Ribs` and `RobotExport` (new processes on the disk cache), `watch`'s rerun after an
-//! edit of `RobotExport` (one process, its memory cache), and the export's bytes per second.
+//! edit of `RobotExport` (one process, its memory cache), the export's bytes per second, and
+//! beside them the floor: tobj parsing the refined mesh (saved by the run), against the chain up
+//! to Ribs.
 //! It measures and prints; it asserts only that the runs succeed.
 //!
 //! `cargo test --release --test scale -- --ignored --nocapture`; `SHELLFLOW_SCALE_TIMES=4,5`
@@ -26,7 +28,7 @@ fn graph(mesh: &Path, times: u32, fit_mm: f64, every: u32, model: &str) -> Strin
     version: 1,
     nodes: {{
         "mesh":    Import(path: {mesh:?}, fit_mm: {fit_mm:?}),
-        "refined": Refine(mesh: "mesh", times: {times}),
+        "refined": Refine(mesh: "mesh", times: {times}, save: "refined.obj"),
         "topo":    TopologicalCut(mesh: "refined"),
         "size":    SizeCut(partition: "topo", box_mm: (500.0, 500.0, 500.0)),
         "angle":   AngleCut(partition: "size", gamma_deg: 90.0),
@@ -145,8 +147,8 @@ fn scale_of_the_refined_enneper_chain() {
     let kept = std::env::var_os("SHELLFLOW_SCALE_DIR").map(PathBuf::from);
     let temp = tempfile::tempdir().unwrap();
     let root = kept.unwrap_or_else(|| temp.path().to_path_buf());
-    println!("| Refine(times) | fit | cold (wall) | peak memory | RobotExport cold | export written | export MB/s | fully cached rerun | after editing Ribs | after editing RobotExport | watch after editing RobotExport (save → line; run) |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| Refine(times) | fit | tobj parse floor | chain up to Ribs (× floor) | cold (wall) | peak memory | RobotExport cold | export written | export MB/s | fully cached rerun | after editing Ribs | after editing RobotExport | watch after editing RobotExport (save → line; run) |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for t in times {
         let fit = 1920.0 * 2f64.powi(t as i32 - 4);
         let dir = root.join(format!("times-{t}"));
@@ -159,6 +161,22 @@ fn scale_of_the_refined_enneper_chain() {
         assert_eq!(cold.ran().len(), 12, "every node ran cold");
         let export_ms = cold.node_ms("robot");
         let written = folder_bytes(&dir.join("export"));
+        // The floor: tobj parsing the refined mesh the chain works on (saved by the run), best
+        // of three, in this process.
+        let floor = (0..3)
+            .map(|_| {
+                let clock = Instant::now();
+                let (models, _) = tobj::load_obj(dir.join("refined.obj"), &tobj::LoadOptions::default()).unwrap();
+                assert!(!models.is_empty());
+                clock.elapsed()
+            })
+            .min()
+            .unwrap();
+        let up_to_ribs_ms: f64 =
+            ["mesh", "refined", "topo", "size", "angle", "paths", "offset", "gaps", "orient", "support", "ribs"]
+                .iter()
+                .map(|id| cold.node_ms(id))
+                .sum();
         let cached = run(&dir);
         assert!(cached.ran().is_empty(), "the rerun is fully cached: {:?}", cached.ran());
 
@@ -170,7 +188,10 @@ fn scale_of_the_refined_enneper_chain() {
         let (latency, line) = watch_rerun(&dir, &graph(&mesh, t, fit, 3, "enneper-c"));
 
         println!(
-            "| {t} | {fit} mm | {} | {:.0} MiB | {:.2} s | {:.0} MB | {:.0} | {} | {} (ran {}; peak {:.0} MiB) | {} (robot {:.2} s; peak {:.0} MiB) | {} · `{}` |",
+            "| {t} | {fit} mm | {:.2} s | {:.2} s ({:.0}×) | {} | {:.0} MiB | {:.2} s | {:.0} MB | {:.0} | {} | {} (ran {}; peak {:.0} MiB) | {} (robot {:.2} s; peak {:.0} MiB) | {} · `{}` |",
+            floor.as_secs_f64(),
+            up_to_ribs_ms / 1e3,
+            up_to_ribs_ms / 1e3 / floor.as_secs_f64(),
             secs(cold.wall),
             cold.peak_rss_mib,
             export_ms / 1e3,

@@ -23,11 +23,13 @@
 //! This module does not decide which files a node has (its kind does) nor when to write them
 //! (`run` does).
 
+use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::File;
 use std::path::{Component, Path, PathBuf};
 use std::time::UNIX_EPOCH;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::atomic::write_atomically;
@@ -57,13 +59,13 @@ impl WrittenFile {
     }
 }
 
-/// A file to put into a folder: its path relative to it (`/`-separated), its bytes and their
-/// hash (computed once by the caller, which records it too).
-#[derive(Clone, Copy, Debug)]
-pub struct NewFile<'a> {
-    pub rel: &'a str,
-    pub bytes: &'a [u8],
-    pub hash: Hash,
+/// A file to put into a folder: its path relative to it (`/`-separated) and its bytes, which
+/// may be made only when the file is written (so a folder's files need not be in memory at
+/// once).
+pub trait NewFile: Sync {
+    fn rel(&self) -> &str;
+    /// The file's bytes, or why they could not be made.
+    fn bytes(&self) -> Result<Cow<'_, [u8]>, String>;
 }
 
 /// The content of [`RECORD_FILE`].
@@ -97,6 +99,8 @@ pub enum ArtifactError {
     ReservedName { path: PathBuf },
     #[error("cannot write `{}`: {source}", .path.display())]
     Write { path: PathBuf, source: std::io::Error },
+    #[error("cannot make `{}`: {message}", .path.display())]
+    Make { path: PathBuf, message: String },
 }
 
 /// Where `path` (a file the node wants written) lies inside `folder`, as a `/`-separated path of
@@ -115,46 +119,63 @@ pub fn relative_inside(folder: &Path, path: &Path) -> Option<String> {
 }
 
 /// Writes `files` (paths relative to `folder`, `/`-separated) into `folder` in place of what the
-/// engine wrote there before, in the crash-safe order of the module docs.
-pub fn replace(folder: &Path, node: &str, files: &[NewFile<'_>]) -> Result<FolderChange, ArtifactError> {
+/// engine wrote there before, in the crash-safe order of the module docs. Files are made,
+/// hashed and written in parallel, each dropped once written. Returns what changed and the
+/// record of every file (in `files` order).
+pub fn replace<F: NewFile>(
+    folder: &Path,
+    node: &str,
+    files: &[F],
+) -> Result<(FolderChange, Vec<WrittenFile>), ArtifactError> {
     let _lock = lock_folder(folder);
     let mut change = FolderChange::default();
     let old = read_record(folder, &mut change.notes);
     for file in files {
-        if is_reserved(file.rel) {
-            return Err(ArtifactError::ReservedName { path: folder.join(file.rel) });
+        if is_reserved(file.rel()) {
+            return Err(ArtifactError::ReservedName { path: folder.join(file.rel()) });
         }
     }
 
     // 1. The new files.
     let previous: BTreeMap<&str, &WrittenFile> = old.files.iter().map(|f| (f.path.as_str(), f)).collect();
-    let mut written = Vec::with_capacity(files.len());
-    for NewFile { rel, bytes, hash } in files {
-        let path = folder.join(rel);
-        let hash = hash.to_hex();
-        let unchanged = previous.get(rel).is_some_and(|w| w.blake3 == hash && still_as_written(&path, w))
-            || std::fs::metadata(&path).is_ok_and(|m| m.len() == bytes.len() as u64)
-                && std::fs::read(&path).is_ok_and(|current| Hash::of_bytes(&current).to_hex() == hash);
-        if !unchanged {
-            write_atomically(&path, bytes).map_err(|source| ArtifactError::Write { path: path.clone(), source })?;
-            change.wrote.push(path.clone());
-        }
-        written.push(WrittenFile {
-            path: rel.to_string(),
-            size: bytes.len() as u64,
-            blake3: hash,
-            modified_ns: modified_ns(&path),
-        });
-    }
+    let placed: Vec<(WrittenFile, bool)> = files
+        .par_iter()
+        .map(|file| {
+            let rel = file.rel();
+            let path = folder.join(rel);
+            let bytes = file.bytes().map_err(|message| ArtifactError::Make { path: path.clone(), message })?;
+            let hash = Hash::of_bytes(&bytes).to_hex();
+            let unchanged = previous.get(rel).is_some_and(|w| w.blake3 == hash && still_as_written(&path, w))
+                || std::fs::metadata(&path).is_ok_and(|m| m.len() == bytes.len() as u64)
+                    && std::fs::read(&path).is_ok_and(|current| Hash::of_bytes(&current).to_hex() == hash);
+            if !unchanged {
+                write_atomically(&path, &bytes)
+                    .map_err(|source| ArtifactError::Write { path: path.clone(), source })?;
+            }
+            let written = WrittenFile {
+                path: rel.to_string(),
+                size: bytes.len() as u64,
+                blake3: hash,
+                modified_ns: modified_ns(&path),
+            };
+            Ok((written, !unchanged))
+        })
+        .collect::<Result<_, ArtifactError>>()?;
+    change.wrote.extend(placed.iter().filter(|(_, wrote)| *wrote).map(|(w, _)| folder.join(&w.path)));
+    let written: Vec<WrittenFile> = placed.into_iter().map(|(w, _)| w).collect();
 
     // 2.–4. The earlier files the new run does not have.
     let kept: BTreeSet<&str> = written.iter().map(|f| f.path.as_str()).collect();
     let stale: Vec<WrittenFile> =
         old.files.iter().chain(&old.pending_removal).filter(|f| !kept.contains(f.path.as_str())).cloned().collect();
-    let record =
-        FolderRecord { format: RECORD_FORMAT.into(), node: node.into(), files: written, pending_removal: stale };
+    let record = FolderRecord {
+        format: RECORD_FORMAT.into(),
+        node: node.into(),
+        files: written.clone(),
+        pending_removal: stale,
+    };
     remove_pending(folder, record, &old, &mut change)?;
-    Ok(change)
+    Ok((change, written))
 }
 
 /// Removes what the engine wrote in `folder` (by the same content rule as [`replace`]): the

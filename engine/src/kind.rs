@@ -391,11 +391,54 @@ impl RunContext<'_> {
 }
 
 /// A file a node wants written, relative to the graph's folder (for `save` or folders of exports).
-/// Its bytes may be borrowed from the node's output, so writing a large export copies nothing.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// Its bytes may be borrowed from the node's output, so writing a large export copies nothing,
+/// or made only when the engine writes the file ([`Content::Made`]), so a folder of large files
+/// never has to be in memory at once.
 pub struct Artifact<'v> {
     pub path: PathBuf,
-    pub bytes: std::borrow::Cow<'v, [u8]>,
+    pub content: Content<'v>,
+}
+
+/// What an [`Artifact`] holds.
+pub enum Content<'v> {
+    /// The bytes (borrowed from the node's output, or owned).
+    Bytes(std::borrow::Cow<'v, [u8]>),
+    /// A function making them, called once when the file is written, possibly on another
+    /// thread than the kind's `artifacts` (for example decompressing what the output stores).
+    Made(Box<dyn Fn() -> Result<Vec<u8>, NodeError> + Send + Sync + 'v>),
+}
+
+impl<'v> Artifact<'v> {
+    /// A file of these bytes.
+    pub fn new(path: impl Into<PathBuf>, bytes: impl Into<std::borrow::Cow<'v, [u8]>>) -> Artifact<'v> {
+        Artifact { path: path.into(), content: Content::Bytes(bytes.into()) }
+    }
+
+    /// A file whose bytes `make` makes when the engine writes it.
+    pub fn made(
+        path: impl Into<PathBuf>,
+        make: impl Fn() -> Result<Vec<u8>, NodeError> + Send + Sync + 'v,
+    ) -> Artifact<'v> {
+        Artifact { path: path.into(), content: Content::Made(Box::new(make)) }
+    }
+
+    /// The file's bytes (made now for [`Content::Made`]).
+    pub fn bytes(&self) -> Result<std::borrow::Cow<'_, [u8]>, NodeError> {
+        match &self.content {
+            Content::Bytes(bytes) => Ok(std::borrow::Cow::Borrowed(bytes.as_ref())),
+            Content::Made(make) => make().map(std::borrow::Cow::Owned),
+        }
+    }
+}
+
+impl std::fmt::Debug for Artifact<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let content = match &self.content {
+            Content::Bytes(bytes) => format!("{} bytes", bytes.len()),
+            Content::Made(_) => "made when written".to_string(),
+        };
+        f.debug_struct("Artifact").field("path", &self.path).field("content", &content).finish()
+    }
 }
 
 /// A node kind. Implementations must be deterministic: the same context gives the same output.

@@ -40,7 +40,7 @@ pub use cache::{Cache, DiskCache};
 pub use diagnostic::{Code, Diagnostic, Diagnostics};
 pub use graph::{Graph, Node};
 pub use kind::{
-    Artifact, Default, FnKind, KindSpec, NodeError, NodeKind, ParamCheck, ParamProblem, ParamSpec, ParamType,
+    Artifact, Content, Default, FnKind, KindSpec, NodeError, NodeKind, ParamCheck, ParamProblem, ParamSpec, ParamType,
     ParamValue, Params, PathRole, PortSpec, RunContext,
 };
 pub use load::{load_file, load_file_with, load_str, load_str_with, LoadOptions, Override};

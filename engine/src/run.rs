@@ -17,7 +17,6 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use crossbeam::channel;
-use rayon::prelude::*;
 
 use crate::artifacts::{
     self, relative_inside, still_as_written, ArtifactError, FolderChange, FolderRecord, NewFile, WrittenFile,
@@ -530,7 +529,7 @@ fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Written, No
         }
     }
     let value = value_of(shared, i)?;
-    let mut files: Vec<(PathBuf, u64, Hash)> = Vec::new();
+    let mut record: WriteRecord = Vec::new();
     if let Some(path) = &save_path {
         let bytes = node.kind.save(&value, path)?;
         let hash = Hash::of_bytes(&bytes);
@@ -539,46 +538,50 @@ fn write_outputs(shared: &Shared<'_>, i: usize, key: Hash) -> Result<Written, No
                 .map_err(|err| NodeError::new(format!("cannot write `{}`: {err}", path.display())))?;
             written.wrote.push(path.clone());
         }
-        files.push((path.clone(), bytes.len() as u64, hash));
+        // Stamped once it is in place: a cached run checks it with one `stat`.
+        record.push(WrittenFile::stamped(path.to_string_lossy().into_owned(), path, bytes.len() as u64, hash));
     }
     if !folders.is_empty() {
-        // Each file hashed once (in parallel: an export is hundreds of files), for the folder's
-        // record and the cache's.
-        let placed: Vec<(usize, String, Artifact<'_>, Hash)> = node
-            .kind
-            .artifacts(&value, &node.params)?
-            .into_par_iter()
-            .map(|artifact| {
-                let path = graph.base_dir.join(&artifact.path);
-                let Some((k, rel)) =
-                    folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, &path).map(|rel| (k, rel)))
-                else {
-                    let folder = folders[0].clone();
-                    return Err(NodeError::new(ArtifactError::OutsideFolder { path, folder }.to_string()));
-                };
-                let hash = Hash::of_bytes(&artifact.bytes);
-                Ok((k, rel, artifact, hash))
-            })
-            .collect::<Result<_, _>>()?;
-        for (k, folder) in folders.iter().enumerate() {
-            let here: Vec<NewFile<'_>> = placed
-                .iter()
-                .filter(|p| p.0 == k)
-                .map(|(_, rel, artifact, hash)| NewFile { rel, bytes: &artifact.bytes, hash: *hash })
-                .collect();
-            written.add(artifacts::replace(folder, &node.id, &here).map_err(|e| NodeError::new(e.to_string()))?);
+        let mut placed: Vec<Vec<Placed<'_>>> = (0..folders.len()).map(|_| Vec::new()).collect();
+        for artifact in node.kind.artifacts(&value, &node.params)? {
+            let path = graph.base_dir.join(&artifact.path);
+            let Some((k, rel)) =
+                folders.iter().enumerate().find_map(|(k, f)| relative_inside(f, &path).map(|rel| (k, rel)))
+            else {
+                let folder = folders[0].clone();
+                return Err(NodeError::new(ArtifactError::OutsideFolder { path, folder }.to_string()));
+            };
+            placed[k].push(Placed { rel, artifact });
         }
-        for (_, _, artifact, hash) in &placed {
-            files.push((graph.base_dir.join(&artifact.path), artifact.bytes.len() as u64, *hash));
+        // Each file made, hashed (once, for the folder's record and the cache's) and written
+        // on its own, in parallel: an export is hundreds of files, too large to hold at once.
+        for (folder, here) in folders.iter().zip(&placed) {
+            let (change, files) =
+                artifacts::replace(folder, &node.id, here).map_err(|e| NodeError::new(e.to_string()))?;
+            written.add(change);
+            record.extend(files.into_iter().map(|file| {
+                let path = folder.join(&file.path).to_string_lossy().into_owned();
+                WrittenFile { path, ..file }
+            }));
         }
     }
-    // Stamped once everything is in place: a cached run checks each file with one `stat`.
-    let record: WriteRecord = files
-        .into_iter()
-        .map(|(path, size, hash)| WrittenFile::stamped(path.to_string_lossy().into_owned(), &path, size, hash))
-        .collect();
     shared.cache.record_writes(key, record);
     Ok(written)
+}
+
+/// An artifact placed in one of the node's folders, at `rel`.
+struct Placed<'v> {
+    rel: String,
+    artifact: Artifact<'v>,
+}
+
+impl NewFile for Placed<'_> {
+    fn rel(&self) -> &str {
+        &self.rel
+    }
+    fn bytes(&self) -> Result<std::borrow::Cow<'_, [u8]>, String> {
+        self.artifact.bytes().map_err(|e| e.message)
+    }
 }
 
 /// Whether the file at `path` already holds `size` bytes hashing to `hash` (read only when the

@@ -48,7 +48,7 @@ fn registry() -> Registry {
             .iter()
             .map(|name| {
                 let bytes = if name == "index.txt" { index.clone() } else { format!("this is {name}\n") };
-                Artifact { path: dir.join(name), bytes: bytes.into_bytes().into() }
+                Artifact::new(dir.join(name), bytes.into_bytes())
             })
             .collect())
     }

@@ -141,7 +141,7 @@ pub fn of_value(value: &Value) -> Result<Plain, PlainError> {
         return Ok(stage_data(stage));
     }
     if let Some(bundle) = value.get::<ExportBundle>() {
-        let files = bundle.files.iter().map(|(path, _)| Plain::Text(path.to_string_lossy().replace('\\', "/")));
+        let files = bundle.files.iter().map(|file| Plain::Text(file.path.to_string_lossy().replace('\\', "/")));
         return Ok(Plain::map(vec![
             ("files", Plain::List(files.collect())),
             ("stats", Plain::of_serde(&bundle.stats)),

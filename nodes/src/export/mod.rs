@@ -179,14 +179,15 @@ impl Default for ExportOptions {
 /// What an export produced: the files, each piece's preflight (in piece order), and every
 /// failed check (the pieces' stored checks, then a line per failed preflight), empty unless
 /// [`ExportOptions::strict`] was off.
+/// `F` is how each file is kept (as made, [`ExportFile`], unless [`export_with`] says otherwise).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Export {
-    pub files: Vec<ExportFile>,
+pub struct Export<F = ExportFile> {
+    pub files: Vec<F>,
     pub preflight: Vec<(String, Preflight)>,
     pub check_failures: Vec<CheckFailure>,
 }
 
-impl Export {
+impl<F> Export<F> {
     /// The pieces whose preflight failed.
     pub fn failed(&self) -> impl Iterator<Item = &(String, Preflight)> {
         self.preflight.iter().filter(|(_, p)| !p.passed)
@@ -301,6 +302,17 @@ pub fn piece_name(piece: &Piece) -> String {
 /// script parts, print points, OBJ, GLB; then the assembly files and `manifest.json`; and every
 /// piece's preflight. A failed preflight is an error unless [`ExportOptions::strict`] is off.
 pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export, ExportError> {
+    export_with(pieces, opts, |file| file)
+}
+
+/// [`export()`], each file handed to `keep` as soon as it is made (on the thread that made it)
+/// and kept as `keep` returns it: a caller that stores files compressed never holds the whole
+/// export uncompressed.
+pub fn export_with<F: Send>(
+    pieces: &FabricatedPieces,
+    opts: &ExportOptions,
+    keep: impl Fn(ExportFile) -> F + Sync,
+) -> Result<Export<F>, ExportError> {
     use rayon::prelude::*;
     opts.validate()?;
     let names: Vec<String> = pieces.pieces.iter().map(piece_name).collect();
@@ -319,42 +331,48 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         return Err(ExportError::ChecksFailed { failures });
     }
     let tool = pieces.params.support.map(|s| s.tool).unwrap_or_default();
-    type PieceExport = (Vec<ExportFile>, manifest::PieceEntry, Preflight, motion::MotionCheck);
-    let per_piece: Vec<Result<PieceExport, ExportError>> = pieces
+    type PieceExport<F> = (Vec<F>, Vec<PathBuf>, manifest::PieceEntry, Preflight, motion::MotionCheck);
+    let per_piece: Vec<Result<PieceExport<F>, ExportError>> = pieces
         .pieces
         .par_iter()
         .zip(names.par_iter())
         .map(|(piece, name)| {
             let dir = PathBuf::from(name);
             let mut files = Vec::new();
-            let Programmed { piece, robot, motion } = programmed(piece, name, &opts.robot, &tool)?;
+            let mut paths = Vec::new();
+            let mut add = |path: PathBuf, bytes: Vec<u8>| {
+                paths.push(path.clone());
+                files.push(keep(ExportFile { path, bytes }));
+            };
+            let Programmed { piece, mut robot, motion } = programmed(piece, name, &opts.robot, &tool)?;
             let piece = piece.as_ref();
             if opts.wants(Format::UrScript) {
-                for part in &robot.parts {
-                    files.push(ExportFile { path: dir.join(&part.file_name), bytes: part.text.clone().into_bytes() });
+                for part in &mut robot.parts {
+                    add(dir.join(&part.file_name), std::mem::take(&mut part.text).into_bytes());
                 }
             }
             if opts.wants(Format::PrintPoints) {
-                let bytes = printpoints::printpoints_json(piece, name, &robot);
-                files.push(ExportFile { path: opts.layout.printpoints_path(name), bytes });
+                add(opts.layout.printpoints_path(name), printpoints::printpoints_json(piece, name, &robot));
             }
             if opts.wants(Format::Obj) {
-                files.push(ExportFile { path: dir.join(format!("{name}.obj")), bytes: obj::piece_obj(piece, name) });
+                add(dir.join(format!("{name}.obj")), obj::piece_obj(piece, name));
             }
             if opts.wants(Format::Gltf) {
-                files.push(ExportFile { path: dir.join(format!("{name}.glb")), bytes: glb::piece_glb(piece, name) });
+                add(dir.join(format!("{name}.glb")), glb::piece_glb(piece, name));
             }
-            let entry = manifest::piece_entry(piece, name, &robot, &files, &motion);
-            Ok((files, entry, robot.preflight, motion))
+            let entry = manifest::piece_entry(piece, name, &robot, &paths, &motion);
+            Ok((files, paths, entry, robot.preflight, motion))
         })
         .collect();
     let mut files = Vec::new();
+    let mut paths: Vec<PathBuf> = Vec::new();
     let mut entries = Vec::new();
     let mut preflight = Vec::new();
     let mut motion_failures = Vec::new();
     for (r, name) in per_piece.into_iter().zip(&names) {
-        let (f, e, p, m) = r?;
+        let (f, piece_paths, e, p, m) = r?;
         files.extend(f);
+        paths.extend(piece_paths);
         entries.push(e);
         preflight.push((name.clone(), p));
         motion_failures.extend(
@@ -372,19 +390,20 @@ pub fn export(pieces: &FabricatedPieces, opts: &ExportOptions) -> Result<Export,
         return Err(ExportError::PreflightFailed { pieces: failed, total: names.len() });
     }
     failures.extend(failed.iter().map(|(name, p)| CheckFailure { piece: name.clone(), problem: preflight_problem(p) }));
+    let mut add = |path: &str, bytes: Vec<u8>| {
+        paths.push(PathBuf::from(path));
+        files.push(keep(ExportFile { path: path.into(), bytes }));
+    };
     if opts.wants(Format::Assembly) {
         let order = assembly_order(pieces);
-        files.push(ExportFile { path: "assembly.json".into(), bytes: assembly::assembly_json(pieces, &order, &names) });
-        files.push(ExportFile {
-            path: "assembly.md".into(),
-            bytes: assembly::assembly_markdown(pieces, &order, &names),
-        });
+        add("assembly.json", assembly::assembly_json(pieces, &order, &names));
+        add("assembly.md", assembly::assembly_markdown(pieces, &order, &names));
     }
     if opts.wants(Format::Gltf) {
-        files.push(ExportFile { path: "assembly.glb".into(), bytes: glb::assembly_glb(pieces, &names) });
+        add("assembly.glb", glb::assembly_glb(pieces, &names));
     }
-    let manifest = manifest::manifest_json(pieces, opts, &entries, &files, &failures);
-    files.push(ExportFile { path: "manifest.json".into(), bytes: manifest });
+    let manifest = manifest::manifest_json(pieces, opts, &entries, &paths, &failures);
+    files.push(keep(ExportFile { path: "manifest.json".into(), bytes: manifest }));
     Ok(Export { files, preflight, check_failures: failures })
 }
 
@@ -467,7 +486,9 @@ mod manifest {
     use super::motion::MotionCheck;
     use super::preflight::Preflight;
     use super::urscript::RobotProgram;
-    use super::{CheckFailure, ExportFile, ExportOptions};
+    use std::path::PathBuf;
+
+    use super::{CheckFailure, ExportOptions};
     use crate::fab::{FabricatedPieces, Piece};
 
     #[derive(serde::Serialize)]
@@ -526,7 +547,7 @@ mod manifest {
         piece: &Piece,
         name: &str,
         robot: &RobotProgram,
-        files: &[ExportFile],
+        files: &[PathBuf],
         motion: &MotionCheck,
     ) -> PieceEntry {
         let layers = crate::fab::summary::PieceLayers::of(piece);
@@ -534,7 +555,7 @@ mod manifest {
             name: name.to_string(),
             side: piece.side.name(),
             patch: piece.patch,
-            files: files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect(),
+            files: files.iter().map(|path| path.to_string_lossy().replace('\\', "/")).collect(),
             points: piece.points().count(),
             moves: robot.moves,
             parts: robot.parts.len(),
@@ -558,7 +579,7 @@ mod manifest {
         stage: &FabricatedPieces,
         opts: &ExportOptions,
         entries: &[PieceEntry],
-        files: &[ExportFile],
+        files: &[PathBuf],
         failures: &[CheckFailure],
     ) -> Vec<u8> {
         let doc = serde_json::json!({
@@ -571,7 +592,7 @@ mod manifest {
             "strict": opts.strict,
             "check_failures": failures,
             "preflight_failed": entries.iter().filter(|e| !e.preflight.passed).map(|e| e.name.as_str()).collect::<Vec<_>>(),
-            "files": files.iter().map(|f| f.path.to_string_lossy().replace('\\', "/")).collect::<Vec<_>>(),
+            "files": files.iter().map(|path| path.to_string_lossy().replace('\\', "/")).collect::<Vec<_>>(),
         });
         let mut doc = doc;
         doc["robot"]["tool"] = serde_json::json!(stage.params.support.map(|s| s.tool).unwrap_or_default());

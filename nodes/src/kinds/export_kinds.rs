@@ -20,26 +20,51 @@ use crate::stats::{self, Stats};
 /// The files of an export folder (paths relative to it) and the run's statistics.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExportBundle {
-    #[serde(with = "file_bytes")]
-    pub files: Vec<(PathBuf, Vec<u8>)>,
+    pub files: Vec<StoredFile>,
     pub stats: Stats,
 }
 
-/// The files' contents encoded as byte strings (one copy, not one call per byte): the same
-/// encoding as a sequence of bytes in the cache's format, made a thousand times faster.
-mod file_bytes {
-    use std::path::PathBuf;
+/// One file of an export as the bundle keeps it: compressed (an LZ4 block) as soon as it is
+/// made. An export is mostly text (print points, programs) that shrinks several times, and the
+/// bundle lives in the memory cache and the disk cache; the engine decompresses each file only
+/// to write it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StoredFile {
+    pub path: PathBuf,
+    /// The file's size, bytes.
+    pub size: u64,
+    #[serde(with = "serde_bytes")]
+    lz4: Vec<u8>,
+}
 
-    use serde::{Deserialize, Deserializer, Serializer};
-    use serde_bytes::{ByteBuf, Bytes};
+/// How many times an LZ4 block can expand, at most (a run of one byte: 255 per match byte).
+const LZ4_MOST_EXPANSION: u64 = 256;
 
-    pub fn serialize<S: Serializer>(files: &[(PathBuf, Vec<u8>)], s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(files.iter().map(|(path, bytes)| (path, Bytes::new(bytes))))
+impl StoredFile {
+    pub fn new(path: PathBuf, bytes: &[u8]) -> StoredFile {
+        StoredFile { path, size: bytes.len() as u64, lz4: lz4_flex::block::compress(bytes) }
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<(PathBuf, Vec<u8>)>, D::Error> {
-        let files = Vec::<(PathBuf, ByteBuf)>::deserialize(d)?;
-        Ok(files.into_iter().map(|(path, bytes)| (path, bytes.into_vec())).collect())
+    /// The file's content.
+    pub fn bytes(&self) -> Result<Vec<u8>, NodeError> {
+        let broken = |why: String| NodeError::new(format!("the stored `{}` is damaged: {why}", self.path.display()));
+        // An LZ4 block expands at most about 255 times: a larger claim is damage, not a size to
+        // allocate.
+        let most = (self.lz4.len() as u64).saturating_mul(LZ4_MOST_EXPANSION).saturating_add(64);
+        let size = usize::try_from(self.size)
+            .ok()
+            .filter(|_| self.size <= most)
+            .ok_or_else(|| broken(format!("it claims {} bytes from {} stored", self.size, self.lz4.len())))?;
+        let bytes = lz4_flex::block::decompress(&self.lz4, size).map_err(|e| broken(e.to_string()))?;
+        if bytes.len() != size {
+            return Err(broken(format!("{} bytes instead of {size}", bytes.len())));
+        }
+        Ok(bytes)
+    }
+
+    /// Its stored (compressed) size, bytes.
+    pub fn stored_size(&self) -> usize {
+        self.lz4.len()
     }
 }
 
@@ -115,24 +140,21 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
     };
     let layout = Layout::from_name(p.text("layout")).unwrap_or_default();
     let opts = ExportOptions { formats: formats(p.text("formats"))?, robot, strict: p.bool("strict"), layout };
-    let export = export::export(&pieces, &opts).map_err(|e| NodeError::new(e.to_string()))?;
+    let export = export::export_with(&pieces, &opts, |file| StoredFile::new(file.path, &file.bytes))
+        .map_err(|e| NodeError::new(e.to_string()))?;
     let mut stats = stats::stats(&pieces, p.text("model"));
     stats.check_failures = export.check_failures;
     stats.preflight = export.preflight.into_iter().collect();
-    let mut files: Vec<(PathBuf, Vec<u8>)> = export.files.into_iter().map(|f| (f.path, f.bytes)).collect();
+    let mut files = export.files;
     let stats_json = serde_json::to_vec_pretty(&stats).map_err(|e| NodeError::new(e.to_string()))?;
-    files.push((PathBuf::from("stats.json"), stats_json));
+    files.push(StoredFile::new(PathBuf::from("stats.json"), &stats_json));
     value(ExportBundle { files, stats })
 }
 
 fn artifacts<'v>(value: &'v Value, params: &Params) -> Result<Vec<Artifact<'v>>, NodeError> {
     let bundle = get::<ExportBundle>(value)?;
     let dir = PathBuf::from(params.text("dir"));
-    Ok(bundle
-        .files
-        .iter()
-        .map(|(path, bytes)| Artifact { path: dir.join(path), bytes: bytes.as_slice().into() })
-        .collect())
+    Ok(bundle.files.iter().map(|file| Artifact::made(dir.join(&file.path), || file.bytes())).collect())
 }
 
 pub fn register(registry: &mut Registry) {
@@ -141,7 +163,7 @@ pub fn register(registry: &mut Registry) {
         FnKind::new(
             KindSpec::new::<ExportBundle>(
                 "RobotExport",
-                2,
+                3,
                 "Write per piece a UR robot program, compas_slicer print points, OBJ and glTF, an assembly sheet, and stats.json.",
             )
             .input("pieces", "Pieces", "the finished pieces (after Ribs)")
@@ -242,26 +264,30 @@ pub fn register(registry: &mut Registry) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use shellflow_engine::DataType;
 
-    #[derive(Serialize, Deserialize, PartialEq, Debug)]
-    struct AsBytes(#[serde(with = "file_bytes")] Vec<(PathBuf, Vec<u8>)>);
-    impl Data for AsBytes {
-        const TYPE: &'static str = "AsBytes";
-    }
-    #[derive(Serialize, Deserialize)]
-    struct AsSequence(Vec<(PathBuf, Vec<u8>)>);
-    impl Data for AsSequence {
-        const TYPE: &'static str = "AsSequence";
+    #[test]
+    fn a_stored_file_gives_back_its_bytes_and_keeps_repetitive_text_small() {
+        let rows: String =
+            (0..2000).map(|i| format!("\"{i}\": {{\"layer_height\": 2.0, \"pt\": [1.5, {i}.25, 3.0]}},\n")).collect();
+        for bytes in [rows.as_bytes(), b"".as_slice(), b"v 0 0 0\n".as_slice()] {
+            let file = StoredFile::new(PathBuf::from("U00/U00_printpoints.json"), bytes);
+            assert_eq!(file.bytes().unwrap(), bytes);
+            assert_eq!(file.size, bytes.len() as u64);
+        }
+        let file = StoredFile::new(PathBuf::from("U00/U00_printpoints.json"), rows.as_bytes());
+        assert!(file.stored_size() * 4 < rows.len(), "{} of {} bytes", file.stored_size(), rows.len());
     }
 
     #[test]
-    fn files_encode_as_byte_strings_exactly_as_they_did_as_sequences_of_bytes() {
-        let files = vec![(PathBuf::from("U00/U00.obj"), b"v 0 0 0\n".to_vec()), (PathBuf::from("e"), Vec::new())];
-        let fast = Value::new(AsBytes(files.clone())).unwrap();
-        let plain = Value::new(AsSequence(files.clone())).unwrap();
-        assert_eq!(fast.encode().unwrap(), plain.encode().unwrap(), "the cache's identities do not change");
-        let back = DataType::of::<AsBytes>().decode(&plain.encode().unwrap()).unwrap();
-        assert_eq!(back.get::<AsBytes>(), Some(&AsBytes(files)));
+    fn a_damaged_stored_file_is_an_error_naming_it() {
+        let mut file = StoredFile::new(PathBuf::from("V02/V02.obj"), b"o wall\nv 0 0 0\nv 1 0 0\n");
+        file.size += 7;
+        let error = file.bytes().unwrap_err().message;
+        assert!(error.contains("V02/V02.obj") && error.contains("damaged"), "{error}");
+        let mut file = StoredFile::new(PathBuf::from("V02/V02.obj"), b"o wall\nv 0 0 0\nv 1 0 0\n");
+        file.lz4.truncate(3);
+        assert!(file.bytes().unwrap_err().message.contains("V02/V02.obj"));
+        file.size = u64::MAX;
+        assert!(file.bytes().is_err());
     }
 }
