@@ -181,6 +181,7 @@ struct ExecArgs {
     /// Bound of the memory cache in MiB (what `watch` keeps between reruns, counted as the
     /// values' encoded size); least recently used values are evicted past it. Soft as well:
     /// the latest run's values are kept until the next run finishes (said when exceeded).
+    /// `run` keeps none past the node that reads it last: its process ends with the run.
     #[arg(long, value_name = "MIB", default_value_t = 1024)]
     memory_cache_mb: u64,
 }
@@ -312,7 +313,8 @@ fn run(registry: &Registry, args: RunArgs) -> ExitCode {
     let targets = (!args.nodes.is_empty()).then(|| args.nodes.clone());
     let engine = engine_for(&args.graph.graph, &args.exec);
     let finals = final_nodes(&graph, &args.nodes);
-    let report = engine.run(&graph, &run_options(&args.exec, targets));
+    // The process ends with the run: values are dropped as soon as no node needs them.
+    let report = engine.run(&graph, &RunOptions { release_values: true, ..run_options(&args.exec, targets) });
     match args.report {
         ReportFormat::Json => std::println!("{}", shellflow_engine::escape_controls_json(&report.to_json())),
         ReportFormat::Text => {

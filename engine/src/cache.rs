@@ -379,6 +379,17 @@ impl Cache {
         memory.evicted_in_run.1 += evicted_bytes;
     }
 
+    /// Drops the value stored under `key` from memory (its disk entry, and an error, stay):
+    /// the run in progress needs it no more and nothing after the run will.
+    pub fn forget_value(&self, key: Hash) {
+        let mut memory = self.memory.lock().unwrap();
+        memory.running.remove(&key);
+        if memory.entries.get(&key).is_some_and(|entry| entry.result.is_ok()) {
+            let entry = memory.entries.remove(&key).expect("just seen");
+            memory.bytes -= entry.bytes();
+        }
+    }
+
     /// Ends a run of the graph at `graph_path` whose results are `keys`: they become the graph's
     /// latest run, which neither half evicts (memory: until the next run finishes; disk: until
     /// the graph's next run, or until its file is gone), and both halves are brought within

@@ -37,6 +37,12 @@ pub struct RunOptions {
     pub progress: bool,
     /// Evaluate only these nodes and what they need (all nodes when `None`).
     pub targets: Option<Vec<String>>,
+    /// Drop each node's value, from the run and from the memory cache, once every node of the
+    /// run that reads it has finished (and it is not one the caller asked for). For a process
+    /// that ends with the run (`shellflow run`): nothing after it could use the memory cache,
+    /// so peak memory is what the nodes running at a time need, not every value of the chain.
+    /// Off for `watch`, whose memory cache serves the next rerun.
+    pub release_values: bool,
 }
 
 impl Default for RunOptions {
@@ -45,6 +51,7 @@ impl Default for RunOptions {
             threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
             progress: false,
             targets: None,
+            release_values: false,
         }
     }
 }
@@ -124,7 +131,8 @@ impl Engine {
         let shared = Shared { graph, cache: &self.cache, slots: (0..n).map(|_| Mutex::new(Slot::default())).collect() };
         let mut status: Vec<Option<Status>> = vec![None; n];
         let mut reports: Vec<Option<NodeReport>> = vec![None; n];
-        let mut waiting: Vec<usize> = graph.nodes.iter().map(|node| distinct(&node.inputs)).collect();
+        let mut waiting: Vec<usize> = graph.nodes.iter().map(|node| distinct_inputs(node).len()).collect();
+        let mut releases = options.release_values.then(|| Releases::new(graph, &included, wanted));
         let threads = options.threads.max(1);
         let progress = make_progress(options.progress, included.iter().filter(|k| **k).count());
 
@@ -174,6 +182,9 @@ impl Engine {
                     }
                 };
                 status[i] = Some(st);
+                if let Some(releases) = &mut releases {
+                    releases.finished(graph, &shared, i);
+                }
                 reports[i] = Some(NodeReport {
                     id: node.id.clone(),
                     kind: node.kind.spec().name.to_string(),
@@ -261,6 +272,74 @@ impl Engine {
     }
 }
 
+/// Which values a run may drop ([`RunOptions::release_values`]): per node, how many of the
+/// included nodes that read it have not finished yet; per execution key, how many finished
+/// nodes still hold it (two nodes of one definition share a key, and the memory cache's entry).
+struct Releases {
+    readers: Vec<usize>,
+    wanted: Vec<bool>,
+    released: Vec<bool>,
+    holders: std::collections::HashMap<Hash, usize>,
+}
+
+impl Releases {
+    fn new(graph: &Graph, included: &[bool], wanted: &[usize]) -> Releases {
+        let mut readers = vec![0; graph.nodes.len()];
+        for (node, _) in graph.nodes.iter().zip(included).filter(|(_, included)| **included) {
+            for j in distinct_inputs(node) {
+                readers[j] += 1;
+            }
+        }
+        let mut is_wanted = vec![false; graph.nodes.len()];
+        for &i in wanted {
+            if let Some(w) = is_wanted.get_mut(i) {
+                *w = true;
+            }
+        }
+        let released = vec![false; graph.nodes.len()];
+        Releases { readers, wanted: is_wanted, released, holders: std::collections::HashMap::new() }
+    }
+
+    /// Node `i` finished (whatever its status): its inputs have one reader fewer, and whatever
+    /// nobody reads any more is dropped.
+    fn finished(&mut self, graph: &Graph, shared: &Shared<'_>, i: usize) {
+        if let Some(key) = shared.slots[i].lock().unwrap().key {
+            *self.holders.entry(key).or_default() += 1;
+        }
+        for j in distinct_inputs(&graph.nodes[i]) {
+            self.readers[j] -= 1;
+            self.release_if_unread(shared, j);
+        }
+        self.release_if_unread(shared, i);
+    }
+
+    fn release_if_unread(&mut self, shared: &Shared<'_>, j: usize) {
+        if self.readers[j] > 0 || self.wanted[j] || std::mem::replace(&mut self.released[j], true) {
+            return;
+        }
+        let key = {
+            let mut slot = shared.slots[j].lock().unwrap();
+            slot.value = None;
+            slot.key
+        };
+        let Some(key) = key else { return };
+        let Some(holders) = self.holders.get_mut(&key) else { return };
+        *holders -= 1;
+        if *holders == 0 {
+            self.holders.remove(&key);
+            shared.cache.forget_value(key);
+        }
+    }
+}
+
+/// The nodes `node` reads, each once.
+fn distinct_inputs(node: &Node) -> Vec<usize> {
+    let mut inputs = node.inputs.clone();
+    inputs.sort_unstable();
+    inputs.dedup();
+    inputs
+}
+
 /// A node without a current output (failed, or blocked by an input that failed) leaves no file
 /// of an earlier run in its artifact folders looking current.
 fn retire_outputs(graph: &Graph, node: &Node, report: &mut NodeReport) {
@@ -283,13 +362,6 @@ fn retire_outputs(graph: &Graph, node: &Node, report: &mut NodeReport) {
             }
         }
     }
-}
-
-fn distinct(inputs: &[usize]) -> usize {
-    let mut seen: Vec<usize> = inputs.to_vec();
-    seen.sort_unstable();
-    seen.dedup();
-    seen.len()
 }
 
 fn block_downstream(graph: &Graph, failed: usize, status: &mut [Option<Status>]) {

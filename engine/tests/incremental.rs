@@ -570,3 +570,34 @@ fn two_nodes_doing_the_same_computation_on_equal_inputs_share_one_result() {
     assert_eq!(ids_with(&report, Status::Cached), ["a", "a2", "x", "x2", "y"]);
     assert_eq!(counter.total(), 0);
 }
+
+#[test]
+fn a_run_that_releases_values_holds_none_past_its_last_reader_and_computes_each_node_once() {
+    let counter = Counter::default();
+    let registry = registry(&counter);
+    let ws = Workspace::new();
+    // `x` and `x2` have one definition, so one key and one memory entry, read by `y` both.
+    ws.write_graph(&format!(
+        "{CHAIN}\"x\": AddOne(x: \"top\"),\n\"x2\": AddOne(x: \"top\"),\n\"y\": Sum(a: \"x\", b: \"x2\"),"
+    ));
+    let graph = ws.load(&registry);
+    let y = graph.index_of("y").unwrap();
+    let releasing = RunOptions { threads: 4, release_values: true, ..RunOptions::default() };
+    let engine = memory_engine();
+    let (report, outputs) = engine.run_with_outputs(&graph, &releasing, &[y]);
+    assert!(report.nodes.iter().all(|n| n.notes.is_empty()), "nothing ran again: {:?}", report.nodes);
+    assert!(graph.nodes.iter().all(|n| counter.count(&n.id) <= 1), "no node ran twice");
+    let y_value = outputs[0].clone().expect("the wanted value is kept");
+    assert_eq!(report.cache.memory.bytes, y_value.encoded_len() as u64, "only the wanted value is left in memory");
+
+    let (_, kept) = memory_engine().run_with_outputs(&graph, &RunOptions { threads: 1, ..RunOptions::default() }, &[y]);
+    assert_eq!(kept[0].as_ref().map(|v| v.hash()), Some(y_value.hash()));
+
+    // A rerun on the disk cache that releases gets everything back from the disk.
+    let disk = ws.disk_engine();
+    run(&disk, &graph);
+    counter.reset();
+    let cached = ws.disk_engine().run(&graph, &releasing);
+    assert_eq!(counter.total(), 0);
+    assert_eq!(ids_with(&cached, Status::Cached).len(), graph.nodes.len());
+}
