@@ -241,13 +241,23 @@ pub struct SupportEstimate<'a> {
 impl SupportEstimate<'_> {
     /// The mean height of the base above the plate with `u` up (the plate as low as the base's
     /// clearance and the tool's reach below every sample ask; a support's volume grows with it).
-    pub fn mean_height(&self, u: DVec3) -> f64 {
+    /// `reach` bounds each sample's reach for the axes near its cone; it changes no result,
+    /// only how many samples are measured.
+    pub fn mean_height(&self, u: DVec3, reach: &ReachBounds) -> f64 {
         let h: Vec<f64> = self.base.iter().map(|p| p.dot(u)).collect();
         let mut plate = h.iter().copied().fold(f64::INFINITY, f64::min) - self.base_clearance_mm;
-        // The tool's body along T: its vertical component with `u` up is `u · T`.
-        let reach = self.tool.reach();
-        for &(p, t) in self.samples {
-            plate = plate.min(p.dot(u) - reach.below_tip(u.dot(t).clamp(-1.0, 1.0)) - self.tool.clearance_mm);
+        // The tool's body along T: its vertical component with `u` up is `u · T`. A sample
+        // that could not lower the plate even with the farthest reach it can have for `u` is
+        // skipped (the same minimum: the bound is never below the reach).
+        let tool_reach = self.tool.reach();
+        let near = u.dot(reach.axis) >= reach.cos_radius;
+        for (k, &(p, t)) in self.samples.iter().enumerate() {
+            let height = p.dot(u);
+            let most = if near { reach.per_sample[k] } else { reach.anywhere };
+            if height - most - self.tool.clearance_mm >= plate {
+                continue;
+            }
+            plate = plate.min(height - tool_reach.below_tip(u.dot(t).clamp(-1.0, 1.0)) - self.tool.clearance_mm);
         }
         let (mut sum, mut len) = (0.0, 0.0);
         for i in 1..self.base.len() {
@@ -261,6 +271,34 @@ impl SupportEstimate<'_> {
             h.first().map(|x| x - plate).unwrap_or(0.0)
         }
     }
+
+    /// Per sample, the farthest the tool can reach below it for an axis within `radius_deg`
+    /// of `axis` (its print direction's tilt from such an axis is known to a range).
+    pub fn reach_bounds(&self, axis: DVec3, radius_deg: f64) -> ReachBounds {
+        let reach = self.tool.reach();
+        // Widened a little, so that rounding in `u · T` never leaves the range.
+        let radius = radius_deg.to_radians() + 1e-6;
+        let per_sample = self
+            .samples
+            .iter()
+            .map(|&(_, t)| {
+                let theta = if t.length_squared() > 0.0 { axis.angle_between(t) } else { std::f64::consts::FRAC_PI_2 };
+                let lo = (theta + radius).min(std::f64::consts::PI).cos() - 1e-9;
+                let hi = (theta - radius).max(0.0).cos() + 1e-9;
+                reach.most_below_tip_between(lo.max(-1.0), hi.min(1.0))
+            })
+            .collect();
+        ReachBounds { axis, cos_radius: radius.cos(), per_sample, anywhere: reach.most_below_tip() }
+    }
+}
+
+/// How far the tool can reach below each sample of a [`SupportEstimate`]: for axes within a
+/// cone (`per_sample`), else for any axis (`anywhere`).
+pub struct ReachBounds {
+    axis: DVec3,
+    cos_radius: f64,
+    per_sample: Vec<f64>,
+    anywhere: f64,
 }
 
 /// The axis to print along (see [`OrientRule`]), given the print directions `dirs` (their
@@ -274,7 +312,9 @@ pub fn print_axis(dirs: &[DVec3], cap: &Cap, bound_deg: f64, rule: OrientRule, s
     if rule == OrientRule::LeastTilt || support.base.len() < 2 || slack <= SEARCH_STEP_DEG {
         return cap.axis;
     }
-    let cost = |u: DVec3| support.mean_height(u);
+    // Every axis searched lies within `slack` of the cap's axis, plus the refinement's steps.
+    let reach = support.reach_bounds(cap.axis, slack + SEARCH_STEP_DEG);
+    let cost = |u: DVec3| support.mean_height(u, &reach);
     // The axis `r` degrees from `c`, at azimuth `a` degrees around it.
     let around = |c: DVec3, a: f64, r: f64| -> DVec3 {
         let (x, y) = c.any_orthonormal_pair();
@@ -318,6 +358,33 @@ mod tests {
     fn dir(tilt_deg: f64, azimuth_deg: f64) -> DVec3 {
         let (t, a) = (tilt_deg.to_radians(), azimuth_deg.to_radians());
         DVec3::new(t.sin() * a.cos(), t.sin() * a.sin(), t.cos())
+    }
+
+    #[test]
+    fn the_support_estimate_skipping_samples_by_their_reach_gives_exactly_what_measuring_all_does() {
+        let mut rng = fastrand::Rng::with_seed(7);
+        let mut unit = || dir(180.0 * rng.f64(), 360.0 * rng.f64());
+        let base: Vec<DVec3> =
+            (0..40).map(|k| DVec3::new(k as f64 * 5.0, 30.0 * (k as f64 * 0.3).sin(), 0.0)).collect();
+        let samples: Vec<(DVec3, DVec3)> = (0..600).map(|_| (unit() * 300.0, unit())).collect();
+        let tool = crate::tool::ToolModel::default();
+        let estimate = SupportEstimate { base: &base, samples: &samples, tool: &tool, base_clearance_mm: 2.5 };
+        let measure_all = ReachBounds {
+            axis: DVec3::Z,
+            cos_radius: -2.0,
+            per_sample: vec![f64::INFINITY; samples.len()],
+            anywhere: f64::INFINITY,
+        };
+        let cone = estimate.reach_bounds(DVec3::Z, 30.0);
+        for k in 0..400 {
+            // Inside the cone, on its rim and outside it.
+            let u = dir(40.0 * k as f64 / 400.0, 137.0 * k as f64);
+            assert_eq!(
+                estimate.mean_height(u, &cone).to_bits(),
+                estimate.mean_height(u, &measure_all).to_bits(),
+                "{u}"
+            );
+        }
     }
 
     #[test]

@@ -136,6 +136,25 @@ mod tests {
         assert!((t.reach_below_tip(a) - want).abs() < 1e-9, "{}", t.reach_below_tip(a));
         assert!(t.reach_below_tip(-DVec3::Z) >= 150.0, "pointing up, the flange is below");
     }
+
+    #[test]
+    fn no_axis_reaches_farther_below_the_tip_than_the_most_and_some_nearly_does_on_any_range_of_tilts() {
+        for tool in [
+            ToolModel::default(),
+            ToolModel { nozzle_half_angle_deg: 70.0, body_radius_mm: 5.0, ..ToolModel::default() },
+        ] {
+            let reach = tool.reach();
+            let most = reach.most_below_tip();
+            let sampled = (0..=20_000).map(|k| reach.below_tip(-1.0 + k as f64 / 10_000.0)).fold(0.0, f64::max);
+            assert!(sampled <= most && most - sampled < 1e-3, "{sampled} against {most}");
+            for (lo, hi) in [(-1.0, -0.5), (-0.3, 0.2), (0.6, 1.0), (0.95, 1.0), (0.2, 0.2)] {
+                let most = reach.most_below_tip_between(lo, hi);
+                let sampled =
+                    (0..=2_000).map(|k| reach.below_tip(lo + (hi - lo) * k as f64 / 2_000.0)).fold(0.0, f64::max);
+                assert!(sampled <= most && most - sampled < 1e-3, "[{lo}, {hi}]: {sampled} against {most}");
+            }
+        }
+    }
 }
 
 /// The tool's reach below its tip as a function of its axis's vertical component
@@ -150,16 +169,44 @@ impl Reach {
     /// How far below the tip the tool reaches when its body's unit axis has vertical component
     /// `axis_z` (whatever its direction across).
     pub fn below_tip(&self, axis_z: f64) -> f64 {
-        let t = &self.tool;
         let across = (1.0 - axis_z * axis_z).max(0.0).sqrt();
+        self.edges().into_iter().map(|(along, across_k)| along * axis_z + across_k * across).fold(0.0, f64::max)
+    }
+
+    /// The most [`Reach::below_tip`] gives for any axis, rounded up: the farthest the tool
+    /// reaches below its tip however it is turned.
+    pub fn most_below_tip(&self) -> f64 {
+        self.most_below_tip_between(-1.0, 1.0)
+    }
+
+    /// The most [`Reach::below_tip`] gives for an axis whose vertical component lies in
+    /// `[lo, hi]` (within [−1, 1]), rounded up.
+    pub fn most_below_tip_between(&self, lo: f64, hi: f64) -> f64 {
+        // Each edge's depth `a·z + b·√(1 − z²)` (b ≥ 0) is concave in z, largest at
+        // z = a / √(a² + b²): on an interval, at that point clamped into it.
+        let most = self
+            .edges()
+            .into_iter()
+            .map(|(a, b)| {
+                let norm = a.hypot(b);
+                let z = if norm > 0.0 { (a / norm).clamp(lo, hi) } else { lo };
+                a * z + b * (1.0 - z * z).max(0.0).sqrt()
+            })
+            .fold(0.0, f64::max);
+        most * (1.0 + 1e-12) + 1e-9
+    }
+
+    /// The tool's lowest edges as the coefficients (of the axis's vertical component, of its
+    /// horizontal one) of their depth below the tip: the tip's rim, the cone's top rim (the
+    /// cone's own slope and the body's radius), the flange's rim.
+    fn edges(&self) -> [(f64, f64); 4] {
+        let t = &self.tool;
         let cone_top = t.nozzle_length_mm;
         [
-            t.tip_radius_mm * across,
-            -cone_top * axis_z + (t.tip_radius_mm + cone_top * self.tan) * across,
-            -cone_top * axis_z + t.body_radius_mm * across,
-            -t.tcp_mm * axis_z + t.body_radius_mm * across,
+            (0.0, t.tip_radius_mm),
+            (-cone_top, t.tip_radius_mm + cone_top * self.tan),
+            (-cone_top, t.body_radius_mm),
+            (-t.tcp_mm, t.body_radius_mm),
         ]
-        .into_iter()
-        .fold(0.0, f64::max)
     }
 }

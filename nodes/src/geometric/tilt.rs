@@ -359,6 +359,10 @@ pub(crate) fn patch_orientation(
             [(a, t), (b, t)]
         })
         .collect();
+    // Lowest along the cap's axis first: the axes searched are near it, so the samples that set
+    // the plate come early and the others are skipped (the order changes no minimum).
+    let mut samples = samples;
+    samples.sort_by(|a, b| a.0.dot(cap.axis).total_cmp(&b.0.dot(cap.axis)));
     let estimate = crate::cap::SupportEstimate { base: &base, samples: &samples, tool, base_clearance_mm };
     let axis = crate::cap::print_axis(&all, &cap, bound_deg, rule, &estimate);
     let radius_deg = all.iter().map(|&d| crate::cap::angle_deg(axis, d)).fold(0.0, f64::max);
