@@ -8,9 +8,10 @@
 //! to Ribs.
 //! It measures and prints; it asserts only that the runs succeed.
 //!
-//! `cargo test --release --test scale -- --ignored --nocapture`; `SHELLFLOW_SCALE_TIMES=4,5`
-//! picks the meshes (default `4`), `SHELLFLOW_SCALE_DIR` keeps the work folder (default: a
-//! temporary one, removed after).
+//! `cargo test --release --test scale -- --ignored --nocapture`; `SHELLFLOW_SCALE_TIMES=4,5,6`
+//! picks the meshes (default `4`; at 6 the export leaves out the print points, see
+//! [`formats`]), `SHELLFLOW_SCALE_DIR` keeps the work folder (default: a temporary one, removed
+//! after).
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -38,12 +39,23 @@ fn graph(mesh: &Path, times: u32, fit_mm: f64, every: u32, model: &str) -> Strin
         "orient":  Orient(shells: "gaps"),
         "support": Support(pieces: "orient"),
         "ribs":    Ribs(pieces: "support", every: {every}),
-        "robot":   RobotExport(pieces: "ribs", dir: "export", model: {model:?}, strict: false),
+        "robot":   RobotExport(pieces: "ribs", dir: "export", model: {model:?}, strict: false, formats: {formats:?}),
     }},
 )
 "#,
-        mesh = mesh.to_string_lossy()
+        mesh = mesh.to_string_lossy(),
+        formats = formats(times),
     )
+}
+
+/// What the export writes: everything, except on the 1.5M-quad mesh (`times` 6) the print
+/// points, four fifths of the bytes (about 15 GB there), to keep the run within ~10 GB of disk.
+fn formats(times: u32) -> &'static str {
+    if times >= 6 {
+        "urscript,obj,gltf,assembly"
+    } else {
+        "all"
+    }
 }
 
 /// One `shellflow run --report json` under `/usr/bin/time -v`.

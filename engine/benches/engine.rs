@@ -289,7 +289,7 @@ fn disk_engine(folder: &Path) -> Engine {
 }
 
 fn run_options() -> RunOptions {
-    RunOptions { threads: 2, progress: false, targets: None }
+    RunOptions { threads: 2, progress: false, targets: None, release_values: false }
 }
 
 fn expect_all(report: &RunReport, status: Status, n: usize) {

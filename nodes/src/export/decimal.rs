@@ -21,7 +21,7 @@ pub(crate) fn push_fixed(out: &mut String, x: f64, digits: usize) {
     debug_assert!(digits < POW10.len());
     let scaled = x * POW10[digits];
     let frac = (scaled - scaled.trunc()).abs();
-    if !(scaled.abs() < FAST_LIMIT) || (frac - 0.5).abs() < 0.01 {
+    if scaled.is_nan() || scaled.abs() >= FAST_LIMIT || (frac - 0.5).abs() < 0.01 {
         let _ = write!(out, "{x:.digits$}");
         return;
     }
