@@ -181,14 +181,12 @@ fn the_pieces_the_export_accepts_on_the_d2_ellipsoid_and_a_real_mesh_measure_pri
 }
 
 /// The pieces the default chain refuses at fit 300 mm, at most, per generator or shared mesh
-/// (measured; none listed is none): costa, one piece whose layer runs down into a valley and
-/// back up, so the tool body (40 mm radius, 25 mm up) meets the layer's far arm at one sampled
-/// pose where leaning by up to 45° does not clear it, and two pairs of pieces (U00/U13,
-/// U21/U25) whose beads come within 0.5 mm of each other for under a millimetre where a rung's
-/// end lies on a cut (the seam check); wave_cablenet, one rib leaving the wall at a sharp fold
-/// where the wall's bead lies just above the nozzle cone.
+/// (measured; none listed is none): costa, one piece (V24) whose layer runs down into a valley
+/// and back up, so the tool body (40 mm radius, 25 mm up) meets the layer's far arm at one
+/// sampled pose where leaning by up to 45° does not clear it; wave_cablenet, one (V00) where the
+/// layer folds sharply and its own bead lies just above the nozzle cone.
 fn known_refusals(mesh: &str) -> usize {
-    known_in(mesh, &[("costa_genus1.obj", 5), ("wave_cablenet.obj", 1)])
+    known_in(mesh, &[("costa_genus1.obj", 1), ("wave_cablenet.obj", 1)])
 }
 
 /// The rest of the meshes (a few minutes more): `SHELLFLOW_FULL_MATRIX=1`.
@@ -281,15 +279,12 @@ fn at_fit_1000_mm_the_accepted_pieces_of_every_generator_and_shared_mesh_measure
     }
 }
 
-/// [`known_refusals`] at fit 1,000 mm (generators by the start of their node): costa's U13 takes
-/// the wrist 35 mm from the shoulder singularity (at most 50 mm: a piece of nearly the box's size
-/// reaching towards the base's axis); one piece each of six and of wave_cablenet, whose first
-/// strip's layers run down into a valley and back up: the tool body meets the far arm between
-/// sampled points (and on six the lean that clears it turns the tool by 56° between two poses);
-/// gnet1_annulus, two pairs of pieces (U09/U11, U23/U26) whose first layers print 7–11 mm of
-/// the same beads (the seam check).
+/// [`known_refusals`] at fit 1,000 mm (generators by the start of their node): one piece each of
+/// six (U03) and of wave_cablenet (V12), whose layers run down into a valley 50 mm deep and back
+/// up: the tool body meets the far arm between sampled points, and on six the lean that clears
+/// it turns the tool by 56° between two poses.
 fn known_refusals_at_1000(mesh: &str) -> usize {
-    known_in(mesh, &[("costa_genus1.obj", 1), ("gnet1_annulus.obj", 4), ("six_2xd6.off", 1), ("wave_cablenet.obj", 1)])
+    known_in(mesh, &[("six_2xd6.off", 1), ("wave_cablenet.obj", 1)])
 }
 
 /// The count `known` lists for `mesh`, 0 where it lists none.

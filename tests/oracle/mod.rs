@@ -617,8 +617,10 @@ pub fn same_side_overlap(e: &Export, within: f64) -> (f64, String) {
                 if !(p.extrudes && p.seg.is_wall()) {
                     continue;
                 }
+                // The nozzle's height above the layer below goes from the previous point's
+                // layer height to this one's along the move: so does the bead's centre.
                 let q = &piece.points[i - 1];
-                let a = piece.model(q.pos - p.t * (0.5 * p.h));
+                let a = piece.model(q.pos - q.t * (0.5 * q.h));
                 let b = piece.model(p.pos - p.t * (0.5 * p.h));
                 let n = ((b - a).length() / step).ceil().max(1.0) as usize;
                 let each = (b - a).length() / n as f64;

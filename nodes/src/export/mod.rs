@@ -344,7 +344,7 @@ pub fn export_with<F: Send>(
                 paths.push(path.clone());
                 files.push(keep(ExportFile { path, bytes }));
             };
-            let Programmed { piece, mut robot, motion } = programmed(piece, name, &opts.robot, &tool)?;
+            let Programmed { piece, mut robot, motion, plate_turn_deg } = programmed(piece, name, &opts.robot, &tool)?;
             let piece = piece.as_ref();
             if opts.wants(Format::UrScript) {
                 for part in &mut robot.parts {
@@ -360,7 +360,7 @@ pub fn export_with<F: Send>(
             if opts.wants(Format::Gltf) {
                 add(dir.join(format!("{name}.glb")), glb::piece_glb(piece, name));
             }
-            let entry = manifest::piece_entry(piece, name, &robot, &paths, &motion);
+            let entry = manifest::piece_entry(piece, name, &robot, &paths, &motion, plate_turn_deg);
             Ok((files, paths, entry, robot.preflight, motion))
         })
         .collect();
@@ -415,6 +415,9 @@ struct Programmed<'a> {
     robot: urscript::RobotProgram,
     /// Its motion check, with what the planning added, how the tool leans and what was slowed.
     motion: motion::MotionCheck,
+    /// How far it was turned on the plate from where Orient placed it (degrees about the
+    /// plate's normal; [`RobotOptions::turn_on_plate`]).
+    plate_turn_deg: f64,
 }
 
 /// The program of a piece: the points the motion rules need added (split fast turns, lifted
@@ -423,8 +426,38 @@ struct Programmed<'a> {
 /// program made and its poses checked ([`motion::check_poses`]), moves that turn the tool too fast
 /// slowed down ([`motion::slow_down`]) and, if any was, the program made again from the slowed
 /// piece with the spin already chosen (speeds change nothing of the poses), and its turns
-/// checked ([`motion::check_turns`]).
+/// checked ([`motion::check_turns`]). Where its preflight fails, the same on the piece turned on
+/// the plate ([`RobotOptions::turn_on_plate`]).
 fn programmed<'a>(
+    piece: &'a Piece,
+    name: &str,
+    opts: &RobotOptions,
+    tool: &crate::tool::ToolModel,
+) -> Result<Programmed<'a>, ExportError> {
+    let placed = programmed_as_placed(piece, name, opts, tool)?;
+    if placed.robot.preflight.passed || !opts.turn_on_plate {
+        return Ok(placed);
+    }
+    let mut best = placed;
+    for turn in urscript::PLATE_TURNS_DEG {
+        let mut turned = piece.clone();
+        crate::fab::turn_on_plate(&mut turned, turn);
+        let tried = programmed_as_placed(&turned, name, opts, tool)?;
+        let tried =
+            Programmed { piece: std::borrow::Cow::Owned(tried.piece.into_owned()), plate_turn_deg: turn, ..tried };
+        let passed = tried.robot.preflight.passed;
+        if passed || tried.robot.preflight.failure_count < best.robot.preflight.failure_count {
+            best = tried;
+        }
+        if passed {
+            break;
+        }
+    }
+    Ok(best)
+}
+
+/// [`programmed`] on the plate where the piece is.
+fn programmed_as_placed<'a>(
     piece: &'a Piece,
     name: &str,
     opts: &RobotOptions,
@@ -474,7 +507,7 @@ fn programmed<'a>(
     }
     motion.slowed_moves = slowed;
     motion.planned = plan;
-    Ok(Programmed { piece, robot, motion })
+    Ok(Programmed { piece, robot, motion, plate_turn_deg: 0.0 })
 }
 
 /// How many times a program is made again with more lean where its poses touch the print.
@@ -521,6 +554,10 @@ mod manifest {
         pub splits: Vec<super::urscript::PartSplit>,
         /// The tool's spin about its axis the program uses (`transported` or `heading <deg>`).
         pub spin: String,
+        /// How far the piece is turned on the plate about the plate's normal from where Orient
+        /// placed it (degrees; nonzero where its preflight failed as placed). The print points,
+        /// OBJ, GLB and `print_to_model` are all of the turned piece.
+        pub plate_turn_deg: f64,
         /// The rigid motion from the piece's print frame (mm, plate at z = 0: the frame of its
         /// print points and OBJ) back to model coordinates (mm): `p_model = rotation · p +
         /// translation`, rotation as rows. Assembles the model from the exported files.
@@ -549,6 +586,7 @@ mod manifest {
         robot: &RobotProgram,
         files: &[PathBuf],
         motion: &MotionCheck,
+        plate_turn_deg: f64,
     ) -> PieceEntry {
         let layers = crate::fab::summary::PieceLayers::of(piece);
         PieceEntry {
@@ -571,6 +609,7 @@ mod manifest {
             motion: motion.clone(),
             splits: robot.splits.clone(),
             spin: robot.spin.describe(),
+            plate_turn_deg,
             print_to_model: Motion::of(&piece.transform.inverse()),
         }
     }

@@ -121,7 +121,14 @@ pub struct RobotOptions {
     pub motion: super::motion::MotionOptions,
     /// How the tool's spin about its axis is chosen (default [`ToolSpin::Auto`]).
     pub spin: ToolSpin,
+    /// Where a piece's preflight fails as Orient placed it, turn it on the plate about the
+    /// plate's normal by each of [`PLATE_TURNS_DEG`] and keep the first turn with which it
+    /// passes, else the one with the fewest failed checks (default on).
+    pub turn_on_plate: bool,
 }
+
+/// The turns about the plate's normal tried, in order, when a piece's preflight fails as placed.
+pub const PLATE_TURNS_DEG: [f64; 3] = [90.0, 270.0, 180.0];
 
 impl Default for RobotOptions {
     fn default() -> Self {
@@ -144,6 +151,7 @@ impl Default for RobotOptions {
             preflight: PreflightOptions::default(),
             motion: super::motion::MotionOptions::default(),
             spin: ToolSpin::Auto,
+            turn_on_plate: true,
         }
     }
 }

@@ -858,8 +858,15 @@ const SEAM_SAMPLE_SHARE: f64 = 0.25;
 /// few cells, each query looks at few beads).
 const SEAM_CELL_MM: f64 = 2.0;
 
+/// The centre of the bead under a print point: half its layer height down its T. Between two
+/// points the bead's centre line runs from one's to the other's (the nozzle's height above the
+/// layer below varies along the move from the one's layer height to the other's).
+fn bead_centre(p: &super::PrintPoint) -> DVec3 {
+    p.position - p.t * (0.5 * p.h)
+}
+
 /// One owner per seam: on the model assembled with each piece's transform, the wall and rib
-/// beads (centre lines, half a layer height down T) of every piece against those of the other
+/// beads (centre lines, half a layer height down T: [`bead_centre`]) of every piece against those of the other
 /// pieces of its side, where their boxes (grown by `within`) meet. One result per piece.
 pub fn check_seams(pieces: &[Piece], within: f64) -> Vec<SeamCheck> {
     let step = SEAM_SAMPLE_SHARE * within;
@@ -872,8 +879,7 @@ pub fn check_seams(pieces: &[Piece], within: f64) -> Vec<SeamCheck> {
             for path in piece.wall_paths() {
                 for w in path.points.windows(2) {
                     if w[1].segment.extrudes() && matches!(w[1].segment, SegmentType::Wall | SegmentType::Rib) {
-                        let down = w[1].t * (0.5 * w[1].h);
-                        out.push((to_model.apply(w[0].position - down), to_model.apply(w[1].position - down)));
+                        out.push((to_model.apply(bead_centre(&w[0])), to_model.apply(bead_centre(&w[1]))));
                     }
                 }
             }

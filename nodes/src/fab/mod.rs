@@ -54,7 +54,7 @@ pub use model::{
     SegmentType, StripGeom, Transform, WallMesh,
 };
 pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall};
-pub use orient::{orient, tilt_bound, up_vector_paper, OrientOptions};
+pub use orient::{orient, tilt_bound, turn_on_plate, up_vector_paper, OrientOptions};
 pub use paths::{choose_n, is_layer_step, layer_counts, paths, PathMode, PathOptions};
 pub use ribs::{rib_depth, ribs, RibOptions};
 pub use support::{support, SupportOptions, MAX_SUPPORT_POINTS};

@@ -121,6 +121,14 @@ pub(crate) fn transform_piece(piece: &mut Piece, t: &Transform) {
     piece.transform = piece.transform.then(t);
 }
 
+/// Turns a placed piece on the build plate by `deg` about the plate's normal through the print
+/// frame's origin: its tilt, its height and what its tool touches stay as they were, the robot
+/// reaches it from another side.
+pub fn turn_on_plate(piece: &mut Piece, deg: f64) {
+    let turn = Transform { rotation: glam::DMat3::from_rotation_z(deg.to_radians()), translation: DVec3::ZERO };
+    transform_piece(piece, &turn);
+}
+
 /// Box extent of the piece's points, with the support as planned: from the plate `z = 0` (in
 /// the placed frame) and the footprint widened by half the hatch width.
 fn planned_extent(piece: &Piece, opts: &OrientOptions) -> [f64; 3] {

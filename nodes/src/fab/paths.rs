@@ -755,6 +755,16 @@ fn runs(f: &Frame<'_>, j: u32, joined: &dyn Fn(usize, usize) -> bool) -> Option<
 /// bead it has just laid. The run ends at the face's rungs; the layer above bridges it.
 const MIN_ACROSS_T_DEG: f64 = 45.0;
 
+/// The move along `side` (a strip's side, from a rung's end to the next rung's) that goes
+/// `across` across the unit `t`, at most half of `side` (a side nearly along `t` moves by half).
+fn slide_across(side: DVec3, t: DVec3, across: f64) -> DVec3 {
+    let perpendicular = (side - t * side.dot(t)).length();
+    if perpendicular <= 0.0 {
+        return DVec3::ZERO;
+    }
+    side * (across / perpendicular).min(0.5)
+}
+
 /// Traces the wall paths of a piece's strips on `surface` (module docs), setting each strip's
 /// layer counts.
 pub(crate) fn trace_walls(
@@ -778,28 +788,29 @@ pub(crate) fn trace_walls(
         };
         let m = ribbon.ends.len();
         // A strip end on a rung the mesh continues across (a cut): paths stop half a bead short.
-        // The end rung itself moves by that shift (towards the next rung, across T), so every
-        // layer there, partial layers' tapers included, is laid and measured on the moved rung
-        // and they still stack.
+        // Each end of that rung slides along its own side of the strip (towards the next rung)
+        // until it lies half a bead across T from where it was, so the moved rung stays inside
+        // the strip: on a sheared face a shift straight across T would push the rung's base end
+        // over the strip's side, into the neighbour printed from the same cut. Every layer
+        // there, partial layers' tapers included, is laid and measured on the moved rung, so
+        // they still stack.
         let cut_end =
             |i: usize| !strip.closed && m >= 2 && (i == 0 || i + 1 == m) && !mesh.is_boundary_edge(strip.rungs[i].edge);
-        let shifts: Vec<Option<DVec3>> = (0..m)
+        let shifts: Vec<Option<(DVec3, DVec3)>> = (0..m)
             .map(|i| {
                 cut_end(i).then(|| {
                     let inner = if i == 0 { 1 } else { m - 2 };
-                    let mid = |r: usize| 0.5 * (ribbon.ends[r].0 + ribbon.ends[r].1);
                     let (pa, pb) = ribbon.ends[i];
                     let t = (pb - pa).normalize_or_zero();
-                    let d = mid(inner) - mid(i);
-                    let across = d - t * d.dot(t);
-                    across.normalize_or_zero() * (0.5 * w).min(0.5 * across.length())
+                    let (qa, qb) = ribbon.ends[inner];
+                    (slide_across(qa - pa, t, 0.5 * w), slide_across(qb - pb, t, 0.5 * w))
                 })
             })
             .collect();
         for (end, shift) in ribbon.ends.iter_mut().zip(&shifts) {
-            if let Some(shift) = shift {
-                end.0 += *shift;
-                end.1 += *shift;
+            if let Some((sa, sb)) = shift {
+                end.0 += *sa;
+                end.1 += *sb;
             }
         }
         let moved = |i: usize| shifts[i].is_some();
@@ -968,7 +979,25 @@ pub(crate) fn wall_options(paths: &PathOptions, offset: &OffsetOptions) -> PathO
 
 #[cfg(test)]
 mod tests {
-    use super::PlanarLayers;
+    use super::{slide_across, PlanarLayers};
+    use glam::DVec3;
+
+    #[test]
+    fn a_cut_end_slides_along_its_strip_side_half_a_bead_across_t_so_a_sheared_rung_stays_inside_the_strip() {
+        let t = DVec3::Y;
+        // A square face: the side runs straight across T, the end moves half a bead along it.
+        assert!((slide_across(DVec3::new(20.0, 0.0, 0.0), t, 1.25) - DVec3::new(1.25, 0.0, 0.0)).length() < 1e-12);
+        // A face sheared by 45°: the end stays on the side (a multiple of it) and still lands
+        // half a bead across T, where a move straight across T would leave the strip.
+        let side = DVec3::new(20.0, 20.0, 0.0);
+        let moved = slide_across(side, t, 1.25);
+        assert!(moved.cross(side).length() < 1e-12 && moved.dot(side) > 0.0);
+        assert!(((moved - t * moved.dot(t)).length() - 1.25).abs() < 1e-12);
+        // A side shorter across T than a bead: half of it, never past the next rung.
+        assert!((slide_across(DVec3::new(2.0, 5.0, 0.0), t, 1.25) - DVec3::new(1.0, 2.5, 0.0)).length() < 1e-12);
+        // A side along T (a degenerate face): no move.
+        assert_eq!(slide_across(DVec3::new(0.0, 3.0, 0.0), t, 1.25), DVec3::ZERO);
+    }
 
     #[test]
     fn planar_layers_lie_at_whole_layer_heights_and_the_last_ones_end_at_the_top_within_the_bounds() {

@@ -136,6 +136,7 @@ fn run_export(ctx: &RunContext<'_>) -> Result<Value, NodeError> {
             ..MotionOptions::default()
         },
         spin: spin(p.text("spin"))?,
+        turn_on_plate: p.bool("turn_on_plate"),
         ..RobotOptions::default()
     };
     let layout = Layout::from_name(p.text("layout")).unwrap_or_default();
@@ -208,6 +209,11 @@ pub fn register(registry: &mut Registry) {
                 "spin",
                 "auto",
                 "the tool's spin about its axis: `transported` (parallel transport), a heading in degrees (x towards it: no winding over closed paths), or `auto`: transported, else the first heading every 45° whose preflight passes",
+            ))
+            .param(ParamSpec::bool(
+                "turn_on_plate",
+                robot.turn_on_plate,
+                "where a piece's preflight fails as Orient placed it, turn it on the plate by 90°, 270° or 180° about the plate's normal (tilt and tool clearance unchanged) and keep the first turn that passes; the manifest gives each piece's `plate_turn_deg`",
             ))
             .param(ParamSpec::float(
                 "max_joint_step_deg",
