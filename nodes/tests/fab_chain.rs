@@ -48,7 +48,7 @@ fn assert_all_checks(name: &str, chain: &Chain) -> String {
     }
     let tol = check_tolerance(&chain.gaps);
     assert!(tol.ok(), "{name}: tolerance {tol:?}");
-    let failures: Vec<_> = checks::failures(fab).into_iter().filter(|(_, f)| !known_failure(name, f)).collect();
+    let failures = checks::failures(fab);
     assert!(failures.is_empty(), "{name}: {failures:?}");
     let s = fab_summary(fab);
     format!(
@@ -63,15 +63,6 @@ fn assert_all_checks(name: &str, chain: &Chain) -> String {
         tol.boundaries - tol.boundaries_without_gap,
         tol.boundaries,
     )
-}
-
-/// The failed checks a mesh is known to have (measured): on costa_genus1, two pairs of pieces
-/// (U00/U13, U21/U25) whose beads come within 0.5 mm of each other for under a millimetre where
-/// a rung's end lies on a cut.
-fn known_failure(mesh: &str, failure: &str) -> bool {
-    mesh == "costa_genus1.obj"
-        && failure.starts_with("seams: ")
-        && ["U00", "U13", "U21", "U25"].iter().any(|p| failure.contains(&format!("beads of {p} ")))
 }
 
 #[test]

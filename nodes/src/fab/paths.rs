@@ -755,14 +755,13 @@ fn runs(f: &Frame<'_>, j: u32, joined: &dyn Fn(usize, usize) -> bool) -> Option<
 /// bead it has just laid. The run ends at the face's rungs; the layer above bridges it.
 const MIN_ACROSS_T_DEG: f64 = 45.0;
 
-/// The move along `side` (a strip's side, from a rung's end to the next rung's) that goes
-/// `across` across the unit `t`, at most half of `side` (a side nearly along `t` moves by half).
-fn slide_across(side: DVec3, t: DVec3, across: f64) -> DVec3 {
+/// The move of a rung's end that takes it `across` across the unit `t`: along `side` (the
+/// strip's side, from this rung's end to the next rung's) as far as that goes, at most half of
+/// `side`, and what is left of `across` straight along `fallback` (unit, across `t`).
+fn slide_across(side: DVec3, t: DVec3, across: f64, fallback: DVec3) -> DVec3 {
     let perpendicular = (side - t * side.dot(t)).length();
-    if perpendicular <= 0.0 {
-        return DVec3::ZERO;
-    }
-    side * (across / perpendicular).min(0.5)
+    let along = if perpendicular > 0.0 { (across / perpendicular).min(0.5) } else { 0.0 };
+    side * along + fallback * (across - along * perpendicular).max(0.0)
 }
 
 /// Traces the wall paths of a piece's strips on `surface` (module docs), setting each strip's
@@ -788,12 +787,14 @@ pub(crate) fn trace_walls(
         };
         let m = ribbon.ends.len();
         // A strip end on a rung the mesh continues across (a cut): paths stop half a bead short.
-        // Each end of that rung slides along its own side of the strip (towards the next rung)
-        // until it lies half a bead across T from where it was, so the moved rung stays inside
-        // the strip: on a sheared face a shift straight across T would push the rung's base end
-        // over the strip's side, into the neighbour printed from the same cut. Every layer
-        // there, partial layers' tapers included, is laid and measured on the moved rung, so
-        // they still stack.
+        // The rung's base end slides along its side of the strip (towards the next rung) until
+        // it lies half a bead across T from where it was, so the moved rung stays inside the
+        // strip: on a sheared face a shift straight across T would push the base end over the
+        // strip's side, into the neighbour printed from the same cut. A short side takes the end
+        // at most halfway along it, and what is left of the half bead goes straight across T
+        // (a side shrunk to a point at an umbilic); the far end likewise, then back onto the
+        // rung's line along T. Every layer there, partial layers' tapers included, is laid and
+        // measured on the moved rung, so they still stack.
         let cut_end =
             |i: usize| !strip.closed && m >= 2 && (i == 0 || i + 1 == m) && !mesh.is_boundary_edge(strip.rungs[i].edge);
         let shifts: Vec<Option<(DVec3, DVec3)>> = (0..m)
@@ -801,16 +802,23 @@ pub(crate) fn trace_walls(
                 cut_end(i).then(|| {
                     let inner = if i == 0 { 1 } else { m - 2 };
                     let (pa, pb) = ribbon.ends[i];
-                    let t = (pb - pa).normalize_or_zero();
                     let (qa, qb) = ribbon.ends[inner];
-                    (slide_across(qa - pa, t, 0.5 * w), slide_across(qb - pb, t, 0.5 * w))
+                    let t = (pb - pa).normalize_or_zero();
+                    let d = 0.5 * (qa + qb) - 0.5 * (pa + pb);
+                    let across = d - t * d.dot(t);
+                    let (dir, reach) = (across.normalize_or_zero(), (0.5 * w).min(0.5 * across.length()));
+                    (slide_across(qa - pa, t, reach, dir), slide_across(qb - pb, t, reach, dir))
                 })
             })
             .collect();
+        // The moved rung keeps its direction (T, which the tilt cut bounded): its far end is
+        // where the slid one projects on the line from the slid base along T.
         for (end, shift) in ribbon.ends.iter_mut().zip(&shifts) {
             if let Some((sa, sb)) = shift {
-                end.0 += *sa;
-                end.1 += *sb;
+                let t = (end.1 - end.0).normalize_or_zero();
+                let (a, b) = (end.0 + *sa, end.1 + *sb);
+                let length = (b - a).dot(t);
+                *end = (a, if length > 0.0 { a + t * length } else { b });
             }
         }
         let moved = |i: usize| shifts[i].is_some();
@@ -985,18 +993,22 @@ mod tests {
     #[test]
     fn a_cut_end_slides_along_its_strip_side_half_a_bead_across_t_so_a_sheared_rung_stays_inside_the_strip() {
         let t = DVec3::Y;
+        let straight = DVec3::X;
         // A square face: the side runs straight across T, the end moves half a bead along it.
-        assert!((slide_across(DVec3::new(20.0, 0.0, 0.0), t, 1.25) - DVec3::new(1.25, 0.0, 0.0)).length() < 1e-12);
+        let square = slide_across(DVec3::new(20.0, 0.0, 0.0), t, 1.25, straight);
+        assert!((square - DVec3::new(1.25, 0.0, 0.0)).length() < 1e-12);
         // A face sheared by 45°: the end stays on the side (a multiple of it) and still lands
         // half a bead across T, where a move straight across T would leave the strip.
         let side = DVec3::new(20.0, 20.0, 0.0);
-        let moved = slide_across(side, t, 1.25);
+        let moved = slide_across(side, t, 1.25, straight);
         assert!(moved.cross(side).length() < 1e-12 && moved.dot(side) > 0.0);
         assert!(((moved - t * moved.dot(t)).length() - 1.25).abs() < 1e-12);
-        // A side shorter across T than a bead: half of it, never past the next rung.
-        assert!((slide_across(DVec3::new(2.0, 5.0, 0.0), t, 1.25) - DVec3::new(1.0, 2.5, 0.0)).length() < 1e-12);
-        // A side along T (a degenerate face): no move.
-        assert_eq!(slide_across(DVec3::new(0.0, 3.0, 0.0), t, 1.25), DVec3::ZERO);
+        // A short side: halfway along it, never past the next rung, and the rest of the half
+        // bead straight across T.
+        let short = slide_across(DVec3::new(1.0, 2.5, 0.0), t, 1.25, straight);
+        assert!((short - DVec3::new(0.5 + 0.75, 1.25, 0.0)).length() < 1e-12);
+        // A side shrunk to a point (an umbilic): straight across T.
+        assert_eq!(slide_across(DVec3::ZERO, t, 1.25, straight), DVec3::new(1.25, 0.0, 0.0));
     }
 
     #[test]
