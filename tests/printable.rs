@@ -21,7 +21,11 @@ fn run_graph(dir: &Path, graph: &str) -> std::process::Output {
 #[test]
 #[ignore]
 fn measure_folder() {
-    let folder = PathBuf::from(std::env::var("SHELLFLOW_MEASURE").expect("SHELLFLOW_MEASURE=folder"));
+    let Some(folder) = std::env::var_os("SHELLFLOW_MEASURE").map(PathBuf::from) else {
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "printable: measure_folder measures SHELLFLOW_MEASURE=folder; none given, nothing measured");
+        return;
+    };
     let e = oracle::load(&folder);
     eprintln!("tilt {:?}", oracle::max_tilt(&e));
     eprintln!("tool {:?}", oracle::tool_check(&e));
