@@ -80,6 +80,42 @@ struct Shared<'a> {
     graph: &'a Graph,
     cache: &'a Cache,
     slots: Vec<Mutex<Slot>>,
+    /// The keys a node of this run is computing now: another node with the same key waits for
+    /// the result instead of computing it again (or taking the missing entry for an eviction).
+    computing: Mutex<std::collections::HashSet<Hash>>,
+    /// Signalled whenever a key leaves `computing`.
+    computed: std::sync::Condvar,
+}
+
+/// A key claimed in [`Shared::computing`]; dropping it (the result stored, or not) releases it.
+struct Computing<'s, 'a> {
+    shared: &'s Shared<'a>,
+    key: Hash,
+}
+
+impl Drop for Computing<'_, '_> {
+    fn drop(&mut self) {
+        self.shared.computing.lock().unwrap().remove(&self.key);
+        self.shared.computed.notify_all();
+    }
+}
+
+impl<'a> Shared<'a> {
+    /// Waits while another node computes `key`; then, if the cache still has no result under
+    /// it, claims it for this node (`Err`), else gives the result's head (`Ok`).
+    fn head_or_claim<'s>(&'s self, key: Hash, output: &str) -> Result<Head, Computing<'s, 'a>> {
+        let mut computing = self.computing.lock().unwrap();
+        while computing.contains(&key) {
+            computing = self.computed.wait(computing).unwrap();
+        }
+        match self.cache.head(key, output) {
+            Some(head) => Ok(head),
+            None => {
+                computing.insert(key);
+                Err(Computing { shared: self, key })
+            }
+        }
+    }
 }
 
 enum Outcome {
@@ -128,7 +164,13 @@ impl Engine {
                 keep
             }
         };
-        let shared = Shared { graph, cache: &self.cache, slots: (0..n).map(|_| Mutex::new(Slot::default())).collect() };
+        let shared = Shared {
+            graph,
+            cache: &self.cache,
+            slots: (0..n).map(|_| Mutex::new(Slot::default())).collect(),
+            computing: Mutex::default(),
+            computed: std::sync::Condvar::new(),
+        };
         let mut status: Vec<Option<Status>> = vec![None; n];
         let mut reports: Vec<Option<NodeReport>> = vec![None; n];
         let mut waiting: Vec<usize> = graph.nodes.iter().map(|node| distinct_inputs(node).len()).collect();
@@ -427,17 +469,29 @@ fn resolve(shared: &Shared<'_>, i: usize) -> Outcome {
             Lookup::Refused => {}
         }
     }
-    let key = match key {
-        Some(key) => key,
+    let (key, newly_known) = match key {
+        Some(key) => (key, false),
         None => {
             let key = execution_key(&graph.build_id, node, &files, &input_outputs);
             if evicted != Some(key) {
                 head = shared.cache.head(key, spec.output.name);
             }
-            shared.cache.record_definition(definition, key);
-            key
+            (key, true)
         }
     };
+    // Another node of the run with the same key may be computing it: wait for its result. The
+    // definition is recorded once the key is claimed, so a node of the same definition that
+    // finds it waits for the claim instead of taking the missing entry for an eviction.
+    let mut claim = None;
+    if head.is_none() {
+        match shared.head_or_claim(key, spec.output.name) {
+            Ok(found) => head = Some(found),
+            Err(claimed) => claim = Some(claimed),
+        }
+    }
+    if newly_known {
+        shared.cache.record_definition(definition, key);
+    }
     {
         let mut slot = shared.slots[i].lock().unwrap();
         slot.key = Some(key);
@@ -458,10 +512,14 @@ fn resolve(shared: &Shared<'_>, i: usize) -> Outcome {
             Status::Cached
         }
         Some(Head::Err(error)) => return Outcome::Failed { error, from_cache: true },
-        None => match store(shared, i, key, compute(shared, i)) {
-            Ok(_) => Status::Ran,
-            Err(error) => return Outcome::Failed { error, from_cache: false },
-        },
+        None => {
+            let stored = store(shared, i, key, compute(shared, i));
+            drop(claim);
+            match stored {
+                Ok(_) => Status::Ran,
+                Err(error) => return Outcome::Failed { error, from_cache: false },
+            }
+        }
     };
     match write_outputs(shared, i, key) {
         Ok(written) => Outcome::Done { status, written },

@@ -122,8 +122,9 @@ fn two_independent_slow_nodes_overlap_in_time() {
     ws.write_graph(
         r#""a": Source(value: 1.0),
            "slow1": Slow(x: "a", ms: 300),
-           "slow2": Slow(x: "a", ms: 300),"#,
+           "slow2": Slow(x: "a", ms: 301),"#,
     );
+    // (Two nodes of one definition would compute once: see the releasing run's spec below.)
     let graph = ws.load(&registry);
     memory_engine().run(&graph, &RunOptions { threads: 2, ..RunOptions::default() });
     let (start1, end1) = counter.span("slow1");
@@ -576,7 +577,8 @@ fn a_run_that_releases_values_holds_none_past_its_last_reader_and_computes_each_
     let counter = Counter::default();
     let registry = registry(&counter);
     let ws = Workspace::new();
-    // `x` and `x2` have one definition, so one key and one memory entry, read by `y` both.
+    // `x` and `x2` have one definition, so one key and one memory entry, read by `y` both; on
+    // four threads they may start together, and the second waits for the first's result.
     ws.write_graph(&format!(
         "{CHAIN}\"x\": AddOne(x: \"top\"),\n\"x2\": AddOne(x: \"top\"),\n\"y\": Sum(a: \"x\", b: \"x2\"),"
     ));
@@ -587,6 +589,7 @@ fn a_run_that_releases_values_holds_none_past_its_last_reader_and_computes_each_
     let (report, outputs) = engine.run_with_outputs(&graph, &releasing, &[y]);
     assert!(report.nodes.iter().all(|n| n.notes.is_empty()), "nothing ran again: {:?}", report.nodes);
     assert!(graph.nodes.iter().all(|n| counter.count(&n.id) <= 1), "no node ran twice");
+    assert_eq!(counter.count("x") + counter.count("x2"), 1, "one definition computed once");
     let y_value = outputs[0].clone().expect("the wanted value is kept");
     assert_eq!(report.cache.memory.bytes, y_value.encoded_len() as u64, "only the wanted value is left in memory");
 
