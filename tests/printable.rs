@@ -23,7 +23,10 @@ fn run_graph(dir: &Path, graph: &str) -> std::process::Output {
 fn measure_folder() {
     let Some(folder) = std::env::var_os("SHELLFLOW_MEASURE").map(PathBuf::from) else {
         use std::io::Write;
-        let _ = writeln!(std::io::stderr(), "printable: measure_folder measures SHELLFLOW_MEASURE=folder; none given, nothing measured");
+        let _ = writeln!(
+            std::io::stderr(),
+            "printable: measure_folder measures SHELLFLOW_MEASURE=folder; none given, nothing measured"
+        );
         return;
     };
     let e = oracle::load(&folder);

@@ -408,7 +408,7 @@ fn ribs_stand_every_four_strips_and_one_side_is_interrupted_where_the_other_cros
         assert!(coords.windows(2).all(|w| w[1] - w[0] == 4));
     }
     // The check from outside agrees, and catches a wrong spacing.
-    assert!(checks::check_ribs(fab).iter().all(|c| c.ok()));
+    assert!(shellflow_nodes::fab::check_ribs(fab).iter().all(|c| c.ok()));
     let three =
         run_layout(layout, &Options { ribs: RibOptions { every: 3, ..Default::default() }, ..Default::default() })
             .unwrap();
@@ -417,7 +417,7 @@ fn ribs_stand_every_four_strips_and_one_side_is_interrupted_where_the_other_cros
     assert!(n3 > n4);
     let mut wrong = three.fab.clone();
     wrong.params.ribs = Some(RibOptions::default());
-    assert!(checks::check_ribs(&wrong).iter().any(|c| !c.ok()));
+    assert!(shellflow_nodes::fab::check_ribs(&wrong).iter().any(|c| !c.ok()));
 }
 
 #[test]
@@ -454,7 +454,7 @@ fn a_rib_starts_on_the_first_layer_only_and_a_layer_that_crosses_its_line_withou
     let (pa, pb) = (path.points[i - 1], path.points[i + 2]);
     let back = fab::PrintPoint { position: 0.5 * (pa.position + pb.position), segment: pa.segment, ..pb };
     path.points.splice(i - 1..=i + 2, [back]);
-    let c = &checks::check_ribs(&broken)[0];
+    let c = &shellflow_nodes::fab::check_ribs(&broken)[0];
     assert!(c.missing_excursions == 1 && c.hanging > 0 && !c.ok(), "{c:?}");
 }
 

@@ -39,12 +39,14 @@ pub mod checks;
 mod layout;
 mod model;
 mod offset;
+mod options;
 mod orient;
 mod paths;
 mod ribs;
 pub mod summary;
 mod support;
 mod tolerance;
+pub mod verdicts;
 pub mod view;
 
 pub use crate::tool::ToolModel;
@@ -54,9 +56,9 @@ pub use model::{
     SegmentType, StripGeom, Transform, WallMesh,
 };
 pub use offset::{offset, offset_directions, vertex_normals, OffsetOptions, UWall};
-pub use orient::{orient, tilt_bound, turn_on_plate, up_vector_paper, OrientOptions};
+pub use orient::{check_orient, orient, tilt_bound, turn_on_plate, up_vector_paper, OrientOptions};
 pub use paths::{choose_n, is_layer_step, layer_counts, paths, PathMode, PathOptions};
-pub use ribs::{rib_depth, ribs, RibOptions};
+pub use ribs::{check_ribs, rib_depth, ribs, RibOptions};
 pub use support::{support, SupportOptions, MAX_SUPPORT_POINTS};
 pub use tolerance::{tolerance, RemovedStrip, ToleranceOptions, ToleranceReport};
 

@@ -7,7 +7,7 @@
 
 use glam::{DMat3, DVec3};
 
-use super::checks::{LayerCheck, OrientCheck, RibCheck, SeamCheck, SupportCheck, WallCheck};
+use super::verdicts::{LayerCheck, OrientCheck, RibCheck, SeamCheck, SupportCheck, WallCheck};
 use crate::mesh::Family;
 
 /// What a move does. Every [`PrintPoint`] carries the type of the move that **ends** at it (from

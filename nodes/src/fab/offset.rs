@@ -29,94 +29,11 @@ use rayon::prelude::*;
 use super::checks;
 use super::layout::{SideIndex, StripSpec};
 use super::model::{Piece, WallMesh};
+pub use super::options::{OffsetOptions, UWall};
 use super::paths::{build_piece, wall_options};
 use super::{summary, FabError, PathSet, Shells};
 use crate::mesh::normals::{self, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
-
-/// Which side of the mesh the U wall goes to (the V wall goes to the other).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-pub enum UWall {
-    /// `+o` along the normals, the side the faces wind counter-clockwise around.
-    #[default]
-    Front,
-    Back,
-}
-
-/// Parameters of [`offset()`]. Units mm.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
-pub struct OffsetOptions {
-    /// Nozzle diameter `n`, also the layer width (default 2.5 mm, the paper's).
-    pub nozzle_mm: f64,
-    /// Total thickness `t`; `None` is `4n` (the paper's default).
-    pub thickness_mm: Option<f64>,
-    /// Offset of each side from the mid surface; `None` is `t/2 − 0.5n`.
-    pub offset_mm: Option<f64>,
-    pub u_wall: UWall,
-}
-
-impl Default for OffsetOptions {
-    fn default() -> Self {
-        OffsetOptions { nozzle_mm: 2.5, thickness_mm: None, offset_mm: None, u_wall: UWall::Front }
-    }
-}
-
-impl OffsetOptions {
-    pub fn thickness(&self) -> f64 {
-        self.thickness_mm.unwrap_or(4.0 * self.nozzle_mm)
-    }
-
-    /// The distance of each wall's bead centre from the mid surface.
-    pub fn offset(&self) -> f64 {
-        self.offset_mm.unwrap_or(0.5 * self.thickness() - 0.5 * self.nozzle_mm)
-    }
-
-    /// The signed offset of a side's wall along the mesh normals.
-    pub fn signed_offset(&self, side: Family) -> f64 {
-        let front = match (self.u_wall, side) {
-            (UWall::Front, Family::U) | (UWall::Back, Family::V) => 1.0,
-            _ => -1.0,
-        };
-        front * self.offset()
-    }
-
-    /// Distance between the two walls' bead centres (`t − n` by default).
-    pub fn wall_distance(&self) -> f64 {
-        2.0 * self.offset()
-    }
-
-    /// Width of the hollow between the walls' inner faces (`t − 2n` by default): the height of
-    /// a rib.
-    pub fn hollow(&self) -> f64 {
-        self.wall_distance() - self.nozzle_mm
-    }
-
-    pub fn validate(&self) -> Result<(), FabError> {
-        let n = self.nozzle_mm;
-        if !(n.is_finite() && n > 0.0) {
-            return Err(FabError::invalid("offset", "nozzle_mm", "a finite number > 0", n));
-        }
-        if let Some(t) = self.thickness_mm {
-            if !(t.is_finite() && t > 0.0) {
-                return Err(FabError::invalid("offset", "thickness_mm", "a finite number > 0", t));
-            }
-        }
-        let o = self.offset();
-        if !(o.is_finite() && o > 0.0) {
-            return Err(FabError::invalid("offset", "offset_mm", "a finite number > 0", o));
-        }
-        if self.hollow() < 0.0 {
-            return Err(FabError::invalid(
-                "offset",
-                "thickness_mm",
-                format!("at least 2 × nozzle = {} (with offset t/2 − n/2 the walls would overlap)", 2.0 * n),
-                self.thickness(),
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// Unit vertex normals: the normalised mean of each vertex's face normals.
 pub fn vertex_normals(mesh: &SdqMesh) -> Vec<DVec3> {

@@ -34,9 +34,9 @@
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 
-use super::checks::OrientCheck;
 use super::model::{PathKind, Piece, Transform};
-use super::support::{plate_height, SupportOptions};
+use super::options::{plate_height, SupportOptions};
+use super::verdicts::OrientCheck;
 use super::{FabError, OrientedPieces, Shells};
 use crate::cap::{angle_deg as cap_angle_deg, smallest_cap};
 use crate::partition::CutRecord;

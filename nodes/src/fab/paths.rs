@@ -52,102 +52,28 @@ use rayon::prelude::*;
 use super::checks;
 use super::layout::{strip_geoms, Layout, SideIndex, StripSpec};
 use super::model::{PathKind, Piece, PieceChecks, PrintPath, PrintPoint, SegmentType, StripGeom, Transform};
-use super::offset::OffsetOptions;
+use super::options::OffsetOptions;
+pub(crate) use super::options::{in_bounds, BOUND_SLACK};
+pub use super::options::{PathMode, PathOptions};
 use super::{summary, FabError, FabParams, PathSet};
 use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
 
-/// How strips are divided into layers.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-pub enum PathMode {
-    /// Each rung gets the number of layers that keeps its layer height nearest the target
-    /// within the bounds; where a strip widens or narrows, layers start and end inside it
-    /// (partial paths), so every layer height stays within the bounds.
-    #[default]
-    Adaptive,
-    /// The paper's subdivision: every strip into N paths (N per strip), whatever its rungs'
-    /// lengths do along it.
-    Uniform,
+/// The surface paths are traced on: mesh vertices moved by `offset` along their offset
+/// directions (see `offset`).
+pub(crate) struct Surface<'a> {
+    pub mesh: &'a SdqMesh,
+    pub normals: &'a VertexNormals,
+    /// Signed distance along the normals (0: the mid surface).
+    pub offset: f64,
 }
 
-/// Parameters of [`paths()`]. Units mm and mm/s.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
-pub struct PathOptions {
-    /// Target layer height (default 2.0 mm, the example graph's).
-    pub layer_height_mm: f64,
-    /// Smallest layer height wanted; `None` is half the target (1.0 mm by default).
-    pub min_layer_height_mm: Option<f64>,
-    /// Largest layer height allowed; `None` is the layer width (a bead is not laid taller than
-    /// it is wide: 2.5 mm by default).
-    pub max_layer_height_mm: Option<f64>,
-    /// How strips are divided (default [`PathMode::Adaptive`]).
-    pub mode: PathMode,
-    /// Layer width before `Offset` sets it to the nozzle diameter (default 2.5 mm).
-    pub width_mm: f64,
-    /// Tool speed on the piece (default 15 mm/s, the paper's).
-    pub speed_mm_s: f64,
-}
-
-impl Default for PathOptions {
-    fn default() -> Self {
-        PathOptions {
-            layer_height_mm: 2.0,
-            min_layer_height_mm: None,
-            max_layer_height_mm: None,
-            width_mm: 2.5,
-            speed_mm_s: 15.0,
-            mode: PathMode::Adaptive,
-        }
+impl Surface<'_> {
+    #[inline]
+    pub fn pos(&self, v: u32) -> DVec3 {
+        self.mesh.positions[v as usize] + self.normals.offset[v as usize] * self.offset
     }
 }
-
-impl PathOptions {
-    /// The smallest layer height wanted.
-    pub fn min_h(&self) -> f64 {
-        self.min_layer_height_mm.unwrap_or(0.5 * self.layer_height_mm)
-    }
-
-    /// The largest layer height allowed.
-    pub fn max_h(&self) -> f64 {
-        self.max_layer_height_mm.unwrap_or(self.width_mm)
-    }
-
-    pub fn validate(&self) -> Result<(), FabError> {
-        let positive = |parameter: &'static str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(FabError::invalid("paths", parameter, "a finite number > 0", v))
-            }
-        };
-        positive("layer_height_mm", self.layer_height_mm)?;
-        positive("min_layer_height_mm", self.min_h())?;
-        positive("max_layer_height_mm", self.max_h())?;
-        positive("width_mm", self.width_mm)?;
-        positive("speed_mm_s", self.speed_mm_s)?;
-        if self.min_h() > self.max_h() {
-            return Err(FabError::invalid(
-                "paths",
-                "min_layer_height_mm",
-                format!("at most max_layer_height_mm = {}", self.max_h()),
-                self.min_h(),
-            ));
-        }
-        if !(self.min_h()..=self.max_h()).contains(&self.layer_height_mm) {
-            return Err(FabError::invalid(
-                "paths",
-                "layer_height_mm",
-                format!("within [{}, {}]", self.min_h(), self.max_h()),
-                self.layer_height_mm,
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// Slack on the layer-height bounds (relative), so that a rung exactly at a bound counts as in.
-pub(crate) const BOUND_SLACK: f64 = 1e-9;
 
 /// The number of paths for a strip whose rungs have `lengths`, and how many rungs it leaves
 /// outside the bounds (see the module docs).
@@ -166,26 +92,6 @@ pub fn choose_n(lengths: &[f64], opts: &PathOptions) -> (u32, u32) {
     let n = n.min(u32::MAX as f64) as u32;
     let out = lengths.iter().filter(|&&l| !in_bounds(l / n as f64, opts)).count() as u32;
     (n, out)
-}
-
-pub(crate) fn in_bounds(h: f64, opts: &PathOptions) -> bool {
-    h >= opts.min_h() * (1.0 - BOUND_SLACK) && h <= opts.max_h() * (1.0 + BOUND_SLACK)
-}
-
-/// The surface paths are traced on: mesh vertices moved by `offset` along their offset
-/// directions (see `offset`).
-pub(crate) struct Surface<'a> {
-    pub mesh: &'a SdqMesh,
-    pub normals: &'a VertexNormals,
-    /// Signed distance along the normals (0: the mid surface).
-    pub offset: f64,
-}
-
-impl Surface<'_> {
-    #[inline]
-    pub fn pos(&self, v: u32) -> DVec3 {
-        self.mesh.positions[v as usize] + self.normals.offset[v as usize] * self.offset
-    }
 }
 
 /// Per rung of a strip, how many layers it is divided into (module docs), and how many rungs

@@ -61,7 +61,9 @@ use super::checks::{check_layers, check_seams};
 use super::layout::NONE;
 use super::model::{PathKind, Piece, PrintPath, PrintPoint, RibLine, ScrewPoint, SegmentType};
 use super::offset::OffsetOptions;
+pub use super::options::rib_depth;
 use super::support::add_pads;
+pub use super::verdicts::RibCheck;
 use super::{summary, FabError, FabricatedPieces, PieceStage, SupportedPieces};
 use crate::mesh::normals::{vertex_normals, VertexNormals};
 use crate::mesh::{Family, SdqMesh};
@@ -111,74 +113,6 @@ impl RibOptions {
             ));
         }
         Ok(())
-    }
-}
-
-/// What [`check_ribs`] found for one piece.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct RibCheck {
-    pub every: u32,
-    /// Rib lines of the piece.
-    pub ribs: u32,
-    /// Consecutive rib rungs along a strip not `every` rungs apart (the gap where a closed
-    /// strip's rung coordinates wrap around is not counted: it is `every` only when the strip's
-    /// length is a multiple of it).
-    pub spacing_violations: u32,
-    /// Points on a rib line (not a path end) with no excursion and no crossing to excuse it.
-    pub missing_excursions: u64,
-    pub excursions: u64,
-    /// Points left out at crossings (interrupted side only).
-    pub interrupted: u64,
-    /// Rib-line points with no excursion because nothing below would carry it ([`stands`]): the
-    /// rib ended under them, or never started (a strip reaching past the ones below).
-    #[serde(default)]
-    pub not_started: u64,
-    /// Excursions standing on nothing: not on the first layer, not above a slot, and no excursion
-    /// of the layer below within half a bead ([`stands`]).
-    #[serde(default)]
-    pub hanging: u64,
-    /// Excursions (interrupted side) reaching into the slot of a crossing, or closer than a bead
-    /// width plus `gap_mm` (centre line to centre line) to the other side's rib beads.
-    pub excursions_in_slots: u64,
-    /// Excursions that do not go from this wall towards the other one (by `H` along the
-    /// inward normal).
-    pub misdirected: u64,
-    /// Crossings (screw points) this piece takes part in.
-    pub crossings: u32,
-    /// `H`, the excursion depth.
-    pub rib_height_mm: f64,
-}
-
-impl RibCheck {
-    pub fn ok(&self) -> bool {
-        self.problems().is_empty()
-    }
-
-    /// What is wrong, in words (empty when [`RibCheck::ok`]).
-    pub fn problems(&self) -> Vec<String> {
-        let mut out = Vec::new();
-        if self.spacing_violations > 0 {
-            out.push(format!(
-                "{} pairs of ribs along a strip are not {} rungs apart",
-                self.spacing_violations, self.every
-            ));
-        }
-        if self.missing_excursions > 0 {
-            out.push(format!("{} wall points on a rib line make no rib excursion", self.missing_excursions));
-        }
-        if self.excursions_in_slots > 0 {
-            out.push(format!(
-                "{} rib excursions reach into the slot left for the other side's rib, or come within the gap of it",
-                self.excursions_in_slots
-            ));
-        }
-        if self.hanging > 0 {
-            out.push(format!("{} rib excursions hang in the hollow with no rib layer under them", self.hanging));
-        }
-        if self.misdirected > 0 {
-            out.push(format!("{} rib excursions do not reach across the hollow to the other wall", self.misdirected));
-        }
-        out
     }
 }
 
@@ -714,11 +648,6 @@ pub fn ribs(supported: &SupportedPieces, opts: &RibOptions) -> Result<Fabricated
         piece.checks.layers = Some(check_layers(piece, &path_opts));
     });
     Ok(out)
-}
-
-/// The excursion depth `H = 2o − w` (module docs).
-pub fn rib_depth(offset: &OffsetOptions) -> f64 {
-    offset.wall_distance() - offset.nozzle_mm
 }
 
 /// Checks every piece's ribs (see [`RibCheck`]); one result per piece, in order. Works from the

@@ -46,156 +46,16 @@ use rayon::prelude::*;
 
 use super::checks::check_support;
 use super::model::{PathKind, Piece, PrintPath, SegmentType, Transform};
+pub(crate) use super::options::plate_height;
+pub use super::options::SupportOptions;
 use super::orient::{base_curve, check_orient, tilt_bound, transform_piece, OrientOptions};
-use super::paths::{lay_ribbon, link, PathMode, PathOptions, PlanarLayers, Ribbon};
+use super::paths::{lay_ribbon, link, PlanarLayers, Ribbon};
+pub use super::verdicts::MAX_HEIGHT_TO_WIDTH;
 use super::{summary, FabError, OrientedPieces, SupportedPieces};
-use crate::tool::ToolModel;
-
-/// Parameters of [`support()`] (and of the support `Orient` plans). Units mm and mm/s.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
-pub struct SupportOptions {
-    /// Tool speed on support (default 23 mm/s, the paper's).
-    pub speed_mm_s: f64,
-    /// Target, smallest and largest support layer height (defaults 2, 1, 2.5 mm).
-    pub layer_height_mm: f64,
-    pub min_layer_height_mm: f64,
-    pub max_layer_height_mm: f64,
-    /// Bead width; `None` is the wall's width.
-    pub width_mm: Option<f64>,
-    /// Fewest platform layers (default 3).
-    pub min_platform_layers: u32,
-    /// Least scaffolding height under the platform (default 4 mm).
-    pub min_scaffold_height_mm: f64,
-    /// Least distance between the plate and the bottom of any wall bead (default 5 mm).
-    pub clearance_mm: f64,
-    /// Distance between the scaffold's corners along the base curve (default 5 mm = 2n, so the
-    /// platform crosses the scaffold at least every bead width).
-    pub hatch_spacing_mm: f64,
-    /// Least width of the scaffold across the base curve (default 15 mm = 6n).
-    pub hatch_width_mm: f64,
-    /// The tool the plate must be kept clear of.
-    pub tool: ToolModel,
-}
-
-impl Default for SupportOptions {
-    fn default() -> Self {
-        SupportOptions {
-            speed_mm_s: 23.0,
-            layer_height_mm: 2.0,
-            min_layer_height_mm: 1.0,
-            max_layer_height_mm: 2.5,
-            width_mm: None,
-            min_platform_layers: 3,
-            min_scaffold_height_mm: 4.0,
-            clearance_mm: 5.0,
-            hatch_spacing_mm: 15.0,
-            hatch_width_mm: 15.0,
-            tool: ToolModel::default(),
-        }
-    }
-}
-
-/// The tallest a support may be for its narrowest footprint width.
-pub const MAX_HEIGHT_TO_WIDTH: f64 = 4.0;
 
 /// Most support points of one piece: beyond it the support is refused (a hatch spacing far
 /// below the bead width on a large piece would otherwise take minutes and gigabytes).
 pub const MAX_SUPPORT_POINTS: usize = 2_000_000;
-
-impl SupportOptions {
-    pub fn validate(&self) -> Result<(), FabError> {
-        let positive = |parameter: &'static str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(FabError::invalid("support", parameter, "a finite number > 0", v))
-            }
-        };
-        positive("speed_mm_s", self.speed_mm_s)?;
-        positive("layer_height_mm", self.layer_height_mm)?;
-        positive("min_layer_height_mm", self.min_layer_height_mm)?;
-        positive("max_layer_height_mm", self.max_layer_height_mm)?;
-        positive("hatch_spacing_mm", self.hatch_spacing_mm)?;
-        positive("hatch_width_mm", self.hatch_width_mm)?;
-        if let Some(w) = self.width_mm {
-            positive("width_mm", w)?;
-        }
-        if self.min_layer_height_mm >= self.max_layer_height_mm {
-            return Err(FabError::invalid(
-                "support",
-                "min_layer_height_mm",
-                format!("less than max_layer_height_mm = {}", self.max_layer_height_mm),
-                self.min_layer_height_mm,
-            ));
-        }
-        if !(self.min_layer_height_mm..=self.max_layer_height_mm).contains(&self.layer_height_mm) {
-            return Err(FabError::invalid(
-                "support",
-                "layer_height_mm",
-                format!("within [{}, {}]", self.min_layer_height_mm, self.max_layer_height_mm),
-                self.layer_height_mm,
-            ));
-        }
-        if !(self.min_scaffold_height_mm.is_finite() && self.min_scaffold_height_mm >= self.min_layer_height_mm) {
-            return Err(FabError::invalid(
-                "support",
-                "min_scaffold_height_mm",
-                format!("at least min_layer_height_mm = {}", self.min_layer_height_mm),
-                self.min_scaffold_height_mm,
-            ));
-        }
-        if !(self.clearance_mm.is_finite() && self.clearance_mm >= 0.0) {
-            return Err(FabError::invalid("support", "clearance_mm", "a finite number ≥ 0", self.clearance_mm));
-        }
-        if self.min_platform_layers == 0 {
-            return Err(FabError::invalid("support", "min_platform_layers", "at least 1", 0));
-        }
-        Ok(self.tool.validate()?)
-    }
-
-    /// The layer options the support walls are laid with (bead width `w`).
-    fn layers(&self, w: f64) -> PathOptions {
-        PathOptions {
-            layer_height_mm: self.layer_height_mm,
-            min_layer_height_mm: Some(self.min_layer_height_mm),
-            max_layer_height_mm: Some(self.max_layer_height_mm),
-            width_mm: w,
-            speed_mm_s: self.speed_mm_s,
-            mode: PathMode::Adaptive,
-        }
-    }
-
-    /// The platform's thickness: its fewest layers at the target height.
-    pub fn platform_mm(&self) -> f64 {
-        self.min_platform_layers as f64 * self.layer_height_mm
-    }
-
-    /// The least height of the base curve above the plate: the platform and the least
-    /// scaffold under it.
-    pub fn base_clearance_mm(&self) -> f64 {
-        self.platform_mm() + self.min_scaffold_height_mm
-    }
-}
-
-/// The height of the build plate in a piece's current frame (module docs): below every wall
-/// point by the tool's reach below its tip there plus the clearances, and at least
-/// `min_scaffold_height_mm` below the platform's bottom.
-pub(crate) fn plate_height(piece: &Piece, base: &[DVec3], opts: &SupportOptions) -> f64 {
-    let tool = &opts.tool;
-    let mut z = f64::INFINITY;
-    for p in piece.wall_paths().flat_map(|p| p.points.iter()) {
-        let below = tool.reach_below_tip(p.t).max(p.h) + tool.clearance_mm;
-        z = z.min(p.position.z - below).min(p.position.z - p.h - opts.clearance_mm);
-    }
-    let base_low = base.iter().map(|b| b.z).fold(f64::INFINITY, f64::min);
-    let z = z.min(base_low - opts.base_clearance_mm());
-    if z.is_finite() {
-        z
-    } else {
-        0.0
-    }
-}
 
 /// The support walls of a piece (module docs), in its current frame with the plate at `z_plate`:
 /// (kind, ribbon) in the order they are listed.
@@ -542,7 +402,7 @@ pub fn support(oriented: &OrientedPieces, opts: &SupportOptions) -> Result<Suppo
     let mut pieces = oriented.pieces.clone();
     pieces.par_iter_mut().enumerate().try_for_each(|(i, piece)| {
         let inward = offset.map(|o| -o.signed_offset(piece.side).signum()).unwrap_or(1.0);
-        let rib_depth = offset.map(|o| super::rib_depth(&o)).unwrap_or(0.0);
+        let rib_depth = offset.map(|o| super::options::rib_depth(&o)).unwrap_or(0.0);
         support_piece(piece, i, opts, &orient, bound, piece_speed, rib_depth, inward)
     })?;
     let mut params = oriented.params.clone();
