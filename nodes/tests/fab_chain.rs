@@ -487,6 +487,40 @@ fn a_seam_printed_by_two_pieces_of_one_side_fails_both_and_the_other_side_does_n
 }
 
 #[test]
+fn two_first_layers_resting_on_one_cut_from_either_side_share_no_bead_even_where_their_layer_height_jumps() {
+    let (_, mesh) = enneper_d6();
+    let chain = run_layout(cut(mesh, 120.0), &Options::default()).unwrap();
+    // One piece's first layer alone, its height jumping from 1.3 to 2.5 mm between two points
+    // (adaptive layers do that where a rung is much longer than its neighbour), and its mirror
+    // image across the base it rests on: the first layer of the neighbour printed from the same
+    // cut, on the other side.
+    let mut mine = chain.fab.pieces[0].clone();
+    let first = mine.first_wall_path().expect("a wall path");
+    mine.paths = vec![mine.paths[first].clone()];
+    let points = &mut mine.paths[0].points;
+    let k = points.len() / 2;
+    for (i, h) in [(k, 1.3), (k + 1, 2.5)] {
+        let p = &mut points[i];
+        let base = p.position - p.t * p.h;
+        p.h = h;
+        p.position = base + p.t * h;
+    }
+    let mut neighbour = mine.clone();
+    neighbour.patch = 999;
+    for p in &mut neighbour.paths[0].points {
+        p.position -= p.t * (2.0 * p.h);
+        p.t = -p.t;
+    }
+    // Each bead lies between its layer and the base: the two touch along the base, no more.
+    let seams = checks::check_seams(&[mine.clone(), neighbour.clone()], 0.5);
+    assert!(seams.iter().all(|c| c.ok()), "{seams:?}");
+    // Printed by both, the same layer is found.
+    neighbour.paths = mine.paths.clone();
+    let seams = checks::check_seams(&[mine, neighbour], 0.5);
+    assert!(seams.iter().all(|c| !c.ok() && c.overlap_mm > 10.0), "{seams:?}");
+}
+
+#[test]
 fn stage_outputs_encode_deterministically_and_decode_to_the_same_value() {
     let saddle = build(generate::height_field(HeightShape::Saddle, 8, 8, 200.0, 40.0).unwrap());
     let chain = run_cut(saddle, 90.0, &Options::default());
