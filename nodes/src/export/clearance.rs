@@ -243,7 +243,8 @@ impl Printed {
                         continue;
                     }
                     let widest = radius_at((s + half_diagonal).min(tool.tcp_mm)).max(radius_at(s.max(0.0)));
-                    if (d - axis * s).length() - half_diagonal >= widest + tool.clearance_mm {
+                    let clear = widest + tool.clearance_mm + half_diagonal;
+                    if (d - axis * s).length_squared() >= clear * clear {
                         continue;
                     }
                     for k in self.starts[c] as usize..self.starts[c + 1] as usize {
@@ -257,9 +258,8 @@ impl Printed {
                         if up <= self.layer_mm || up > tool.tcp_mm {
                             continue;
                         }
-                        if (d - axis * up).length() < radius_at(up) + tool.clearance_mm
-                            && !f(self.centres[k], owner, up)
-                        {
+                        let r = radius_at(up) + tool.clearance_mm;
+                        if (d - axis * up).length_squared() < r * r && !f(self.centres[k], owner, up) {
                             return;
                         }
                     }
