@@ -53,7 +53,7 @@ use super::checks;
 use super::layout::{strip_geoms, Layout, SideIndex, StripSpec};
 use super::model::{PathKind, Piece, PieceChecks, PrintPath, PrintPoint, SegmentType, StripGeom, Transform};
 use super::options::OffsetOptions;
-pub(crate) use super::options::{in_bounds, BOUND_SLACK};
+use super::options::{in_bounds, BOUND_SLACK};
 pub use super::options::{PathMode, PathOptions};
 use super::{summary, FabError, FabParams, PathSet};
 use crate::mesh::normals::{vertex_normals, VertexNormals};

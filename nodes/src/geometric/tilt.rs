@@ -349,7 +349,7 @@ pub(crate) fn patch_orientation(
     // Samples of the walls for the tool's reach: every face's rung ends with their direction.
     let mesh = &*w.mesh;
     let stride = (view.faces.len() / REACH_SAMPLES).max(1);
-    let samples: Vec<(DVec3, DVec3)> = orientations
+    let mut samples: Vec<(DVec3, DVec3)> = orientations
         .iter()
         .flat_map(|(leaving, sgn)| leaving.iter().map(move |&r| (r, *sgn)))
         .step_by(stride)
@@ -361,7 +361,6 @@ pub(crate) fn patch_orientation(
         .collect();
     // Lowest along the cap's axis first: the axes searched are near it, so the samples that set
     // the plate come early and the others are skipped (the order changes no minimum).
-    let mut samples = samples;
     samples.sort_by(|a, b| a.0.dot(cap.axis).total_cmp(&b.0.dot(cap.axis)));
     let estimate = crate::cap::SupportEstimate { base: &base, samples: &samples, tool, base_clearance_mm };
     let axis = crate::cap::print_axis(&all, &cap, bound_deg, rule, &estimate);
